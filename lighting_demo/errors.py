@@ -1,0 +1,19 @@
+"""Errors that are the user's to fix: the command line prints them as one line and exits 2."""
+
+
+class UserError(Exception):
+    """A mistake in what the user gave us (a file, a flag, the machine's setup): no traceback."""
+
+    exit_status = 2
+
+
+class SceneError(UserError):
+    """A scene file that does not load: names the file, the field and what is allowed."""
+
+    def __init__(self, source: str, field: str, message: str):
+        self.source, self.field, self.message = str(source), field, message
+        super().__init__(f"{self.source}: {field}: {message}")
+
+
+class ContextError(UserError):
+    """No OpenGL 3.3 core context could be made, with what to install."""

@@ -1,0 +1,1 @@
+"""The bundled meshes, made by scripts/make_models.py (installed as package data)."""

@@ -1,0 +1,1 @@
+"""The GLSL chunks: one function per lecture formula (installed as package data)."""
