@@ -1,0 +1,70 @@
+"""Meshes: any file trimesh reads, as float32 positions, unit vertex normals and CCW faces."""
+
+from __future__ import annotations
+
+import functools
+import importlib.resources
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from lighting_demo.errors import SceneError
+
+BUNDLED = ("sphere", "sphere_lowpoly", "plane", "plane_fine", "cube", "cylinder", "torus")
+
+
+@dataclass(frozen=True)
+class MeshData:
+    positions: np.ndarray  # (V, 3) float32, model space
+    normals: np.ndarray    # (V, 3) float32, unit vertex normals
+    faces: np.ndarray      # (F, 3) uint32, counter-clockwise seen from outside
+
+
+def bundled_path(name: str) -> Path:
+    """The PLY file of a bundled mesh (made by scripts/make_models.py)."""
+    if name not in BUNDLED:
+        raise ValueError(f"no bundled mesh {name!r}; there are {', '.join(BUNDLED)}")
+    return Path(str(importlib.resources.files("lighting_demo.model_files") / f"{name}.ply"))
+
+
+def load_mesh(path: Path) -> MeshData:
+    """Load a mesh, once per (file, modification time): the file's vertex normals where it has
+    them, otherwise trimesh's smooth (area-weighted) vertex normals."""
+    path = Path(path).resolve()
+    try:
+        mtime = path.stat().st_mtime_ns
+    except OSError as exc:
+        raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
+    return _load(path, mtime)
+
+
+@functools.lru_cache(maxsize=64)
+def _load(path: Path, mtime: int) -> MeshData:
+    try:
+        scene = trimesh.load_scene(path, process=False)
+    except Exception as exc:
+        raise SceneError(str(path), "mesh", f"trimesh cannot read it ({exc})") from None
+    # Not trimesh.load(force="mesh"): it bakes the scene with copies that drop the vertex normals
+    # read from the file (trimesh 5.2). copy(include_cache=True) keeps them, apply_transform
+    # turns them, and concatenate keeps them (but a lone mesh it copies without them).
+    parts = []
+    for node in scene.graph.nodes_geometry:
+        transform, name = scene.graph[node]
+        geometry = scene.geometry[name]
+        if isinstance(geometry, trimesh.Trimesh) and len(geometry.faces):
+            parts.append(geometry.copy(include_cache=True).apply_transform(transform))
+    if not parts:
+        raise SceneError(str(path), "mesh", "the file has no triangles")
+    mesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)
+
+    normals = np.asarray(mesh.vertex_normals, dtype=np.float64)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    rescale = (length > 0) & (np.abs(length - 1.0) > 1e-6)  # zero normals stay zero
+    normals = np.divide(normals, length, out=normals.copy(), where=rescale)
+    arrays = (np.asarray(mesh.vertices, dtype=np.float32), normals.astype(np.float32),
+              np.asarray(mesh.faces, dtype=np.uint32))
+    for array in arrays:
+        array.flags.writeable = False  # shared by every caller through the cache
+    return MeshData(*arrays)

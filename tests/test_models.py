@@ -1,0 +1,131 @@
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from lighting_demo.errors import SceneError
+from lighting_demo.models import BUNDLED, bundled_path, load_mesh
+
+MODELS = Path(__file__).parent.parent / "models"
+
+
+def bundled(name):
+    return load_mesh(MODELS / f"{name}.ply")
+
+
+def geometric_normals(mesh):
+    p = mesh.positions.astype(np.float64)[mesh.faces]
+    return np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_bundled_mesh_is_well_formed(name):
+    mesh = bundled(name)
+    assert mesh.positions.dtype == np.float32 and mesh.positions.shape[1] == 3
+    assert mesh.normals.dtype == np.float32 and mesh.normals.shape == mesh.positions.shape
+    assert mesh.faces.dtype == np.uint32 and mesh.faces.shape[1] == 3
+    assert mesh.faces.max() < len(mesh.positions)
+    assert np.allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-6)
+    geometric = geometric_normals(mesh)
+    assert np.all(np.linalg.norm(geometric, axis=1) > 1e-9)  # no degenerate triangles
+    for corner in range(3):  # counter-clockwise seen from outside
+        assert np.all(np.einsum("ij,ij->i", geometric, mesh.normals[mesh.faces[:, corner]]) > 0)
+
+
+def test_bundled_path():
+    for name in BUNDLED:
+        assert bundled_path(name).resolve() == (MODELS / f"{name}.ply").resolve()
+    with pytest.raises(ValueError):
+        bundled_path("teapot")
+
+
+def test_triangle_counts():
+    assert 15_000 <= len(bundled("sphere").faces) <= 25_000
+    assert len(bundled("sphere_lowpoly").faces) <= 200
+    assert len(bundled("plane").faces) == 2
+    assert len(bundled("plane_fine").faces) == 8192
+    cube = bundled("cube")
+    assert (len(cube.faces), len(cube.positions)) == (12, 24)
+
+
+@pytest.mark.parametrize("name", ["sphere", "sphere_lowpoly"])
+def test_sphere_normals_are_normalised_positions(name):
+    mesh = bundled(name)
+    radius = np.linalg.norm(mesh.positions, axis=1, keepdims=True)
+    assert np.allclose(radius, 1.0, atol=1e-6)
+    assert np.abs(mesh.normals - mesh.positions / radius).max() < 1e-6
+
+
+@pytest.mark.parametrize("name", ["plane", "plane_fine"])
+def test_plane(name):
+    mesh = bundled(name)
+    assert np.all(mesh.positions[:, 1] == 0)
+    assert mesh.positions[:, [0, 2]].min() == -1 and mesh.positions[:, [0, 2]].max() == 1
+    assert np.all(mesh.normals == [0, 1, 0])
+
+
+def test_loads_once_and_again_when_the_file_changes(tmp_path):
+    path = tmp_path / "box.ply"
+    path.write_bytes(trimesh.creation.box().export(file_type="ply"))
+    first = load_mesh(path)
+    assert load_mesh(path) is first
+    assert not first.positions.flags.writeable
+    os.utime(path, ns=(0, path.stat().st_mtime_ns + 10**9))
+    assert load_mesh(path) is not first
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(SceneError) as error:
+        load_mesh(tmp_path / "nothing.ply")
+    assert error.value.field == "mesh" and "nothing.ply" in error.value.source
+
+
+@pytest.mark.parametrize("name, content", [
+    ("garbage.ply", b"ply\nthis is not a mesh\x00\xff"),
+    ("garbage.stl", b"\x00\x01\x02"),
+    ("garbage.xyzzy", b"what format?"),
+    ("points.obj", b"v 0 0 0\nv 1 0 0\n"),
+])
+def test_unreadable_or_empty_file(tmp_path, name, content):
+    path = tmp_path / name
+    path.write_bytes(content)
+    with pytest.raises(SceneError) as error:
+        load_mesh(path)
+    assert error.value.field == "mesh" and error.value.source == str(path.resolve())
+
+
+def test_obj_without_normals_gets_smooth_normals(tmp_path):
+    path = tmp_path / "ball.obj"
+    path.write_text(trimesh.creation.icosphere(2).export(file_type="obj", include_normals=False))
+    assert "vn " not in path.read_text()
+    mesh = load_mesh(path)
+    assert np.allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-6)
+    radial = mesh.positions / np.linalg.norm(mesh.positions, axis=1, keepdims=True)
+    assert np.einsum("ij,ij->i", mesh.normals, radial).min() > 0.99
+
+
+def test_file_normals_win_and_are_made_unit(tmp_path):
+    box = trimesh.creation.box()
+    normals = np.tile([0.0, 0.0, 2.0], (len(box.vertices), 1))  # odd on purpose, not unit
+    path = tmp_path / "box.obj"
+    path.write_text(trimesh.Trimesh(box.vertices, box.faces, vertex_normals=normals,
+                                    process=False).export(file_type="obj"))
+    assert np.array_equal(load_mesh(path).normals, np.tile([0, 0, 1], (len(box.vertices), 1)))
+
+
+def test_scene_transforms_turn_file_normals(tmp_path):
+    rotate = trimesh.transformations.rotation_matrix(np.pi / 2, [0, 0, 1])  # +x -> +y
+    scene = trimesh.Scene()
+    for shift in (-2.0, 2.0):
+        plane = trimesh.Trimesh([[0, -1, -1], [0, 1, -1], [0, 1, 1]], [[0, 1, 2]],
+                                vertex_normals=np.tile([1.0, 0, 0], (3, 1)), process=False)
+        scene.add_geometry(plane, transform=trimesh.transformations.translation_matrix(
+            [0, 0, shift]) @ rotate)
+    path = tmp_path / "planes.glb"
+    path.write_bytes(scene.export(file_type="glb"))
+    mesh = load_mesh(path)
+    assert len(mesh.faces) == 2
+    assert np.allclose(mesh.normals, [0, 1, 0], atol=1e-6)
+    assert np.allclose(np.sort(np.unique(mesh.positions[:, 2])), [-3, -1, 1, 3])
