@@ -1,0 +1,66 @@
+// The lecture's sum over the lights, shared by the flat, Gouraud and Phong programs:
+//   I = k_a I_a + Σ_l f_radatten f_angatten [k_d I_l (N·L) + k_s I_l S_l]
+#include "lighting.glsl"
+#include "illumination_pars.glsl"
+
+// One light's bracket, scaled by its attenuation: f [k_d I_l (N·L) + k_s I_l S_l]
+vec3 light_term(vec3 L, float f, vec3 Il, vec3 N, vec3 V) {
+    float NoL = dot(N, L);
+    vec3 I = vec3(0.0);
+#if STAGE_DIFFUSE
+    I += diffuse(u_kd, Il, NoL);
+#endif
+#if STAGE_SPECULAR && SPECULAR_BLINN
+    I += specular_blinn(u_ks, Il, NoL, dot(N, halfway_H(L, V)), u_ns);
+#elif STAGE_SPECULAR
+    I += specular_phong(u_ks, Il, NoL, dot(V, reflection_R(N, L)), u_ns);
+#endif
+    return f * I;
+}
+
+// f_radatten of a light at `position`, and L, the unit vector from P toward it
+float toward(vec3 position, vec3 attenuation, vec3 P, out vec3 L) {
+    vec3 to_light = position - P;
+    float d = length(to_light);
+    L = to_light / d;
+#if STAGE_RADIAL
+    return f_radatten(d, attenuation);
+#else
+    return 1.0;
+#endif
+}
+
+// The intensity at eye-space point P with unit normal N.
+vec3 illuminate(vec3 P, vec3 N) {
+    vec3 I = vec3(0.0);
+#if STAGE_AMBIENT
+    I += ambient(u_ka, u_Ia);
+#endif
+#if VIEWER_INFINITE
+    vec3 V = vec3(0.0, 0.0, 1.0);   // the lecture's fixed viewer
+#else
+    vec3 V = normalize(-P);         // local viewer: toward the eye at the origin
+#endif
+    vec3 L;
+#if NUM_POINT_LIGHTS > 0
+    for (int i = 0; i < NUM_POINT_LIGHTS; ++i) {
+        float f = toward(u_point_position[i], u_point_attenuation[i], P, L);
+        I += light_term(L, f, u_point_intensity[i], N, V);
+    }
+#endif
+#if NUM_DIRECTIONAL_LIGHTS > 0
+    for (int i = 0; i < NUM_DIRECTIONAL_LIGHTS; ++i) {
+        L = -u_directional_direction[i];   // infinitely distant: f_radatten = 1
+        I += light_term(L, 1.0, u_directional_intensity[i], N, V);
+    }
+#endif
+#if NUM_SPOT_LIGHTS > 0
+    for (int i = 0; i < NUM_SPOT_LIGHTS; ++i) {
+        float f = toward(u_spot_position[i], u_spot_attenuation[i], P, L);
+        // V_obj = −L runs from the light to the surface point
+        f *= f_angatten(dot(-L, u_spot_direction[i]), u_spot_cos_cutoff[i], u_spot_exponent[i]);
+        I += light_term(L, f, u_spot_intensity[i], N, V);
+    }
+#endif
+    return I;
+}
