@@ -1,0 +1,143 @@
+"""What a scene calls for: one hashable value that decides a program variant.
+
+`Features.from_scene` keeps only the effects that change the image: a stage that is switched
+off, or that the scene gives nothing to do (no spotlight, k_s = 0 everywhere, every
+attenuation [1, 0, 0]), compiles no code. The same value gives the `#define`s and is the key
+of the program cache, so no flag is listed in more than one place.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+from .errors import UserError
+from .scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS, Light, Scene
+
+NO_ATTENUATION = (1.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Features:
+    shading: str                # flat | gouraud | phong: which program
+    ambient: bool
+    diffuse: bool
+    specular: str | None        # phong | blinn, or None: no specular code
+    viewer: str | None          # local | infinite, or None: nothing uses V
+    radial: bool
+    angular: bool
+    num_point_lights: int       # with `angular` off, spotlights are counted here
+    num_directional_lights: int
+    num_spot_lights: int
+    transparency: bool = False  # issue 5
+    refraction: bool = False
+
+    @classmethod
+    def from_scene(cls, scene: Scene, stages=None, shading=None, specular=None,
+                   viewer=None) -> "Features":
+        return decide(scene, stages, shading, specular, viewer)[0]
+
+    def defines(self) -> dict[str, int]:
+        """Every name the shaders test, always present: 0/1 or a count (a 0 is never dropped)."""
+        return {name: rule(self) for name, rule in _DEFINES.items()}
+
+    def light_groups(self, scene: Scene) -> dict[str, list[Light]]:
+        """The scene's lights in the uniform arrays of this variant: point, directional, spot."""
+        groups: dict[str, list[Light]] = {kind: [] for kind in LIGHT_TYPES}
+        if self.num_point_lights + self.num_directional_lights + self.num_spot_lights:
+            for light in _shining(scene):
+                kind = "point" if light.type == "spot" and not self.angular else light.type
+                groups[kind].append(light)
+        return groups
+
+    def describe(self) -> str:
+        return ", ".join(f"{f.name}={getattr(self, f.name)}" for f in fields(self))
+
+
+_DEFINES = {
+    "STAGE_AMBIENT": lambda f: int(f.ambient),
+    "STAGE_DIFFUSE": lambda f: int(f.diffuse),
+    "STAGE_SPECULAR": lambda f: int(f.specular is not None),
+    "SPECULAR_BLINN": lambda f: int(f.specular == "blinn"),
+    "VIEWER_INFINITE": lambda f: int(f.viewer == "infinite"),
+    "STAGE_RADIAL": lambda f: int(f.radial),
+    "STAGE_ANGULAR": lambda f: int(f.angular),
+    "NUM_POINT_LIGHTS": lambda f: f.num_point_lights,
+    "NUM_DIRECTIONAL_LIGHTS": lambda f: f.num_directional_lights,
+    "NUM_SPOT_LIGHTS": lambda f: f.num_spot_lights,
+}
+DEFINE_NAMES = frozenset(_DEFINES)  # the program builder rejects any other name
+
+
+def parse_stages(text: str) -> tuple[str, ...]:
+    """`ambient,diffuse` → a tuple in lecture order; an unknown name is a UserError."""
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    for name in names:
+        if name not in STAGES:
+            raise UserError(f"--stages: unknown stage {name!r}; allowed: {', '.join(STAGES)}")
+    return tuple(stage for stage in STAGES if stage in names)
+
+
+def _shining(scene: Scene) -> list[Light]:
+    return [light for light in scene.lights if max(light.intensity) > 0.0]
+
+
+def _choice(value, allowed, what):
+    if value not in allowed:
+        raise UserError(f"{what}: {value!r} is not one of {', '.join(allowed)}")
+    return value
+
+
+def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
+    """The Features for this scene and these choices, and one line of reasons per decision.
+
+    Choices left as None come from the scene's [render] table; stages default to all.
+    """
+    settings = scene.render
+    shading = _choice(shading or settings.shading, SHADINGS, "shading")
+    model = _choice(specular or settings.specular, SPECULAR_MODELS, "specular")
+    viewer = _choice(viewer or settings.viewer, VIEWERS, "viewer")
+    stages = set(stages if stages is not None else (settings.stages or STAGES))
+    materials = [scene.materials[obj.material] for obj in scene.objects]
+    lights = _shining(scene)
+    spots = [light for light in lights if light.type == "spot"]
+    positional = [light for light in lights if light.type != "directional"]
+    why: list[str] = [f"shading={shading}: the {shading} program"]
+
+    def stage(name: str, needed: bool, reason_off: str) -> bool:
+        if name not in stages:
+            why.append(f"{name}: off (not in the chosen stages)")
+            return False
+        if not needed:
+            why.append(f"{name}: not compiled ({reason_off})")
+            return False
+        why.append(f"{name}: on")
+        return True
+
+    ambient = stage("ambient", any(max(m.ka) > 0 for m in materials) and max(scene.ambient) > 0,
+                    "k_a = 0 on every object or I_a = 0")
+    diffuse = stage("diffuse", bool(lights) and any(max(m.kd) > 0 for m in materials),
+                    "no light shines or k_d = 0 on every object")
+    has_specular = stage("specular", bool(lights) and any(max(m.ks) > 0 for m in materials),
+                         "no light shines or k_s = 0 on every object")
+    lit = diffuse or has_specular
+    radial = stage("radial", lit and any(l.attenuation != NO_ATTENUATION for l in positional),
+                   "no lit point or spot light has attenuation other than [1, 0, 0]")
+    angular = stage("angular", lit and bool(spots), "the scene has no lit spotlight")
+    if has_specular:
+        why.append(f"specular model={model}, viewer={viewer}")
+    else:
+        why.append("viewer: not compiled (only the specular term uses V)")
+    for name in ("transparency", "refraction"):
+        stage(name, False, "not implemented yet: every surface renders opaque")
+
+    count = {kind: sum(l.type == kind for l in lights) if lit else 0 for kind in LIGHT_TYPES}
+    if not angular:
+        count["point"] += count["spot"]
+        count["spot"] = 0
+        if lit and spots:
+            why.append("spotlights light like point lights (angular is off)")
+    why.append(f"lights compiled: {count['point']} point, {count['directional']} directional, "
+               f"{count['spot']} spot")
+    features = Features(shading, ambient, diffuse, model if has_specular else None,
+                        viewer if has_specular else None, radial, angular,
+                        count["point"], count["directional"], count["spot"])
+    return features, why
