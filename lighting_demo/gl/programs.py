@@ -1,0 +1,123 @@
+"""GLSL program variants: the preamble built from Features, the chunks from shaders/, a cache.
+
+A variant's source is `#version 330 core`, one `#define` per Features name, then the stage's
+file with its `#include "chunk"` lines replaced by the chunks (each once). `#line 1 N` before
+each chunk makes the compiler's messages point at the right file, which `ShaderError` names.
+"""
+from __future__ import annotations
+
+import re
+from collections import OrderedDict
+from functools import lru_cache
+from importlib.resources import files
+
+import moderngl
+
+from ..features import DEFINE_NAMES, Features
+
+VERSION = "#version 330 core"
+# Which files make each program; stages absent from a program are None.
+PROGRAMS = {
+    "phong": ("phong.vert", None, "phong.frag"),
+    "gouraud": ("gouraud.vert", None, "gouraud.frag"),
+    "flat": ("flat.vert", "flat.geom", "flat.frag"),
+    "passthrough": ("passthrough.vert", None, "passthrough.frag"),
+}
+_INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
+
+
+class ShaderError(RuntimeError):
+    """A GLSL compile or link error, with file names in place of source-string numbers."""
+
+
+@lru_cache(maxsize=None)
+def chunk(name: str) -> str:
+    """The text of one file of shaders/ (installed as the package lighting_demo.shaders)."""
+    return files("lighting_demo.shaders").joinpath(name).read_text(encoding="utf-8")
+
+
+def expand(name: str) -> tuple[str, list[str]]:
+    """A file with its includes spliced in (each once), and the file of each source number."""
+    names: list[str] = []
+
+    def splice(current: str) -> str:
+        names.append(current)
+        number = len(names) - 1
+        out = [f"#line 1 {number}"]
+        for line_number, line in enumerate(chunk(current).splitlines(), start=1):
+            included = _INCLUDE.match(line)
+            if not included:
+                out.append(line)
+                continue
+            if included.group(1) not in names:
+                out.append(splice(included.group(1)))
+            out.append(f"#line {line_number + 1} {number}")
+        return "\n".join(out)
+
+    return splice(name), names
+
+
+def preamble(defines: dict[str, int]) -> str:
+    unknown = sorted(set(defines) - DEFINE_NAMES)
+    if unknown:  # a misspelt name would silently select the wrong code
+        raise ValueError(f"unknown shader defines: {', '.join(unknown)}")
+    return "\n".join([VERSION] + [f"#define {name} {value}" for name, value in defines.items()])
+
+
+def program_source(program: str, defines: dict[str, int]) -> dict[str, tuple[str, list[str]]]:
+    """{'vertex_shader': (source, file names), ...} for moderngl's ctx.program."""
+    head = preamble(defines)
+    sources = {}
+    for stage, name in zip(("vertex_shader", "geometry_shader", "fragment_shader"),
+                           PROGRAMS[program]):
+        if name is not None:
+            body, names = expand(name)
+            sources[stage] = (head + "\n" + body, names)
+    return sources
+
+
+def build(ctx: moderngl.Context, program: str, defines: dict[str, int]) -> moderngl.Program:
+    sources = program_source(program, defines)
+    try:
+        return ctx.program(**{stage: text for stage, (text, _) in sources.items()})
+    except moderngl.Error as exc:
+        raise ShaderError(f"{program} program failed to build:\n" + _name_files(str(exc), sources)) from None
+
+
+def _name_files(message: str, sources) -> str:
+    """Mesa writes `N:line(col)`; put the chunk's file name in place of the number N."""
+    names = next((names for stage, (_, names) in sources.items() if stage in message),
+                 next(iter(sources.values()))[1])
+    return re.sub(r"(?m)^(\d+):(\d+)",
+                  lambda m: f"{names[int(m[1])] if int(m[1]) < len(names) else m[1]}:{m[2]}", message)
+
+
+class ProgramCache:
+    """Program variants keyed by Features, least recently used released beyond `capacity`."""
+
+    def __init__(self, ctx: moderngl.Context, capacity: int = 32):
+        self.ctx, self.capacity = ctx, capacity
+        self._programs: OrderedDict[Features, moderngl.Program] = OrderedDict()
+        self.builds = 0  # how many variants were compiled (the cache's misses)
+
+    def get(self, features: Features) -> tuple[moderngl.Program, Features | None]:
+        """The variant for `features`, and the Features of a variant evicted to make room."""
+        if features in self._programs:
+            self._programs.move_to_end(features)
+            return self._programs[features], None
+        program = build(self.ctx, features.shading, features.defines())
+        self.builds += 1
+        self._programs[features] = program
+        evicted = None
+        if len(self._programs) > self.capacity:
+            evicted, old = self._programs.popitem(last=False)
+            old.release()
+        return program, evicted
+
+    def __len__(self) -> int:
+        return len(self._programs)
+
+    def release(self) -> None:
+        for program in self._programs.values():
+            program.release()
+        self._programs.clear()

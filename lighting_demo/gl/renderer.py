@@ -1,0 +1,180 @@
+"""The GPU path: a scene and its Features → a float32 (H, W, 3) image, read from RGBA32F.
+
+Lights, camera and objects are put in eye space on the CPU (float64); the program variant
+for the Features lights them; the image is read back unclamped with row 0 at the top.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from ..errors import UserError
+from ..features import Features
+from ..models import load_mesh
+from ..scene import Scene
+from .context import create_context
+from .programs import ProgramCache, build
+from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspective
+
+_ATTRIBUTES = ("in_position", "in_normal")  # interleaved 3f position, 3f normal
+
+
+class Renderer:
+    """`with Renderer(512, 512) as r: image = r.render(scene, shading="phong")`."""
+
+    def __init__(self, width: int = 512, height: int = 512, *, msaa: int = 0,
+                 backend: str | None = None):
+        self.gl = create_context(backend)
+        self.ctx = ctx = self.gl.ctx
+        limit = min(ctx.info["GL_MAX_RENDERBUFFER_SIZE"], ctx.info["GL_MAX_VIEWPORT_DIMS"][0],
+                    ctx.info["GL_MAX_VIEWPORT_DIMS"][1])
+        if not (1 <= width <= limit and 1 <= height <= limit):
+            self.release()
+            raise UserError(f"size {width}x{height}: each side must be in [1, {limit}] on "
+                            f"{self.gl.renderer}")
+        if msaa < 0 or msaa > ctx.max_samples or msaa == 1:
+            self.release()
+            raise UserError(f"--msaa {msaa}: allowed 0 (off) or 2..{ctx.max_samples}")
+        self.width, self.height, self.msaa = width, height, msaa
+        self.programs = ProgramCache(ctx)
+        self._meshes: dict[Path, tuple[moderngl.Buffer, moderngl.Buffer]] = {}
+        self._vertex_arrays: dict[tuple[object, Path], moderngl.VertexArray] = {}
+        self._passthrough: moderngl.Program | None = None
+        size = (width, height)
+        self._resolved = ctx.framebuffer(ctx.renderbuffer(size, 4, dtype="f4"),
+                                         ctx.depth_renderbuffer(size))
+        self._target = self._resolved if not msaa else ctx.framebuffer(
+            ctx.renderbuffer(size, 4, samples=msaa, dtype="f4"),
+            ctx.depth_renderbuffer(size, samples=msaa))
+
+    @property
+    def backend(self) -> str:
+        return self.gl.backend
+
+    # -- the public renders ---------------------------------------------------------------
+
+    def render(self, scene: Scene, *, shading=None, specular=None, viewer=None,
+               stages=None) -> np.ndarray:
+        """The lecture's lighting of `scene` with these choices (None: the scene's own)."""
+        return self.render_features(scene, Features.from_scene(scene, stages, shading,
+                                                               specular, viewer))
+
+    def render_features(self, scene: Scene, features: Features) -> np.ndarray:
+        program, evicted = self.programs.get(features)
+        if evicted is not None:
+            self._forget_vertex_arrays(evicted)
+        view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
+        _set(program, "u_Ia", scene.ambient)
+        _set_lights(program, features.light_groups(scene), view)
+        return self._draw(scene, program, features, view, per_object=_set_material)
+
+    def render_passthrough(self, scene: Scene) -> np.ndarray:
+        """The same meshes, transforms and readback with no lighting: the speed baseline."""
+        if self._passthrough is None:
+            self._passthrough = build(self.ctx, "passthrough", {})
+        view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
+        return self._draw(scene, self._passthrough, "passthrough", view,
+                          per_object=lambda program, material: None)
+
+    # -- drawing --------------------------------------------------------------------------
+
+    def _draw(self, scene: Scene, program, key, view, per_object) -> np.ndarray:
+        camera = scene.camera
+        projection = perspective(camera.fov_y, self.width / self.height, camera.near, camera.far)
+        _set_matrix(program, "u_projection", projection)
+        self._target.use()
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.clear(*scene.render.background, 1.0, depth=1.0)
+        for obj in scene.objects:
+            modelview = view @ model_matrix(obj.translate, obj.rotate, obj.scale)
+            _set_matrix(program, "u_modelview", modelview)
+            _set_matrix(program, "u_normal_matrix", normal_matrix(modelview))
+            per_object(program, scene.materials[obj.material])
+            self._vertex_array(program, key, obj.mesh_path).render(moderngl.TRIANGLES)
+        return self._read()
+
+    def _read(self) -> np.ndarray:
+        if self._target is not self._resolved:  # a multisampled target cannot be read
+            self.ctx.copy_framebuffer(self._resolved, self._target)
+        data = self._resolved.read(components=4, dtype="f4")
+        rgba = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width, 4)
+        return np.ascontiguousarray(rgba[::-1, :, :3])  # GL's row 0 is the bottom
+
+    def _vertex_array(self, program, key, path: Path) -> moderngl.VertexArray:
+        if (key, path) not in self._vertex_arrays:
+            vertices, indices = self._mesh_buffers(path)
+            # attributes a program does not read are optimised out: skip them as padding
+            layout = " ".join("3f" if name in program else "3x4" for name in _ATTRIBUTES)
+            used = [name for name in _ATTRIBUTES if name in program]
+            self._vertex_arrays[key, path] = self.ctx.vertex_array(
+                program, [(vertices, layout, *used)], indices)
+        return self._vertex_arrays[key, path]
+
+    def _mesh_buffers(self, path: Path):
+        if path not in self._meshes:
+            mesh = load_mesh(path)
+            interleaved = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
+            self._meshes[path] = (self.ctx.buffer(interleaved.tobytes()),
+                                  self.ctx.buffer(mesh.faces.astype(np.uint32).tobytes()))
+        return self._meshes[path]
+
+    def _forget_vertex_arrays(self, key) -> None:
+        for cached in [k for k in self._vertex_arrays if k[0] == key]:
+            self._vertex_arrays.pop(cached).release()
+
+    # -- lifetime -------------------------------------------------------------------------
+
+    def release(self) -> None:
+        if self.gl.ctx is not None:
+            self.gl.release()  # releases every GL object the context made
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+def _set(program: moderngl.Program, name: str, value) -> None:
+    """Write a uniform the variant uses; the compiler drops those the variant does not read."""
+    if name in program:
+        program[name].write(np.asarray(value, dtype=np.float32).tobytes())
+
+
+def _set_matrix(program: moderngl.Program, name: str, matrix: np.ndarray) -> None:
+    if name in program:
+        program[name].write(gl_matrix(matrix))
+
+
+def _set_material(program: moderngl.Program, material) -> None:
+    for name in ("ka", "kd", "ks", "ns"):
+        _set(program, f"u_{name}", getattr(material, name))
+
+
+def _set_lights(program: moderngl.Program, groups, view: np.ndarray) -> None:
+    """Each group's uniform arrays, positions and directions turned into eye space."""
+    rotation = view[:3, :3]
+
+    def eye_point(p):
+        return rotation @ np.asarray(p) + view[:3, 3]
+
+    def eye_direction(d):
+        d = rotation @ np.asarray(d)
+        return d / np.linalg.norm(d)
+
+    columns = {
+        "position": lambda l: eye_point(l.position),
+        "direction": lambda l: eye_direction(l.direction),
+        "intensity": lambda l: l.intensity,
+        "attenuation": lambda l: l.attenuation,
+        "cos_cutoff": lambda l: np.cos(np.radians(l.cutoff)),
+        "exponent": lambda l: l.exponent,
+    }
+    for kind, lights in groups.items():
+        if lights:
+            for column, value in columns.items():
+                name = f"u_{kind}_{column}"
+                if name in program:  # a point light has no direction, etc.
+                    _set(program, name, [value(light) for light in lights])

@@ -1,0 +1,45 @@
+"""Writing renders: PNG (clamped to [0, 1], 8 bits, no gamma) and .npy (the float32 array).
+
+Every file is written beside its destination under a temporary name and renamed into place,
+so an interrupted run leaves the previous file whole.
+"""
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+
+def to_8bit(image: np.ndarray) -> np.ndarray:
+    """Linear intensities → 8-bit values: clamp to [0, 1], scale by 255, round to nearest."""
+    return np.rint(np.clip(image, 0.0, 1.0) * 255.0).astype(np.uint8)
+
+
+def png_bytes(image: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    Image.fromarray(to_8bit(image), mode="RGB").save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def npy_bytes(image: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, np.asarray(image, dtype=np.float32))
+    return buffer.getvalue()
+
+
+def write_atomically(path: str | os.PathLike, data: bytes) -> Path:
+    """Write `data` to `path` through a temporary file in the same folder and a rename."""
+    path = Path(path)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as file:
+            file.write(data)
+        os.replace(temporary, path)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+    return path
