@@ -6,8 +6,15 @@ A scene is immutable once loaded; nothing downstream re-validates it.
 """
 from __future__ import annotations
 
+import difflib
+import importlib.resources
+import json
+import math
+import re
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Callable
 
 from .errors import SceneError
 
@@ -83,3 +90,430 @@ class Scene:
     materials: dict[str, Material] = field(default_factory=dict)
     objects: tuple[SceneObject, ...] = ()
     source: str = "<scene>"                  # the file it came from, for messages
+
+
+# --------------------------------------------------------------------------------------------
+# Loading and validation.
+#
+# Each key of the file is read by a small typed reader (_number, _integer, _triple, _choice,
+# _string, _stages) listed declaratively per section in the _RENDER, _CAMERA, ... tables below.
+# A reader takes (value, field) and returns the stored value or raises _Invalid(field, message);
+# parse_scene turns that into one SceneError naming the file. Checks that relate two keys
+# (far > near, a light's type and its keys, an object's material) follow the per-key reads.
+# --------------------------------------------------------------------------------------------
+
+Reader = Callable[[Any, str], Any]  # (value from the file, its field name) -> stored value
+
+
+class _Invalid(Exception):
+    """One bad field, before we know the file name; parse_scene turns it into a SceneError."""
+
+    def __init__(self, field: str, message: str):
+        super().__init__(field, message)
+        self.field, self.message = field, message
+
+
+@dataclass(frozen=True)
+class _Range:
+    """An interval of allowed numbers; str() gives the words an error message uses."""
+    lo: float = -math.inf
+    hi: float = math.inf
+    lo_open: bool = False
+    hi_open: bool = False
+
+    def __contains__(self, x: float) -> bool:
+        above = x > self.lo if self.lo_open else x >= self.lo
+        below = x < self.hi if self.hi_open else x <= self.hi
+        return above and below
+
+    def __str__(self) -> str:
+        if self.hi == math.inf:
+            return f"{'>' if self.lo_open else '>='} {self.lo:g}"
+        return (f"in {'(' if self.lo_open else '['}{self.lo:g}, "
+                f"{self.hi:g}{')' if self.hi_open else ']'}")
+
+
+ANY = _Range()                          # any finite number (only for _triple's default)
+NON_NEGATIVE = _Range(0.0)              # >= 0
+POSITIVE = _Range(0.0, lo_open=True)    # > 0
+UNIT = _Range(0.0, 1.0)                 # in [0, 1]
+
+
+def _show(value: Any) -> str:
+    """A value as it would be written in TOML, for 'got ...' in messages."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_show(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "a table"
+    return str(value)
+
+
+def _suggest(word: str, options) -> str:
+    """'; did you mean 'x'?' for the nearest option, or '' if none is close."""
+    close = difflib.get_close_matches(word, list(options), n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def _join(parent: str, key: str) -> str:
+    """The dotted path of key inside parent, quoting keys that are not TOML bare keys."""
+    if not re.fullmatch(r"[A-Za-z0-9_-]+", key):
+        key = json.dumps(key, ensure_ascii=False)
+    return f"{parent}.{key}" if parent else key
+
+
+def _finite(value: Any, field: str, expected: str, shown: Any) -> float:
+    """A finite float from an int or float (never a bool); `shown` is what 'got' quotes."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _Invalid(field, f"must be {expected}, got {_show(shown)}")
+    try:
+        x = float(value)
+    except OverflowError:  # a TOML integer too large for a float
+        x = math.inf
+    if not math.isfinite(x):
+        raise _Invalid(field, f"must be finite, got {_show(shown)}")
+    return x
+
+
+# --- the readers ----------------------------------------------------------------------------
+
+def _number(allowed: _Range) -> Reader:
+    """A finite number (int or float, not bool) in `allowed`, stored as a float."""
+    def read(value, field):
+        x = _finite(value, field, f"a number {allowed}", value)
+        if x not in allowed:
+            raise _Invalid(field, f"must be {allowed}, got {_show(value)}")
+        return x
+    return read
+
+
+def _integer(allowed: _Range) -> Reader:
+    """An integer (not a float such as 512.0, not a bool) in `allowed`."""
+    def read(value, field):
+        if isinstance(value, bool) or not isinstance(value, int) or value not in allowed:
+            raise _Invalid(field, f"must be an integer {allowed}, got {_show(value)}")
+        return value
+    return read
+
+
+def _triple(shape: str = "[x, y, z]", allowed: _Range = ANY, *, scalar: bool = False,
+            nonzero: bool = False, normalise: bool = False) -> Reader:
+    """Three finite numbers, each in `allowed`, stored as a tuple of 3 floats.
+
+    scalar: a single number also does and means that value three times.
+    nonzero: the zero vector is refused; normalise: it is stored as a unit vector.
+    """
+    expected = f"a number or {shape}" if scalar else f"{shape} (3 numbers)"
+
+    def read(value, field):
+        if isinstance(value, list) and len(value) == 3:
+            items = value
+        elif scalar and not isinstance(value, list):
+            items = [value] * 3
+        else:
+            raise _Invalid(field, f"must be {expected}, got {_show(value)}")
+        v = tuple(_finite(x, field, expected, value) for x in items)
+        if any(x not in allowed for x in v):
+            raise _Invalid(field, f"each value must be {allowed}, got {_show(value)}")
+        length = math.hypot(*v)
+        if nonzero and length == 0.0:
+            raise _Invalid(field, f"must not be the zero vector, got {_show(value)}")
+        return tuple(x / length for x in v) if normalise else v
+    return read
+
+
+def _rgb(allowed: _Range) -> Reader:
+    """A colour-like quantity: a number (grey) or [r, g, b], each channel in `allowed`."""
+    return _triple("[r, g, b]", allowed, scalar=True)
+
+
+def _choice(options: tuple[str, ...]) -> Reader:
+    """One of `options`, suggesting the nearest on a typo."""
+    def read(value, field):
+        if value not in options or not isinstance(value, str):
+            hint = _suggest(value, options) if isinstance(value, str) else ""
+            raise _Invalid(field, f"must be one of {', '.join(options)}; "
+                                  f"got {_show(value)}{hint}")
+        return value
+    return read
+
+
+def _string(what: str) -> Reader:
+    """A non-empty string; `what` says what it names, for the message."""
+    def read(value, field):
+        if not isinstance(value, str) or not value:
+            raise _Invalid(field, f"must be {what} (a non-empty string), got {_show(value)}")
+        return value
+    return read
+
+
+def _stages(value, field) -> tuple[str, ...]:
+    """A list of stage names without repeats, stored in the lecture's order (STAGES)."""
+    if not isinstance(value, list):
+        raise _Invalid(field, f"must be a list of stage names from {', '.join(STAGES)}, "
+                              f"got {_show(value)}")
+    name = _choice(STAGES)
+    seen = [name(v, field) for v in value]
+    for s in seen:
+        if seen.count(s) > 1:
+            raise _Invalid(field, f"lists '{s}' twice; each of {', '.join(STAGES)} at most once")
+    return tuple(s for s in STAGES if s in seen)
+
+
+# --- tables ---------------------------------------------------------------------------------
+
+def _as_table(value, field: str) -> dict:
+    if not isinstance(value, dict):
+        raise _Invalid(field or "<top level>",
+                       f"must be a table{f' ([{field}])' if field else ''}, got {_show(value)}")
+    return value
+
+
+def _check_keys(table: dict, field: str, spec: dict[str, Reader]) -> None:
+    for key in table:
+        if key not in spec:
+            hint = _suggest(key, spec) or f"; valid keys: {', '.join(spec)}"
+            raise _Invalid(_join(field, key), f"unknown key '{key}'{hint}")
+
+
+def _table(value, field: str, spec: dict[str, Reader], required=()) -> dict[str, Any]:
+    """Check a table's keys against `spec` and read each key present: {key: stored value}."""
+    table = _as_table(value, field)
+    _check_keys(table, field, spec)
+    for key in required:
+        if key not in table:
+            raise _Invalid(_join(field, key), "is required but missing")
+    return {key: spec[key](v, _join(field, key)) for key, v in table.items()}
+
+
+def _section(spec: dict[str, Reader], make: Callable = dict, required=()) -> Reader:
+    """A reader for a whole table: make(**its keys), e.g. a dataclass with those fields."""
+    return lambda value, field: make(**_table(value, field, spec, required))
+
+
+def _array_of(item: Reader) -> Reader:
+    """An array of tables, [[name]] in the file: a tuple of item(table, 'name[i]')."""
+    def read(value, field):
+        if not isinstance(value, list):
+            raise _Invalid(field, f"must be an array of tables: write [[{field}]] for each one, "
+                                  f"not [{field}]")
+        return tuple(item(v, f"{field}[{i}]") for i, v in enumerate(value))
+    return read
+
+
+# --- the sections ---------------------------------------------------------------------------
+
+_RENDER = {
+    "width": _integer(_Range(1, 16384)),
+    "height": _integer(_Range(1, 16384)),
+    "shading": _choice(SHADINGS),
+    "specular": _choice(SPECULAR_MODELS),
+    "viewer": _choice(VIEWERS),
+    "background": _rgb(NON_NEGATIVE),
+    "stages": _stages,
+}
+
+_CAMERA = {
+    "eye": _triple(),
+    "target": _triple(),
+    "up": _triple(nonzero=True),
+    "fov_y": _number(_Range(0.0, 180.0, lo_open=True, hi_open=True)),
+    "near": _number(POSITIVE),
+    "far": _number(POSITIVE),
+}
+
+_LIGHT = {
+    "type": _choice(LIGHT_TYPES),
+    "intensity": _rgb(NON_NEGATIVE),
+    "position": _triple(),
+    "direction": _triple(nonzero=True, normalise=True),
+    "attenuation": _triple("[a0, a1, a2]", NON_NEGATIVE),
+    "cutoff": _number(_Range(0.0, 90.0, lo_open=True)),
+    "exponent": _number(NON_NEGATIVE),
+}
+
+_NO_CONE = "only a spot light has a cone"
+_DISTANT = "it is infinitely distant: f_radatten = 1"
+# type: (keys it needs, {key it cannot have: why})
+_LIGHT_RULES = {
+    "point": (("position",), {"direction": "it shines every way; use type = \"spot\" for a cone",
+                              "cutoff": _NO_CONE, "exponent": _NO_CONE}),
+    "directional": (("direction",), {"position": _DISTANT, "attenuation": _DISTANT,
+                                     "cutoff": _NO_CONE, "exponent": _NO_CONE}),
+    "spot": (("position", "direction"), {}),
+}
+
+_MATERIAL = {
+    "ka": _rgb(UNIT),
+    "kd": _rgb(UNIT),
+    "ks": _rgb(UNIT),
+    "ns": _number(NON_NEGATIVE),
+    "kt": _rgb(UNIT),
+    "eta": _number(POSITIVE),
+}
+
+_OBJECT = {
+    "mesh": _string("a bundled model name or a mesh file relative to the scene file"),
+    "material": _string("the name of a [material.NAME] table"),
+    "translate": _triple(),
+    "rotate": _triple("[rx, ry, rz]"),
+    "scale": _triple("[sx, sy, sz]", POSITIVE, scalar=True),
+}
+
+
+def _camera(value, field) -> Camera:
+    table = _as_table(value, field)
+    cam = _section(_CAMERA, Camera)(table, field)
+    if not cam.far > cam.near:
+        raise _Invalid(f"{field}.far" if "far" in table else f"{field}.near",
+                       f"far must be > near, got near = {cam.near:g}, far = {cam.far:g}")
+    view = tuple(t - e for t, e in zip(cam.target, cam.eye))
+    if math.hypot(*view) == 0.0:
+        raise _Invalid(f"{field}.target" if "target" in table else f"{field}.eye",
+                       f"eye and target must differ, both are {_show(list(cam.eye))}")
+    u, d = cam.up, view
+    cross = (u[1] * d[2] - u[2] * d[1], u[2] * d[0] - u[0] * d[2], u[0] * d[1] - u[1] * d[0])
+    if math.hypot(*cross) < 1e-6 * math.hypot(*u) * math.hypot(*d):
+        raise _Invalid(f"{field}.up", f"must not be parallel to the view direction "
+                                      f"target - eye = {_show(list(view))}")
+    return cam
+
+
+def _light(value, field) -> Light:
+    table = _as_table(value, field)
+    _check_keys(table, field, _LIGHT)
+    if "type" not in table:
+        raise _Invalid(f"{field}.type", f"is required: one of {', '.join(LIGHT_TYPES)}")
+    kind = _LIGHT["type"](table["type"], f"{field}.type")
+    needs, forbids = _LIGHT_RULES[kind]
+    for key in table:
+        if key in forbids:
+            raise _Invalid(f"{field}.{key}", f"a {kind} light cannot have '{key}' "
+                                             f"({forbids[key]})")
+    for key in needs:
+        if key not in table:
+            raise _Invalid(f"{field}.{key}", f"is required for a {kind} light")
+    light = Light(**_table(table, field, _LIGHT))
+    if not any(light.attenuation):
+        raise _Invalid(f"{field}.attenuation",
+                       "must not be all zero: a0 = a1 = a2 = 0 would make f_radatten = 1/0")
+    return light
+
+
+def _materials(value, field) -> dict[str, Material]:
+    """[material.NAME] tables: {NAME: Material(name=NAME, ...)}."""
+    if isinstance(value, list):
+        raise _Invalid(field, "must be named tables: write [material.NAME], not [[material]]")
+    table = _as_table(value, field)
+    materials = {}
+    for name, body in table.items():
+        where = _join(field, name)
+        if not isinstance(body, dict):
+            raise _Invalid(where, f"must be a table: write [{where}] with its keys "
+                                  f"({', '.join(_MATERIAL)}) below it; got {_show(body)}")
+        materials[name] = Material(name=name, **_table(body, where, _MATERIAL))
+    return materials
+
+
+_TOP = {
+    "ambient": _rgb(NON_NEGATIVE),
+    "render": _section(_RENDER, RenderSettings),
+    "camera": _camera,
+    "light": _array_of(_light),
+    "material": _materials,
+    "object": _array_of(_section(_OBJECT, required=("mesh", "material"))),
+}
+
+
+# --- meshes ---------------------------------------------------------------------------------
+
+MODEL_PACKAGE = "lighting_demo.model_files"  # the repository's models/ (see pyproject.toml)
+
+
+def bundled_models() -> dict[str, Path]:
+    """The meshes shipped in models/ (the package lighting_demo.model_files): {name: its .ply}."""
+    root = importlib.resources.files(MODEL_PACKAGE)
+    return {entry.name[:-4]: Path(str(entry)) for entry in root.iterdir()
+            if entry.name.endswith(".ply") and entry.is_file()}
+
+
+def resolve_mesh(name: str, base_dir: Path, source, field: str) -> Path:
+    """A bundled model's file if `name` is one, else `name` relative to base_dir (the scene
+    file's directory), which must be an existing file."""
+    bundled = bundled_models()
+    if name in bundled:
+        return bundled[name]
+    candidate = Path(base_dir) / name
+    if candidate.is_file():
+        return candidate.resolve()
+    names = ", ".join(sorted(bundled)) or "(none installed)"
+    raise SceneError(source, field,
+                     f"'{name}' is neither a bundled model ({names}) nor a file "
+                     f"(looked for {candidate}){_suggest(name, bundled)}")
+
+
+# --- the public functions -------------------------------------------------------------------
+
+def parse_scene(data: dict, source: str, base_dir: Path) -> Scene:
+    """Validate a scene as tomllib read it; mesh paths are resolved relative to base_dir.
+    `source` names the file in error messages (SceneError: "source: field: message")."""
+    source = str(source)
+    try:
+        top = _table(data, "", _TOP)
+    except _Invalid as e:
+        raise SceneError(source, e.field, e.message) from None
+    materials = top.get("material", {})
+    objects = []
+    for i, obj in enumerate(top.get("object", ())):
+        where = f"object[{i}]"
+        if obj["material"] not in materials:
+            defined = (f"defined: {', '.join(materials)}" if materials
+                       else "this file defines no [material.NAME]")
+            raise SceneError(source, f"{where}.material",
+                             f"no material '{obj['material']}' ({defined})"
+                             f"{_suggest(obj['material'], materials)}")
+        path = resolve_mesh(obj["mesh"], base_dir, source, f"{where}.mesh")
+        objects.append(SceneObject(mesh_path=path, **obj))
+    sections = {"ambient": "ambient", "render": "render", "camera": "camera", "light": "lights"}
+    return Scene(**{attr: top[key] for key, attr in sections.items() if key in top},
+                 materials=materials, objects=tuple(objects), source=source)
+
+
+_TOML_POSITION = re.compile(r"^(?P<what>.*) \(at line (?P<line>\d+), column (?P<col>\d+)\)$")
+
+
+def load_scene(path) -> Scene:
+    """Read and validate a scene file; every mistake is one SceneError naming file and field."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise SceneError(path, "<file>", "no such file") from None
+    except IsADirectoryError:
+        raise SceneError(path, "<file>", "is a directory, not a scene file") from None
+    except OSError as e:
+        raise SceneError(path, "<file>", f"cannot be read: {e.strerror or e}") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise SceneError(path, "<file>", f"is not UTF-8 text (byte {e.start})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        m = _TOML_POSITION.match(str(e))
+        where = f" at line {m['line']}, column {m['col']}" if m else ""
+        what = m["what"] if m else str(e)
+        raise SceneError(path, "<toml>", f"invalid TOML{where}: {what}") from None
+    return parse_scene(data, str(path), path.parent)
+
+
+def default_scene() -> Scene:
+    """The built-in scene, lighting_demo/scenes/default.toml: every stage of the lecture."""
+    resource = importlib.resources.files("lighting_demo.scenes") / "default.toml"
+    with importlib.resources.as_file(resource) as path:
+        return load_scene(path)
