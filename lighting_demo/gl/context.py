@@ -50,7 +50,11 @@ class OSMesaLoader:
         if not self._handle:
             raise RuntimeError("OSMesaCreateContextAttribs gave no 3.3 core context")
         self._buffer = (ctypes.c_ubyte * 4)()
-        if not lib.OSMesaMakeCurrent(self._handle, self._buffer, _GL_UNSIGNED_BYTE, 1, 1):
+        self.make_current()
+
+    def make_current(self) -> None:
+        _release_current_egl()  # else EGL, still "current", skips its next make-current
+        if not self._lib.OSMesaMakeCurrent(self._handle, self._buffer, _GL_UNSIGNED_BYTE, 1, 1):
             raise RuntimeError("OSMesaMakeCurrent failed")
 
     def load_opengl_function(self, name: str) -> int:
@@ -61,11 +65,24 @@ class OSMesaLoader:
             self._lib.OSMesaDestroyContext(self._handle)
             self._handle = None
 
-    def __enter__(self):
+    def __enter__(self):  # `with ctx:` in moderngl makes the context current through this
+        self.make_current()
         return self
 
     def __exit__(self, *exc) -> None:
         pass
+
+
+def _release_current_egl() -> None:
+    try:
+        egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
+    except OSError:
+        return  # no EGL on this machine: nothing can be current
+    egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
+    egl.eglGetCurrentContext.restype = ctypes.c_void_p
+    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+    if egl.eglGetCurrentContext():
+        egl.eglMakeCurrent(egl.eglGetCurrentDisplay(), None, None, None)
 
 
 class GLContext:

@@ -62,6 +62,10 @@ class Renderer:
                                                                specular, viewer))
 
     def render_features(self, scene: Scene, features: Features) -> np.ndarray:
+        with self.ctx:  # current on this thread, even when other contexts exist
+            return self._render_features(scene, features)
+
+    def _render_features(self, scene: Scene, features: Features) -> np.ndarray:
         program, evicted = self.programs.get(features)
         if evicted is not None:
             self._forget_vertex_arrays(evicted)
@@ -72,11 +76,12 @@ class Renderer:
 
     def render_passthrough(self, scene: Scene) -> np.ndarray:
         """The same meshes, transforms and readback with no lighting: the speed baseline."""
-        if self._passthrough is None:
-            self._passthrough = build(self.ctx, "passthrough", {})
-        view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
-        return self._draw(scene, self._passthrough, "passthrough", view,
-                          per_object=lambda program, material: None)
+        with self.ctx:
+            if self._passthrough is None:
+                self._passthrough = build(self.ctx, "passthrough", {})
+            view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
+            return self._draw(scene, self._passthrough, "passthrough", view,
+                              per_object=lambda program, material: None)
 
     # -- drawing --------------------------------------------------------------------------
 
@@ -128,6 +133,8 @@ class Renderer:
 
     def release(self) -> None:
         if self.gl.ctx is not None:
+            with self.ctx:
+                pass  # make it current so that its objects are freed in the right context
             self.gl.release()  # releases every GL object the context made
 
     def __enter__(self) -> "Renderer":
