@@ -1,0 +1,24 @@
+"""`lighting-demo render`: one scene, one stage set, to PNG and/or .npy."""
+from __future__ import annotations
+
+from ..features import decide
+from ..gl.renderer import Renderer
+from ..images import npy_bytes, png_bytes, write_atomically
+from ..scene import Scene
+
+
+def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specular=None,
+           viewer=None, stages=None, msaa=0, explain=False, say=print) -> None:
+    features, reasons = decide(scene, stages, shading, specular, viewer)
+    if explain:
+        say(f"features for {scene.source}:")
+        for reason in reasons:
+            say(f"  {reason}")
+    width, height = size or (scene.render.width, scene.render.height)
+    with Renderer(width, height, msaa=msaa) as renderer:
+        image = renderer.render_features(scene, features)
+    # encode both before writing either, so a failure leaves no output at all
+    outputs = [(path, encode(image)) for path, encode in ((png, png_bytes), (npy, npy_bytes)) if path]
+    for path, data in outputs:
+        write_atomically(path, data)
+        say(f"wrote {path} ({width}x{height}, {features.shading} shading)")

@@ -1,0 +1,97 @@
+"""The command line: argument parsing only; the work is in lighting_demo.apps."""
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+
+from .errors import UserError
+from .features import parse_stages
+from .scene import SHADINGS, SPECULAR_MODELS, VIEWERS, default_scene, load_scene
+
+PROG = "lighting-demo"
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(part) for part in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not WIDTHxHEIGHT, e.g. 512x512") from None
+    if not (1 <= width <= 16384 and 1 <= height <= 16384):
+        raise argparse.ArgumentTypeError(f"{text!r}: each side must be in [1, 16384]")
+    return width, height
+
+
+def _stages(text: str) -> tuple[str, ...]:
+    try:
+        return parse_stages(text)
+    except UserError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--stages: ")) from None
+
+
+def _scene(path):
+    return load_scene(path) if path else default_scene()
+
+
+def _render(args) -> None:
+    from .apps.render import render
+    png = args.output if args.output or args.npy else "render.png"
+    render(_scene(args.scene), png=png, npy=args.npy, size=args.size, shading=args.shading,
+           specular=args.specular, viewer=args.viewer, stages=args.stages, msaa=args.msaa,
+           explain=args.explain)
+
+
+def _info(args) -> None:
+    from .apps.info import info
+    info()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=PROG, description=(
+        "The lighting-model lecture rendered with OpenGL, one formula per switchable stage."))
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    info = commands.add_parser("info", help="the OpenGL backend, GL_RENDERER and GL_VERSION")
+    info.set_defaults(run=_info)
+
+    render = commands.add_parser("render", help="render a scene to PNG and/or .npy")
+    render.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
+    render.add_argument("-o", "--output", metavar="OUT.png",
+                        help="8-bit PNG, clamped to [0, 1] (default render.png unless --npy)")
+    render.add_argument("--npy", metavar="OUT.npy", help="the float32 (H, W, 3) linear image")
+    render.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
+    render.add_argument("--shading", choices=SHADINGS)
+    render.add_argument("--specular", choices=SPECULAR_MODELS, help="phong (V·R) or blinn (N·H)")
+    render.add_argument("--viewer", choices=VIEWERS, help="local V, or the fixed V = (0, 0, 1)")
+    render.add_argument("--stages", type=_stages, metavar="LIST",
+                        help="comma-separated: ambient,diffuse,specular,radial,angular,...")
+    render.add_argument("--msaa", type=int, default=0, metavar="N", help="N samples per pixel")
+    render.add_argument("--explain", action="store_true",
+                        help="print the features chosen for the program variant, and why")
+    render.set_defaults(run=_render)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.run(args)
+    except UserError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return exc.exit_status
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # not the user's fault: say so in one line unless --debug
+        if args.debug:
+            traceback.print_exc()
+        else:
+            print(f"{PROG}: internal error: {type(exc).__name__}: {exc} (--debug shows the "
+                  "traceback)", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
