@@ -7,7 +7,7 @@ of the program cache, so no flag is listed in more than one place.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from .errors import UserError
 from .scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS, Light, Scene
@@ -23,8 +23,7 @@ class Features:
     specular: str | None        # phong | blinn, or None: no specular code
     viewer: str | None          # local | infinite, or None: nothing uses V
     radial: bool
-    angular: bool
-    num_point_lights: int       # with `angular` off, spotlights are counted here
+    num_point_lights: int       # with the angular stage off, spotlights are counted here
     num_directional_lights: int
     num_spot_lights: int
     transparency: bool = False  # issue 5
@@ -39,6 +38,11 @@ class Features:
         """Every name the shaders test, always present: 0/1 or a count (a 0 is never dropped)."""
         return {name: rule(self) for name, rule in _DEFINES.items()}
 
+    @property
+    def angular(self) -> bool:
+        """The spot cone and f_angatten are compiled exactly when spotlights are."""
+        return self.num_spot_lights > 0
+
     def light_groups(self, scene: Scene) -> dict[str, list[Light]]:
         """The scene's lights in the uniform arrays of this variant: point, directional, spot."""
         groups: dict[str, list[Light]] = {kind: [] for kind in LIGHT_TYPES}
@@ -48,9 +52,6 @@ class Features:
                 groups[kind].append(light)
         return groups
 
-    def describe(self) -> str:
-        return ", ".join(f"{f.name}={getattr(self, f.name)}" for f in fields(self))
-
 
 _DEFINES = {
     "STAGE_AMBIENT": lambda f: int(f.ambient),
@@ -59,7 +60,6 @@ _DEFINES = {
     "SPECULAR_BLINN": lambda f: int(f.specular == "blinn"),
     "VIEWER_INFINITE": lambda f: int(f.viewer == "infinite"),
     "STAGE_RADIAL": lambda f: int(f.radial),
-    "STAGE_ANGULAR": lambda f: int(f.angular),
     "NUM_POINT_LIGHTS": lambda f: f.num_point_lights,
     "NUM_DIRECTIONAL_LIGHTS": lambda f: f.num_directional_lights,
     "NUM_SPOT_LIGHTS": lambda f: f.num_spot_lights,
@@ -138,6 +138,5 @@ def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
     why.append(f"lights compiled: {count['point']} point, {count['directional']} directional, "
                f"{count['spot']} spot")
     features = Features(shading, ambient, diffuse, model if has_specular else None,
-                        viewer if has_specular else None, radial, angular,
-                        count["point"], count["directional"], count["spot"])
+                        viewer if has_specular else None, radial, count["point"], count["directional"], count["spot"])
     return features, why

@@ -34,9 +34,10 @@ class Renderer:
             self.release()
             raise UserError(f"size {width}x{height}: each side must be in [1, {limit}] on "
                             f"{self.gl.renderer}")
-        if msaa < 0 or msaa > ctx.max_samples or msaa == 1:
+        counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
+        if msaa not in counts:
             self.release()
-            raise UserError(f"--msaa {msaa}: allowed 0 (off) or 2..{ctx.max_samples}")
+            raise UserError(f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)")
         self.width, self.height, self.msaa = width, height, msaa
         self.programs = ProgramCache(ctx)
         self._meshes: dict[Path, tuple[moderngl.Buffer, moderngl.Buffer]] = {}

@@ -1,0 +1,52 @@
+"""Shared fixtures. Every GL test runs on EGL and on OSMesa and never skips: CI has Mesa."""
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+
+from lighting_demo import Renderer, load_scene
+
+BACKENDS = ("egl", "osmesa")
+_renderers: dict[tuple[str, int, int], Renderer] = {}
+
+
+@pytest.fixture(scope="session", params=BACKENDS)
+def backend(request) -> str:
+    return request.param
+
+
+@pytest.fixture
+def renderer_of(backend):
+    """renderer_of(width, height) → a Renderer on this test's backend, shared by the session.
+
+    After the test the context must hold no GL error (as in moderngl's own test suite).
+    """
+    used = []
+
+    def get(width: int = 64, height: int = 64) -> Renderer:
+        key = (backend, width, height)
+        if key not in _renderers:
+            _renderers[key] = Renderer(width, height, backend=backend)
+        used.append(_renderers[key])
+        return _renderers[key]
+
+    yield get
+    for renderer in used:
+        assert renderer.ctx.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def scene_from(tmp_path):
+    """scene_from(toml_text) → the loaded Scene (the file is written to tmp_path)."""
+    def load(text: str, name: str = "scene.toml"):
+        path = tmp_path / name
+        path.write_text(textwrap.dedent(text), encoding="utf-8")
+        return load_scene(path)
+    return load
+
+
+def pytest_sessionfinish(session, exitstatus):
+    for renderer in _renderers.values():
+        renderer.release()
+    _renderers.clear()

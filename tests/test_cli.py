@@ -1,0 +1,106 @@
+"""The command line as a user meets it: outputs, --explain, and clear errors with exit 2."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from lighting_demo.cli import main
+
+
+def run(*args, env=None, cwd=None):
+    return subprocess.run([sys.executable, "-m", "lighting_demo.cli", *args], capture_output=True,
+                          text=True, env={**os.environ, **(env or {})}, cwd=cwd)
+
+
+def test_render_writes_png_and_npy_that_agree(tmp_path, backend):
+    png, npy = tmp_path / "out.png", tmp_path / "out.npy"
+    result = run("render", "-o", str(png), "--npy", str(npy), "--size", "96x64",
+                 env={"LIGHTING_DEMO_BACKEND": backend})
+    assert result.returncode == 0, result.stderr
+    image = np.load(npy)
+    assert image.shape == (64, 96, 3) and image.dtype == np.float32
+    pixels = np.asarray(Image.open(png))
+    assert pixels.shape == (64, 96, 3)
+    assert (pixels == np.rint(np.clip(image, 0, 1) * 255)).all()
+    assert image.max() > 0.5 and (image == 0).any(), "the default scene has lit and empty pixels"
+
+
+def test_info_names_backend_renderer_and_version(backend):
+    result = run("info", env={"LIGHTING_DEMO_BACKEND": backend})
+    assert result.returncode == 0, result.stderr
+    assert f"backend:     {backend}" in result.stdout
+    assert "GL_RENDERER:" in result.stdout and "GL_VERSION:" in result.stdout
+
+
+def test_explain_says_what_was_compiled_and_why(tmp_path, capsys):
+    assert main(["render", "-o", str(tmp_path / "x.png"), "--size", "16x16",
+                 "--stages", "ambient,diffuse", "--explain"]) == 0
+    out = capsys.readouterr().out
+    assert "specular: off (not in the chosen stages)" in out
+    assert "spotlights light like point lights (angular is off)" in out
+    assert "lights compiled: 2 point, 1 directional, 0 spot" in out
+
+
+def test_a_bad_scene_is_one_line_exit_2_and_nothing_written(tmp_path):
+    scene = tmp_path / "bad.toml"
+    scene.write_text('[camera]\nfov_y = 200.0\n')
+    out = tmp_path / "out.png"
+    result = run("render", str(scene), "-o", str(out))
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0 and "Traceback" not in result.stderr
+    assert f"{scene}: camera.fov_y" in result.stderr and "(0, 180)" in result.stderr
+    assert not out.exists() and list(tmp_path.iterdir()) == [scene]
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--stages", "ambient,difuse"], "unknown stage 'difuse'"),
+    (["--size", "0x10"], "[1, 16384]"),
+    (["--shading", "smooth"], "invalid choice"),
+    (["--msaa", "3"], "--msaa 3"),
+])
+def test_bad_flags_exit_2(tmp_path, args, words):
+    result = run("render", "-o", str(tmp_path / "x.png"), *args)
+    assert result.returncode == 2 and words in result.stderr, result.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_no_context_names_the_packages_to_install(monkeypatch, capsys):
+    """Both backends failing (as on a machine without Mesa) gives one line and exit 2."""
+    from lighting_demo.gl import context
+
+    def missing(backend):
+        raise OSError(f"lib{backend}: cannot open shared object file")
+    monkeypatch.setattr(context, "_create", missing)
+    assert main(["info"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "libegl1 libgl1-mesa-dri" in err and "libosmesa6" in err
+
+
+def test_an_unknown_backend_is_a_clear_error():
+    result = run("info", env={"LIGHTING_DEMO_BACKEND": "vulkan"})
+    assert result.returncode == 2 and "allowed values are egl, osmesa" in result.stderr
+
+
+def test_the_installed_package_renders_from_another_directory(tmp_path):
+    """`pip install .` (not editable) carries shaders/ and models/ inside the package."""
+    root = Path(__file__).resolve().parent.parent
+    target = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
+                    "--target", str(target), str(root)], check=True, capture_output=True)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    code = ("import lighting_demo, sys; print(lighting_demo.__file__); "
+            "from lighting_demo.cli import main; sys.exit(main(['render', '-o', 'x.png', "
+            "'--size', '32x32']))")
+    result = subprocess.run([sys.executable, "-c", code], cwd=elsewhere, capture_output=True,
+                            text=True, env={**os.environ, "PYTHONPATH": str(target)})
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith(str(target)), "the installed copy, not the checkout"
+    assert (elsewhere / "x.png").stat().st_size > 100

@@ -1,0 +1,117 @@
+"""Features decide the program: variants differ exactly where the scene's needs differ."""
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+from importlib.resources import files
+
+import pytest
+
+from lighting_demo import Features, default_scene
+from lighting_demo.features import DEFINE_NAMES, decide, parse_stages
+from lighting_demo.errors import UserError
+from lighting_demo.gl.programs import PROGRAMS, expand, preamble
+from lighting_demo.scene import Light
+
+ALL = ("ambient", "diffuse", "specular", "radial", "angular")
+
+
+def only_lights(scene, *types):
+    return replace(scene, lights=tuple(l for l in scene.lights if l.type in types))
+
+
+def test_the_default_scene_calls_for_every_lighting_stage():
+    f = Features.from_scene(default_scene())
+    assert (f.ambient, f.diffuse, f.specular, f.viewer, f.radial, f.angular) == \
+        (True, True, "phong", "local", True, True)
+    assert (f.num_point_lights, f.num_directional_lights, f.num_spot_lights) == (1, 1, 1)
+
+
+def test_no_spotlight_compiles_no_spotlight_code():
+    f = Features.from_scene(only_lights(default_scene(), "point", "directional"))
+    assert not f.angular and f.num_spot_lights == 0
+    assert f.defines()["NUM_SPOT_LIGHTS"] == 0
+
+
+def test_only_directional_lights_compile_no_attenuation():
+    f = Features.from_scene(only_lights(default_scene(), "directional"))
+    assert not f.radial and not f.angular and f.num_point_lights == 0
+
+
+def test_unit_attenuation_everywhere_compiles_no_attenuation():
+    scene = default_scene()
+    scene = replace(scene, lights=tuple(replace(l, attenuation=(1.0, 0.0, 0.0))
+                                        for l in scene.lights))
+    assert not Features.from_scene(scene).radial
+
+
+def test_ks_zero_everywhere_compiles_no_specular_and_no_viewer():
+    scene = default_scene()
+    matte = {name: replace(m, ks=(0.0, 0.0, 0.0)) for name, m in scene.materials.items()}
+    f = Features.from_scene(replace(scene, materials=matte))
+    assert f.specular is None and f.viewer is None
+    # with no specular term, viewer and model no longer change the program
+    assert Features.from_scene(replace(scene, materials=matte), specular="blinn",
+                               viewer="infinite") == f
+
+
+def test_angular_off_counts_spotlights_as_point_lights():
+    f = Features.from_scene(default_scene(), stages=("diffuse",))
+    assert (f.num_point_lights, f.num_spot_lights, f.angular) == (2, 0, False)
+    groups = f.light_groups(default_scene())
+    assert [l.type for l in groups["point"]] == ["point", "spot"] and not groups["spot"]
+
+
+def test_dark_lights_are_left_out():
+    scene = default_scene()
+    dark = replace(scene, lights=scene.lights + (Light("point", intensity=(0.0, 0.0, 0.0),
+                                                       position=(0.0, 1.0, 0.0)),))
+    assert Features.from_scene(dark) == Features.from_scene(scene)
+
+
+def test_stages_that_are_off_change_the_variant_and_each_other_choice_does_too():
+    scene = default_scene()
+    variants = {Features.from_scene(scene, stages=ALL[:n]) for n in range(1, len(ALL) + 1)}
+    variants |= {Features.from_scene(scene, shading=s) for s in ("flat", "gouraud", "phong")}
+    variants |= {Features.from_scene(scene, specular="blinn"),
+                 Features.from_scene(scene, viewer="infinite")}
+    assert len(variants) == 5 + 2 + 2   # phong with all stages appears twice
+
+
+def test_explain_gives_a_reason_for_every_stage():
+    _, reasons = decide(only_lights(default_scene(), "directional"))
+    text = "\n".join(reasons)
+    for stage in ("ambient", "diffuse", "specular", "radial", "angular", "transparency"):
+        assert re.search(rf"^{stage}: ", text, re.MULTILINE), stage
+    assert "radial: not compiled (no lit point or spot light" in text
+    assert "angular: not compiled (the scene has no lit spotlight)" in text
+
+
+def test_stage_list_parsing():
+    assert parse_stages("specular, ambient") == ("ambient", "specular")
+    with pytest.raises(UserError, match="unknown stage 'difuse'"):
+        parse_stages("ambient,difuse")
+
+
+def test_defines_are_exactly_the_names_the_shaders_test():
+    used = set()
+    for program in PROGRAMS.values():
+        for name in filter(None, program):
+            source, _ = expand(name)
+            for line in re.findall(r"^\s*#(?:el)?if\b(.*)$", source, re.MULTILINE):
+                used |= set(re.findall(r"[A-Z_][A-Z0-9_]+", line))
+    assert used == DEFINE_NAMES
+
+
+def test_an_unknown_define_is_an_error():
+    with pytest.raises(ValueError, match="STAGE_AMBEINT"):
+        preamble({"STAGE_AMBEINT": 1})
+
+
+def test_includes_are_spliced_once_with_line_directives():
+    source, names = expand("gouraud.vert")
+    assert names == ["gouraud.vert", "transform_pars.glsl", "illuminate.glsl", "lighting.glsl",
+                     "illumination_pars.glsl"]
+    assert "#include" not in source
+    assert source.count("vec3 f_radatten") == 0 and source.count("float f_radatten(") == 1
+    assert files("lighting_demo.shaders").joinpath("lighting.glsl").is_file()
