@@ -104,3 +104,15 @@ def test_the_installed_package_renders_from_another_directory(tmp_path):
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith(str(target)), "the installed copy, not the checkout"
     assert (elsewhere / "x.png").stat().st_size > 100
+
+
+def test_outputs_are_replaced_whole_and_keep_the_usual_permissions(tmp_path):
+    from lighting_demo.images import write_atomically
+    path = write_atomically(tmp_path / "a.png", b"first")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~umask
+    path.chmod(0o640)
+    write_atomically(path, b"second")
+    assert path.read_bytes() == b"second" and path.stat().st_mode & 0o777 == 0o640
+    assert [p.name for p in tmp_path.iterdir()] == ["a.png"], "no temporary file is left"
