@@ -29,6 +29,11 @@ def bundled_path(name: str) -> Path:
     return Path(str(importlib.resources.files("lighting_demo.model_files") / f"{name}.ply"))
 
 
+def bundled_models() -> dict[str, Path]:
+    """Every bundled mesh: {name: its PLY file}."""
+    return {name: bundled_path(name) for name in BUNDLED}
+
+
 def load_mesh(path: Path) -> MeshData:
     """Load a mesh, once per (file, modification time): the file's vertex normals where it has
     them, otherwise trimesh's smooth (area-weighted) vertex normals."""

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from .errors import SceneError
+from .models import bundled_models
 
 Vec3 = tuple[float, float, float]
 
@@ -431,16 +432,6 @@ _TOP = {
 
 
 # --- meshes ---------------------------------------------------------------------------------
-
-MODEL_PACKAGE = "lighting_demo.model_files"  # the repository's models/ (see pyproject.toml)
-
-
-def bundled_models() -> dict[str, Path]:
-    """The meshes shipped in models/ (the package lighting_demo.model_files): {name: its .ply}."""
-    root = importlib.resources.files(MODEL_PACKAGE)
-    return {entry.name[:-4]: Path(str(entry)) for entry in root.iterdir()
-            if entry.name.endswith(".ply") and entry.is_file()}
-
 
 def resolve_mesh(name: str, base_dir: Path, source, field: str) -> Path:
     """A bundled model's file if `name` is one, else `name` relative to base_dir (the scene
