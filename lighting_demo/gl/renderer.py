@@ -134,9 +134,7 @@ class Renderer:
 
     def release(self) -> None:
         if self.gl.ctx is not None:
-            with self.ctx:
-                pass  # make it current so that its objects are freed in the right context
-            self.gl.release()  # releases every GL object the context made
+            self.gl.release()  # the context's objects go with it
 
     def __enter__(self) -> "Renderer":
         return self
