@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import functools
 import os
 
 import moderngl
@@ -73,15 +74,22 @@ class OSMesaLoader:
         pass
 
 
-def _release_current_egl() -> None:
+@functools.lru_cache(maxsize=1)
+def _egl_library():
+    """libEGL with the three calls we make, or None where it is not installed (loaded once)."""
     try:
         egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so.1")
     except OSError:
-        return  # no EGL on this machine: nothing can be current
+        return None
     egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
     egl.eglGetCurrentContext.restype = ctypes.c_void_p
     egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
-    if egl.eglGetCurrentContext():
+    return egl
+
+
+def _release_current_egl() -> None:
+    egl = _egl_library()
+    if egl is not None and egl.eglGetCurrentContext():
         egl.eglMakeCurrent(egl.eglGetCurrentDisplay(), None, None, None)
 
 
