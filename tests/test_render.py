@@ -129,9 +129,11 @@ def test_ambient_only_is_ka_Ia_on_covered_pixels_and_background_elsewhere(
     empty = (image == background).all(axis=-1)
     assert (covered | empty).all(), "a pixel is neither k_a I_a nor the background"
     assert covered[SIZE // 2, SIZE // 2] and empty[0, 0] and empty[-1, -1]
-    # the sphere's silhouette: radius 1 at distance 5 under fov 45° covers this share
-    share = np.pi * (np.tan(np.arcsin(1 / 5)) / np.tan(np.radians(22.5))) ** 2 / 4
-    assert abs(covered.mean() - share) < 4 * (np.pi * SIZE * share) ** 0.5 / SIZE**2 * SIZE / 2
+    # The sphere (radius 1, distance 5, fov 45°) projects to a disc of radius r pixels; only
+    # pixels on its rim (about 2πr of them) may fall either way, so the covered count is
+    # π r² within 2π r (the tessellation moves the rim by far less than a pixel).
+    r = SIZE / 2 * np.tan(np.arcsin(1 / 5)) / np.tan(np.radians(22.5))
+    assert abs(covered.sum() - np.pi * r**2) <= 2 * np.pi * r
 
 
 def phong_plane(light, shading_stages):
