@@ -1,0 +1,73 @@
+"""How far the GPU's float32 evaluation may lie from the exact value: the derivation.
+
+The oracle evaluates every term exactly (float64, far below float32's rounding) and, beside
+it, an interval [lo, hi] that must contain what any conforming float32 GPU computes. The
+interval is built by propagating error radii through the lecture's formulas:
+
+* Rounding. u = 2⁻²⁴ is float32's unit roundoff; one ulp is at most 2u relative. GLSL 4.60
+  §4.7.1 gives: + − × correctly rounded (≤ u relative each); a / b 2.5 ulp; inversesqrt 2 ulp;
+  exp2(x) (3 + 2|x|) ulp; log2(x) 3 ulp outside [0.5, 2] and absolute error < 2⁻²¹ inside;
+  pow(x, y) is inherited from exp2(y·log2(x)). A 3-component dot product of unit vectors is
+  within 3u (three products and two sums, Higham's γ₃), normalize(v) = v·inversesqrt(v·v)
+  within 8u per component (3u for v·v halved by the square root, 4u for inversesqrt, u for
+  the product), length within 8u relative.
+* Inputs. Uniforms (positions, directions, coefficients) are float32-rounded: u relative.
+  A vertex transformed by the float32 model-view matrix is within 6u·(‖M₃‖‖p‖ + ‖t‖)
+  (matrix rounding plus three products and three sums).
+* Interpolation. The rasteriser's plane-equation setup and evaluation and the perspective
+  division take about 16 float32 operations, each ≤ 1 ulp, on attribute values no larger than
+  the largest vertex value: 32u·max|a_i|. It also samples up to one sub-pixel unit
+  δ = 2^-GL_SUBPIXEL_BITS away from the exact centre (vertices are snapped to that grid), which
+  moves an interpolated attribute by δ·(|∂a/∂x| + |∂a/∂y|).
+* Underflow. GLSL lets an implementation flush denormals (below 2⁻¹²⁶) to zero, so every
+  operation may also be off by that much in absolute terms.
+* Vectors carry one radius, a bound on the Euclidean norm of their error; every scalar term
+  carries its own. Radii add to first order (the products of radii are below u²).
+* Non-negative terms (f_radatten, f_angatten, diffuse, specular and their products) are
+  carried as intervals: every one of them is monotone in its arguments (f_radatten falls
+  with d; a gated power x^n with the gate x > 0 rises with x, for n ≥ 0 including n = 0;
+  Lambert's max(N·L, 0) rises with N·L), so evaluating the formula at the ends of the
+  arguments' intervals bounds it exactly, including the thresholds N·L = 0, V·R = 0, the cone
+  edge, where a gate's decision may go either way: there the interval spans both outcomes.
+  Each interval is then widened by the rounding of the operation that formed it.
+
+For (V·R)^n_s the interval is n_s-sensitive twice: the argument's radius e gives
+(x ± e)^n_s ≈ x^n_s (1 ± n_s e / x), and pow's own error n_s·2⁻²¹·ln 2 near x = 1 grows
+linearly with n_s (0.3 % of the peak at n_s = 10⁴).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+U = 2.0**-24          # float32 unit roundoff
+ULP = 2.0 * U         # one ulp, relative, at most
+DOT = 3 * U           # a dot product of unit vectors, absolute
+NORMALIZE = 8 * U     # normalize(): per component of the unit result, absolute
+LENGTH = 8 * U        # length(): relative
+DIVIDE = 2.5 * ULP    # a / b: relative
+TRANSFORM = 6 * U     # M·p in float32 with a float32-rounded M: relative to ‖M₃‖‖p‖ + ‖t‖
+INTERPOLATE = 32 * U  # the rasteriser's interpolation: relative to the largest vertex value
+TINY = 2.0**-126      # the smallest normal float32: anything below may be flushed to zero
+
+
+def unit_radius(vector_radius, length):
+    """The radius of v/‖v‖ given the radius of v (at most 2e/‖v‖, and never above 2)."""
+    safe = np.maximum(length, 1e-300)
+    return np.minimum(2.0 * vector_radius / safe + NORMALIZE, 2.0)
+
+
+def pow_relative_error(x, y):
+    """GLSL pow(x, y) = exp2(y·log2 x): its relative error at x > 0 (0 where x ≤ 0: pow → 0)."""
+    x = np.asarray(x, dtype=np.float64)
+    positive = x > 0
+    log2x = np.log2(np.where(positive, x, 1.0))
+    log_error = np.where((x >= 0.5) & (x <= 2.0), 2.0**-21, 3 * ULP * np.abs(log2x))
+    z = y * log2x
+    z_error = np.abs(y) * log_error + U * np.abs(z)
+    return np.where(positive, (3 + 2 * np.abs(z)) * ULP + np.log(2.0) * z_error, 0.0)
+
+
+def widen(lo, hi, relative):
+    """[lo, hi] of a non-negative quantity, widened by a relative rounding error (and by
+    a flushed denormal)."""
+    return lo * np.maximum(1.0 - relative, 0.0) - TINY, hi * (1.0 + relative) + TINY

@@ -1,0 +1,291 @@
+"""The oracle's own camera and rasteriser, in float64, vectorised over (triangle, pixel) pairs.
+
+Every pixel centre (DESIGN.md §2) casts a ray from the eye. Its perspective-correct
+barycentrics in a triangle are exactly the barycentrics of the ray's hit point, the signed
+volumes b_i ∝ r·(P_j × P_k) of the eye-space vertices, so no projection is needed for the
+shading itself. Clipping against the near and far planes becomes a test on the hit distance.
+The nearest hit wins (the depth test). Nothing here is shared with the GPU path.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from ..models import load_mesh
+from ..scene import Camera, Scene
+
+_CHUNK = 1 << 20   # (triangle, pixel) candidates per batch: bounds the memory in use
+
+
+# -- camera ---------------------------------------------------------------------------------
+
+def view_matrix(camera: Camera) -> np.ndarray:
+    """gluLookAt(eye, target, up): world → eye, the eye at the origin looking down −z."""
+    eye = np.asarray(camera.eye, dtype=np.float64)
+    f = np.asarray(camera.target, dtype=np.float64) - eye
+    f /= np.linalg.norm(f)
+    s = np.cross(f, camera.up)
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    rotation = np.stack([s, u, -f])
+    view = np.identity(4)
+    view[:3, :3] = rotation
+    view[:3, 3] = -rotation @ eye
+    return view
+
+
+def object_matrix(translate, rotate_degrees, scale) -> np.ndarray:
+    """M = T · Rz · Ry · Rx · S (rotations in degrees about x, then y, then z)."""
+    def rotation(axis: int, degrees: float) -> np.ndarray:
+        c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
+        i, j = [k for k in range(3) if k != axis]
+        r = np.identity(3)
+        r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
+        return r if axis != 1 else r.T   # about y the sine's sign is the other way round
+
+    m = np.identity(4)
+    m[:3, :3] = (rotation(2, rotate_degrees[2]) @ rotation(1, rotate_degrees[1])
+                 @ rotation(0, rotate_degrees[0]) @ np.diag(np.asarray(scale, dtype=np.float64)))
+    m[:3, 3] = translate
+    return m
+
+
+@dataclass(frozen=True)
+class View:
+    """The pixel grid as rays in eye space: pixel (i, j) looks along (x[i], y[j], −1)."""
+    width: int
+    height: int
+    near: float
+    far: float
+    x: np.ndarray         # (W,) eye-space x of each column's ray at z = −1
+    y: np.ndarray         # (H,) eye-space y of each row's ray at z = −1 (row 0 at the top)
+    dx: float             # change of x per pixel to the right
+    dy: float             # change of y per pixel downwards (negative)
+
+    @classmethod
+    def of(cls, camera: Camera, width: int, height: int) -> "View":
+        tan_y = np.tan(np.radians(camera.fov_y) / 2.0)
+        tan_x = tan_y * width / height
+        ndc_x = 2.0 * (np.arange(width) + 0.5) / width - 1.0
+        ndc_y = 1.0 - 2.0 * (np.arange(height) + 0.5) / height
+        return cls(width, height, camera.near, camera.far, ndc_x * tan_x, ndc_y * tan_y,
+                   2.0 * tan_x / width, -2.0 * tan_y / height)
+
+    def window_depth(self, t: np.ndarray) -> np.ndarray:
+        """The depth buffer's value [0, 1] at eye-space distance t = −z along the axis."""
+        n, f = self.near, self.far
+        return 0.5 * ((f + n) / (f - n) - 2.0 * f * n / ((f - n) * t)) + 0.5
+
+    def depth_per_t(self, t: np.ndarray) -> np.ndarray:
+        """d(window depth)/dt."""
+        n, f = self.near, self.far
+        return f * n / ((f - n) * t * t)
+
+
+# -- geometry in eye space ------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class EyeMesh:
+    """One object in eye space, with what the float32 error bounds need about its transform."""
+    positions: np.ndarray      # (V, 3) float64 eye-space positions of the float32 mesh vertices
+    normals: np.ndarray        # (V, 3) float64, the normal matrix applied (not normalised)
+    faces: np.ndarray          # (F, 3) vertex indices
+    position_scale: np.ndarray  # (V,) ‖M₃‖·‖p‖ + ‖t‖: the magnitudes summed in M·p
+    normal_scale: np.ndarray   # (V,) ‖N_m‖·‖n‖
+    neighbour: np.ndarray      # (F, 3) the face across edge k (opposite vertex k), −1: a border
+    seam: np.ndarray           # (F, 3) bool: attributes may jump across edge k (split vertices)
+
+
+def eye_meshes(scene: Scene) -> list[EyeMesh]:
+    view = view_matrix(scene.camera)
+    meshes = []
+    for obj in scene.objects:
+        mesh = load_mesh(obj.mesh_path)
+        modelview = view @ object_matrix(obj.translate, obj.rotate, obj.scale)
+        linear, translation = modelview[:3, :3], modelview[:3, 3]
+        normal_matrix = np.linalg.inv(linear).T
+        p = mesh.positions.astype(np.float64)
+        n = mesh.normals.astype(np.float64)
+        faces = mesh.faces.astype(np.int64)
+        meshes.append(EyeMesh(
+            p @ linear.T + translation, n @ normal_matrix.T, faces,
+            np.linalg.norm(linear) * np.linalg.norm(p, axis=1) + np.linalg.norm(translation),
+            np.linalg.norm(normal_matrix) * np.linalg.norm(n, axis=1),
+            *_topology(obj.mesh_path, obj.mesh_path.stat().st_mtime_ns)))
+    return meshes
+
+
+@lru_cache(maxsize=32)
+def _topology(path, mtime):
+    mesh = load_mesh(path)
+    return _neighbours(mesh.positions, mesh.faces.astype(np.int64))
+
+
+def _neighbours(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The face across each edge (vertices welded by position; −1 at a border), and whether
+    the attributes may jump there: the two faces do not share both vertices (split normals).
+    Where more than two faces meet at an edge, one of them is taken and the edge is a seam."""
+    _, welded = np.unique(positions, axis=0, return_inverse=True)
+    welded = welded.reshape(-1)
+    # edge k of a face joins vertices k+1 and k+2 (it lies opposite vertex k)
+    a, b = faces[:, [1, 2, 0]].reshape(-1), faces[:, [2, 0, 1]].reshape(-1)
+    key = np.sort(np.stack([welded[a], welded[b]], axis=1), axis=1)
+    original = np.sort(np.stack([a, b], axis=1), axis=1)
+    order = np.lexsort((key[:, 1], key[:, 0]))
+    pair = np.all(key[order][1:] == key[order][:-1], axis=1)
+    first, second = order[:-1][pair], order[1:][pair]
+    neighbour = np.full(len(key), -1)
+    neighbour[first], neighbour[second] = second // 3, first // 3
+    seam = np.ones(len(key), dtype=bool)
+    split = np.any(original[first] != original[second], axis=1)
+    seam[first], seam[second] = split, split
+    return neighbour.reshape(-1, 3), seam.reshape(-1, 3)
+
+
+# -- rasterisation --------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Fragments:
+    """The front-most surface under each pixel centre. Per-pixel arrays are (H, W); the rest
+    are over the covered pixels in row-major order (`np.flatnonzero(covered)`)."""
+    view: View
+    covered: np.ndarray        # (H, W) bool
+    object: np.ndarray         # (H, W) int, −1 where nothing is hit
+    depth: np.ndarray          # (H, W) window depth, 1.0 where nothing is hit (the cleared value)
+    depth_slope_x: np.ndarray  # (H, W) |∂depth/∂x| per pixel, from the front triangle's plane
+    depth_slope_y: np.ndarray
+    rival_depth: np.ndarray    # (H, W) the nearest hit of any other object (1.0 if none)
+    triangle: np.ndarray       # (n,) face index within its object
+    bary: np.ndarray           # (n, 3) perspective-correct barycentrics
+    bary_dx: np.ndarray        # (n, 3) their change per pixel to the right
+    bary_dy: np.ndarray        # (n, 3) and per pixel downwards
+    edge_distance: np.ndarray  # (n, 3) distance in pixels to edge k (opposite vertex k)
+
+
+def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
+    H, W = view.height, view.width
+    vertices = [m.positions[m.faces] for m in meshes]                  # (F, 3, 3) each
+    corners = np.concatenate(vertices) if vertices else np.zeros((0, 3, 3))
+    owner = np.concatenate([np.full(len(v), k) for k, v in enumerate(vertices)] or [[]]).astype(int)
+    P0, P1, P2 = corners[:, 0], corners[:, 1], corners[:, 2]
+    c = np.stack([np.cross(P1, P2), np.cross(P2, P0), np.cross(P0, P1)], axis=1)   # (T, 3, 3)
+    volume = np.einsum("ij,ij->i", P0, c[:, 0])                         # det(P0, P1, P2)
+
+    lo, hi = _pixel_boxes(corners, view)
+    # a zero-area triangle covers no pixel centre (its plane through the eye is undefined)
+    e1, e2 = P1 - P0, P2 - P0
+    area = np.linalg.norm(np.cross(e1, e2), axis=1)
+    hi[area <= 1e-12 * np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)] = -1
+    best = np.full(H * W, np.inf)
+    hits = []   # per batch: (pixel, triangle, t)
+    for first, last in _batches(lo, hi):
+        pixel, tri, t = _hits(c, volume, lo, hi, first, last, view)
+        np.minimum.at(best, pixel, t)
+        hits.append((pixel, tri, t))
+    pixel, tri, t = (np.concatenate(x) for x in zip(*hits)) if hits else (np.zeros(0, int),) * 3
+
+    front = np.full(H * W, -1)
+    nearest = t == best[pixel]
+    front[pixel[nearest]] = tri[nearest]        # equal depths (a shared edge): either one
+    covered = front >= 0
+    obj = np.where(covered, owner[np.maximum(front, 0)], -1)
+    rival = np.full(H * W, np.inf)
+    other = obj[pixel] != owner[tri]
+    np.minimum.at(rival, pixel[other], t[other])
+
+    index = np.flatnonzero(covered)
+    T = front[index]
+    r = np.stack([view.x[index % W], view.y[index // W], -np.ones(len(index))], axis=1)
+    s = np.einsum("nj,nkj->nk", r, c[T])          # r·c_k, k = 0, 1, 2
+    total = s.sum(axis=1, keepdims=True)
+    bary = s / total
+    ds_x = view.dx * c[T][:, :, 0]                # d(r·c_k)/dx: r changes only in x
+    ds_y = view.dy * c[T][:, :, 1]
+    bary_dx = (ds_x - bary * ds_x.sum(axis=1, keepdims=True)) / total
+    bary_dy = (ds_y - bary * ds_y.sum(axis=1, keepdims=True)) / total
+    t_front = best[index]
+    slope = view.depth_per_t(t_front) * t_front / total[:, 0]   # |d depth / d(r·S)| · …
+    depth = np.ones(H * W)
+    depth[index] = view.window_depth(t_front)
+    slope_x, slope_y = np.zeros(H * W), np.zeros(H * W)
+    slope_x[index] = np.abs(slope * ds_x.sum(axis=1))   # t = volume/(r·S): dt = −t d(r·S)/(r·S)
+    slope_y[index] = np.abs(slope * ds_y.sum(axis=1))
+
+    local = T - np.concatenate([[0], np.cumsum([len(v) for v in vertices])])[obj[index]]
+    shape = (H, W)
+    return Fragments(view, covered.reshape(shape), obj.reshape(shape), depth.reshape(shape),
+                     slope_x.reshape(shape), slope_y.reshape(shape),
+                     np.where(np.isinf(rival), 1.0, view.window_depth(rival)).reshape(shape),
+                     local, bary, bary_dx, bary_dy,
+                     _edge_distances(bary, corners[T], view))
+
+
+def _pixel_boxes(corners: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarray]:
+    """Each triangle's range of pixel columns and rows ([lo, hi], inclusive) that may be hit.
+
+    A triangle entirely nearer than `near` or farther than `far` is empty (hi < lo); one with a
+    vertex at or behind the eye's plane cannot be projected, so it gets the whole screen."""
+    W, H = view.width, view.height
+    w = -corners[..., 2]                                   # clip w = −z_eye
+    behind = (w <= 0).any(axis=1)
+    safe = np.where(w > 0, w, 1.0)
+    column = (corners[..., 0] / safe - view.x[0]) / view.dx     # pixel-centre units: 0 at col 0
+    row = (corners[..., 1] / safe - view.y[0]) / view.dy
+    lo = np.stack([np.ceil(column.min(1)), np.ceil(row.min(1))], axis=1)
+    hi = np.stack([np.floor(column.max(1)), np.floor(row.max(1))], axis=1)
+    lo = np.where(behind[:, None], 0, np.maximum(lo, 0)).astype(np.int64)
+    hi = np.where(behind[:, None], [W - 1, H - 1], np.minimum(hi, [W - 1, H - 1])).astype(np.int64)
+    clipped = (w < view.near).all(axis=1) | (w > view.far).all(axis=1)
+    hi[clipped] = -1
+    return lo, hi
+
+
+def _batches(lo, hi):
+    """Runs of triangles whose candidate pixels together stay near _CHUNK."""
+    count = np.prod(np.maximum(hi - lo + 1, 0), axis=1)
+    ends = np.cumsum(count)
+    first = 0
+    while first < len(count):
+        last = max(int(np.searchsorted(ends, ends[first] - count[first] + _CHUNK, "right")),
+                   first + 1)
+        yield first, last
+        first = last
+
+
+def _hits(c, volume, lo, hi, first, last, view: View):
+    """(pixel, triangle, t) for every pixel centre inside triangles [first, last)."""
+    size = np.maximum(hi[first:last] - lo[first:last] + 1, 0)
+    count = size[:, 0] * size[:, 1]
+    tri = np.repeat(np.arange(first, last), count)
+    k = np.arange(len(tri)) - np.repeat(np.cumsum(count) - count, count)
+    col = lo[tri, 0] + k % size[tri - first, 0]
+    row = lo[tri, 1] + k // size[tri - first, 0]
+    rx, ry = view.x[col], view.y[row]
+    s = [rx * c[tri, i, 0] + ry * c[tri, i, 1] - c[tri, i, 2] for i in range(3)]
+    total = s[0] + s[1] + s[2]
+    sign = np.sign(total)
+    inside = (sign != 0) & (s[0] * sign >= 0) & (s[1] * sign >= 0) & (s[2] * sign >= 0)
+    t = np.divide(volume[tri], total, out=np.zeros_like(total), where=inside)
+    inside &= (t >= view.near) & (t <= view.far)
+    return (row * view.width + col)[inside], tri[inside], t[inside]
+
+
+def _edge_distances(bary, corners, view: View) -> np.ndarray:
+    """Distance in pixels from each pixel centre to the three edges of its triangle.
+
+    Screen-space barycentrics are the perspective-correct ones divided by w and renormalised;
+    the distance to edge k is λ_k times the triangle's height over that edge."""
+    w = -corners[..., 2]
+    if len(w) == 0:
+        return np.zeros((0, 3))
+    safe = np.where(w > 0, w, np.nan)   # a triangle through the eye's plane: no distance
+    screen = np.stack([corners[..., 0] / safe / view.dx, corners[..., 1] / safe / view.dy], -1)
+    lam = bary / safe
+    lam /= lam.sum(axis=1, keepdims=True)
+    e = [screen[:, (k + 2) % 3] - screen[:, (k + 1) % 3] for k in range(3)]   # edge k
+    area2 = np.abs(e[0][:, 0] * e[1][:, 1] - e[0][:, 1] * e[1][:, 0])
+    heights = np.stack([area2 / np.linalg.norm(e[k], axis=1) for k in range(3)], axis=1)
+    distance = np.abs(lam) * heights
+    return np.where(np.isnan(distance), np.inf, distance)

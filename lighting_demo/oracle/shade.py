@@ -1,0 +1,201 @@
+"""The oracle's lighting: the lecture's sum at evaluation points, term by term, with bounds.
+
+    I = k_a I_a + Σ_l f_radatten f_angatten [k_d I_l (N·L) + k_s I_l S_l]
+
+Evaluation points are pixels (Phong), vertices (Gouraud) or triangle centroids (flat), as
+the GPU path defines them (DESIGN.md §1). Each term is kept under its lecture name, per light,
+and each point also gets the interval [lo, hi] a float32 GPU may produce (see error.py).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..features import Features
+from ..scene import Scene
+from . import error
+from .error import DOT, LENGTH, U
+from .raster import view_matrix
+from .terms import (ambient, diffuse, f_angatten, f_radatten, halfway_H, reflection_R,
+                    specular_blinn, specular_phong)
+
+
+@dataclass(frozen=True)
+class EyeLight:
+    label: str                  # "light[0] (spot)": the scene's numbering
+    kind: str                   # how it lights here: a spot with the angular stage off is "point"
+    intensity: np.ndarray       # I_l
+    position: np.ndarray | None
+    direction: np.ndarray | None  # unit: the way light travels (directional), V_light (spot)
+    attenuation: np.ndarray
+    cos_cutoff: float
+    exponent: float
+
+
+def eye_lights(scene: Scene, features: Features) -> list[EyeLight]:
+    """The scene's lights in eye space, as the stages of `features` make them light."""
+    view = view_matrix(scene.camera)
+    lights = []
+    for i, light in enumerate(scene.lights):
+        kind = "point" if light.type == "spot" and not features.angular else light.type
+        position = None if light.position is None else view[:3, :3] @ light.position + view[:3, 3]
+        direction = None
+        if light.direction is not None:
+            direction = view[:3, :3] @ light.direction
+            direction /= np.linalg.norm(direction)
+        lights.append(EyeLight(f"light[{i}] ({light.type})", kind, np.asarray(light.intensity),
+                               position, direction, np.asarray(light.attenuation),
+                               float(np.cos(np.radians(light.cutoff))), light.exponent))
+    return lights
+
+
+@dataclass
+class Points:
+    """Where the lecture's sum is evaluated, with the radii of the GPU's inputs there."""
+    P: np.ndarray          # (n, 3) eye-space position
+    P_radius: np.ndarray   # (n,)
+    N: np.ndarray          # (n, 3) unit normal
+    N_radius: np.ndarray   # (n,)
+    ka: np.ndarray         # (n, 3) the material at each point
+    kd: np.ndarray
+    ks: np.ndarray
+    ns: np.ndarray         # (n,)
+
+
+@dataclass
+class Evaluation:
+    """The intensity at each point, its float32 interval, and every term by name."""
+    value: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    terms: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def illuminate(points: Points, lights: list[EyeLight], Ia, features: Features) -> Evaluation:
+    n = len(points.P)
+    total = Evaluation(np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)))
+    terms = total.terms
+    terms["P"], terms["N"] = points.P, points.N
+    additions = 0
+    if features.ambient:
+        a = ambient(points.ka, np.asarray(Ia))
+        terms["ambient"] = a
+        _add(total, a, *error.widen(a, a, 3 * U))   # k_a and I_a rounded, one product
+        additions += 1
+    V, V_radius = _viewer(points, features)
+    terms["V"] = V
+    if features.diffuse or features.specular:
+        for light in lights:
+            _add(total, *_light(points, light, V, V_radius, features, terms))
+            additions += 1
+    # the float32 sum of the terms, then the store into the RGBA32F target
+    total.lo, total.hi = error.widen(total.lo, total.hi, (additions + 1) * U)
+    return total
+
+
+def _dot(a, b):
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _add(total: Evaluation, value, lo, hi) -> None:
+    total.value += value
+    total.lo += lo
+    total.hi += hi
+
+
+def _viewer(points: Points, features: Features):
+    if features.viewer == "infinite":
+        return np.broadcast_to([0.0, 0.0, 1.0], points.P.shape), np.zeros(len(points.P))
+    distance = np.linalg.norm(points.P, axis=1)
+    return -points.P / distance[:, None], error.unit_radius(points.P_radius, distance)
+
+
+def _light(points: Points, light: EyeLight, V, V_radius, features: Features, terms):
+    """One light's f_radatten f_angatten [diffuse + specular], its interval, and its terms."""
+    name = light.label
+    P, N = points.P, points.N
+    Il = light.intensity
+    n = len(P)
+    f, f_lo, f_hi = np.ones(n), np.ones(n), np.ones(n)
+    if light.kind == "directional":
+        L = np.broadcast_to(-light.direction, P.shape)
+        L_radius = np.full(n, 2 * U)
+    else:
+        to_light = light.position - P
+        to_light_radius = 2 * U * np.linalg.norm(light.position) + points.P_radius + U * np.linalg.norm(to_light, axis=1)
+        d = np.linalg.norm(to_light, axis=1)
+        d_radius = to_light_radius + LENGTH * d
+        L = to_light / d[:, None]
+        L_radius = error.unit_radius(to_light_radius, d)
+        terms[f"{name}.d"] = d
+        if features.radial:
+            a = light.attenuation
+            f = f_radatten(d, a)
+            # f falls with d; a0 + a1 d + a2 d² takes four roundings, the quotient 2.5 ulp
+            f_lo, f_hi = error.widen(f_radatten(d + d_radius, a),
+                                     f_radatten(np.maximum(d - d_radius, 0.0), a),
+                                     5 * U + error.DIVIDE)
+            terms[f"{name}.f_radatten"] = f
+        if light.kind == "spot":
+            x = -(L @ light.direction)
+            x_radius = L_radius + 2 * U + DOT + U * abs(light.cos_cutoff)  # cos θ_l rounded too
+            g = f_angatten(x, light.cos_cutoff, light.exponent)
+            g_lo = f_angatten(x - x_radius, light.cos_cutoff, light.exponent)
+            g_hi = f_angatten(np.minimum(x + x_radius, 1.0 + 4 * U), light.cos_cutoff, light.exponent)
+            g_lo, g_hi = (g_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, light.exponent), 0),
+                          g_hi * (1 + error.pow_relative_error(x + x_radius, light.exponent)))
+            terms[f"{name}.VobjoVlight"] = x
+            terms[f"{name}.f_angatten"] = g
+            f, f_lo, f_hi = f * g, f_lo * g_lo, f_hi * g_hi
+    terms[f"{name}.L"] = L
+    NoL = _dot(N, L)
+    NoL_radius = points.N_radius + L_radius + DOT
+    terms[f"{name}.NoL"] = NoL
+
+    bracket = np.zeros((n, 3))
+    b_lo, b_hi = np.zeros((n, 3)), np.zeros((n, 3))
+    if features.diffuse:
+        D = diffuse(points.kd, Il, NoL)
+        # k_d and I_l rounded, two products
+        D_lo, D_hi = error.widen(diffuse(points.kd, Il, NoL - NoL_radius),
+                                 diffuse(points.kd, Il, NoL + NoL_radius), 4 * U)
+        terms[f"{name}.diffuse"] = D
+        bracket, b_lo, b_hi = bracket + D, b_lo + D_lo, b_hi + D_hi
+    if features.specular:
+        S, S_lo, S_hi = _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius,
+                                  features.specular, name, terms)
+        bracket, b_lo, b_hi = bracket + S, b_lo + S_lo, b_hi + S_hi
+    value = f[:, None] * bracket
+    # the sum in the bracket and the product with f: three roundings
+    lo, hi = error.widen(f_lo[:, None] * b_lo, f_hi[:, None] * b_hi, 3 * U)
+    return value, lo, hi
+
+
+def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, name, terms):
+    """k_s I_l (V·R)^n_s (Phong) or k_s I_l (N·H)^n_s (Blinn), with its interval."""
+    ks, ns = points.ks, points.ns
+    if model == "phong":
+        R = reflection_R(N, L)
+        R_radius = 2 * NoL_radius + 2 * points.N_radius + L_radius + 6 * U
+        x = _dot(V, R)
+        x_radius = V_radius + R_radius + DOT
+        terms[f"{name}.R"], terms[f"{name}.VoR"] = R, x
+        formula, cosine = specular_phong, "VoR"
+    else:
+        H = halfway_H(L, V)
+        length = np.linalg.norm(L + V, axis=1)
+        H_radius = error.unit_radius(L_radius + V_radius + U * length, length)
+        x = _dot(N, H)
+        x_radius = points.N_radius + H_radius + DOT
+        terms[f"{name}.H"], terms[f"{name}.NoH"] = H, x
+        formula, cosine = specular_blinn, "NoH"
+    S = formula(ks, Il, NoL, x, ns)
+    top = np.minimum(x + x_radius, 1.0 + 4 * U)    # a cosine: at most 1 plus its rounding
+    S_lo = formula(ks, Il, NoL - NoL_radius, x - x_radius, ns)
+    S_hi = formula(ks, Il, NoL + NoL_radius, top, ns)
+    # pow's own error, and k_s, I_l rounded with two products
+    S_lo = S_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, ns) - 4 * U, 0)[:, None]
+    S_hi = S_hi * (1 + error.pow_relative_error(top, ns) + 4 * U)[:, None]
+    terms[f"{name}.specular"] = S
+    return S, S_lo, S_hi
