@@ -41,6 +41,14 @@ def _render(args) -> None:
            explain=args.explain)
 
 
+def _check(args) -> int:
+    from .apps.check import check
+    passed = check(_scene(args.scene), size=args.size, shading=args.shading,
+                   specular=args.specular, viewer=args.viewer, stages=args.stages,
+                   diff=args.diff)
+    return 0 if passed else 1
+
+
 def _info(args) -> None:
     from .apps.info import info
     info()
@@ -60,23 +68,36 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("-o", "--output", metavar="OUT.png",
                         help="8-bit PNG, clamped to [0, 1] (default render.png unless --npy)")
     render.add_argument("--npy", metavar="OUT.npy", help="the float32 (H, W, 3) linear image")
-    render.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
-    render.add_argument("--shading", choices=SHADINGS)
-    render.add_argument("--specular", choices=SPECULAR_MODELS, help="phong (V·R) or blinn (N·H)")
-    render.add_argument("--viewer", choices=VIEWERS, help="local V, or the fixed V = (0, 0, 1)")
-    render.add_argument("--stages", type=_stages, metavar="LIST",
-                        help="comma-separated: ambient,diffuse,specular,radial,angular,...")
+    _choices(render)
     render.add_argument("--msaa", type=int, default=0, metavar="N", help="N samples per pixel")
     render.add_argument("--explain", action="store_true",
                         help="print the features chosen for the program variant, and why")
     render.set_defaults(run=_render)
+
+    check = commands.add_parser("check", help=(
+        "render on the GPU and in the NumPy oracle and compare every pixel (exit 1 if not "
+        "within the bound)"))
+    check.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
+    _choices(check)
+    check.add_argument("--diff", metavar="OUT.png", help="write a heat map of error/bound")
+    check.set_defaults(run=_check)
     return parser
+
+
+def _choices(command) -> None:
+    """The options that choose what is rendered, shared by render and check."""
+    command.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
+    command.add_argument("--shading", choices=SHADINGS)
+    command.add_argument("--specular", choices=SPECULAR_MODELS, help="phong (V·R) or blinn (N·H)")
+    command.add_argument("--viewer", choices=VIEWERS, help="local V, or the fixed V = (0, 0, 1)")
+    command.add_argument("--stages", type=_stages, metavar="LIST",
+                         help="comma-separated: ambient,diffuse,specular,radial,angular,...")
 
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        args.run(args)
+        status = args.run(args)
     except UserError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return exc.exit_status
@@ -90,7 +111,7 @@ def main(argv=None) -> int:
             print(f"{PROG}: internal error: {type(exc).__name__}: {exc} (--debug shows the "
                   "traceback)", file=sys.stderr)
         return 1
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":

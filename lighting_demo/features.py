@@ -39,6 +39,15 @@ class Features:
         return {name: rule(self) for name, rule in _DEFINES.items()}
 
     @property
+    def stages(self) -> tuple[str, ...]:
+        """The stages this variant computes, in lecture order."""
+        on = {"ambient": self.ambient, "diffuse": self.diffuse,
+              "specular": self.specular is not None, "radial": self.radial,
+              "angular": self.angular, "transparency": self.transparency,
+              "refraction": self.refraction}
+        return tuple(stage for stage in STAGES if on[stage])
+
+    @property
     def angular(self) -> bool:
         """The spot cone and f_angatten are compiled exactly when spotlights are."""
         return self.num_spot_lights > 0

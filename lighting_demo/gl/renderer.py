@@ -108,6 +108,17 @@ class Renderer:
         rgba = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width, 4)
         return np.ascontiguousarray(rgba[::-1, :, :3])  # GL's row 0 is the bottom
 
+    def read_depth(self) -> np.ndarray:
+        """The last render's depth buffer, (H, W) in [0, 1] (1.0: nothing drawn), row 0 on top.
+
+        Without MSAA only: a multisampled depth buffer has no single value per pixel."""
+        if self._target is not self._resolved:
+            raise UserError("the depth buffer of a multisampled render cannot be read")
+        with self.ctx:
+            data = self._resolved.read(components=1, attachment=-1, dtype="f4")
+        depth = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width)
+        return np.ascontiguousarray(depth[::-1])
+
     def _vertex_array(self, program, key, path: Path) -> moderngl.VertexArray:
         if (key, path) not in self._vertex_arrays:
             vertices, indices = self._mesh_buffers(path)

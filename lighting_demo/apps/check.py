@@ -1,0 +1,142 @@
+"""`lighting-demo check`: the GPU's render against the oracle's, stage by stage.
+
+The stages the scene calls for are added one at a time in lecture order (ambient → diffuse →
+specular → radial → angular), and each accumulated set is rendered on the GPU and in the
+oracle and compared. The first set that fails names the stage it added; the lights are then
+checked one at a time, and the oracle's terms at the worst pixel are printed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .. import oracle
+from ..compare import Comparison, compare
+from ..errors import UserError
+from ..features import Features
+from ..gl.renderer import Renderer
+from ..images import png_bytes, write_atomically
+from ..scene import Scene
+
+# The term each stage adds, as the oracle names it per light ("light[0] (point).specular").
+STAGE_TERM = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular",
+              "radial": "f_radatten", "angular": "f_angatten"}
+# The terms printed at a failing pixel, in the order the lecture forms them.
+LIGHT_TERMS = ("d", "f_radatten", "VobjoVlight", "f_angatten", "NoL", "diffuse", "R", "VoR",
+               "H", "NoH", "specular")
+
+
+@dataclass
+class CheckReport:
+    comparisons: list[Comparison]
+    findings: list[str] = field(default_factory=list)   # what accounts for a difference
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.comparisons)
+
+    @property
+    def first_failure(self) -> Comparison | None:
+        return next((c for c in self.comparisons if not c.passed), None)
+
+
+def stage_sets(features: Features) -> list[tuple[str, ...]]:
+    """The accumulated stage sets: (ambient,), (ambient, diffuse), … up to all of them."""
+    on = features.stages
+    return [on[:k] for k in range(1, len(on) + 1)]
+
+
+def check_scene(renderer: Renderer, scene: Scene, *, shading=None, specular=None, viewer=None,
+                stages=None) -> CheckReport:
+    """Compare every accumulated stage set; explain the first that fails."""
+    full = Features.from_scene(scene, stages, shading, specular, viewer)
+    report = CheckReport([])
+    for subset in stage_sets(full) or [()]:
+        features = Features.from_scene(scene, subset, shading, specular, viewer)
+        comparison = _compare(renderer, scene, features, "+".join(subset) or "(no stage)")
+        report.comparisons.append(comparison)
+        if not comparison.passed and not report.findings:
+            report.findings = _explain(renderer, scene, features, subset, comparison,
+                                       (shading, specular, viewer))
+    return report
+
+
+def _compare(renderer: Renderer, scene: Scene, features: Features, label: str) -> Comparison:
+    gpu = renderer.render_features(scene, features)
+    depth = renderer.read_depth()
+    bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]
+    expected = oracle.render(scene, features, renderer.width, renderer.height, bits)
+    return compare(gpu, depth, expected, label)
+
+
+def _explain(renderer, scene, features, subset, comparison, choices) -> list[str]:
+    stage = subset[-1] if subset else None
+    if stage is None or comparison.covered == 0 or comparison.excluded_share > 0.02 \
+            or not comparison.outside.any():
+        return [f"not a formula: {'; '.join(comparison.problems())}"]
+    lines = [f"the difference appears when the stage `{stage}` is added "
+             f"(term {STAGE_TERM.get(stage, stage)})"]
+    worst = comparison
+    if stage != "ambient":
+        for i, light in enumerate(scene.lights):
+            alone = replace(scene, lights=(light,))
+            single = Features.from_scene(alone, subset, *choices)
+            if stage not in single.stages:
+                continue   # this light gives the stage nothing to do
+            c = _compare(renderer, alone, single, f"light[{i}] alone")
+            if not c.passed:
+                lines.append(f"light[{i}] ({light.type}) alone fails: term "
+                             f"light[{i}] ({light.type}).{STAGE_TERM[stage]}; {c.summary()}")
+                worst = worst if worst is not comparison else c
+    column, row = worst.worst
+    lines.append(f"at pixel ({column}, {row}): GPU {_rgb(worst.gpu[row, column])}, oracle "
+                 f"{_rgb(worst.expected.image[row, column])}, allowed "
+                 f"[{_rgb(worst.expected.lo[row, column])}, {_rgb(worst.expected.hi[row, column])}]")
+    terms = worst.expected.terms_at(column, row)
+    shown = [f"{name} = {_value(terms[name])}" for name in terms
+             if name in ("ambient", "N", "V") or name.rsplit(".", 1)[-1] in LIGHT_TERMS]
+    lines.append("oracle terms there: " + ", ".join(shown))
+    return lines
+
+
+def _rgb(v) -> str:
+    return "(" + ", ".join(f"{x:.6g}" for x in np.atleast_1d(v)) + ")"
+
+
+def _value(v) -> str:
+    return _rgb(v) if np.ndim(v) else f"{float(v):.6g}"
+
+
+def heat_map(comparison: Comparison) -> np.ndarray:
+    """(H, W, 3) in [0, 1]: error/bound on a log scale from 10⁻⁴ (black) to 1 (yellow) with
+    matplotlib's 'inferno'; beyond the bound cyan; excluded pixels mid-grey."""
+    from matplotlib import colormaps
+
+    ratio = comparison.ratio
+    scale = np.clip((np.log10(np.maximum(ratio, 1e-12)) + 4.0) / 4.0, 0.0, 1.0)
+    image = colormaps["inferno"](scale)[..., :3]
+    image[ratio > 1.0] = (0.0, 1.0, 1.0)
+    image[comparison.excluded] = (0.5, 0.5, 0.5)
+    return image
+
+
+def check(scene: Scene, *, size=None, shading=None, specular=None, viewer=None, stages=None,
+          diff=None, backend=None, say=print) -> bool:
+    width, height = size or (scene.render.width, scene.render.height)
+    if diff is not None and not str(diff).lower().endswith(".png"):
+        raise UserError(f"--diff {diff}: the heat map is a PNG; name a file ending in .png")
+    with Renderer(width, height, backend=backend) as renderer:
+        say(f"{scene.source}: {width}x{height} on {renderer.backend} ({renderer.gl.renderer})")
+        report = check_scene(renderer, scene, shading=shading, specular=specular,
+                             viewer=viewer, stages=stages)
+    for comparison in report.comparisons:
+        say(comparison.summary())
+    for line in report.findings:
+        say(f"  {line}")
+    if diff is not None:
+        shown = report.first_failure or report.comparisons[-1]
+        write_atomically(diff, png_bytes(heat_map(shown)))
+        say(f"wrote {diff} (error/bound of {shown.label})")
+    say("within the bound" if report.passed else "NOT within the bound")
+    return report.passed

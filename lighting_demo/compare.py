@@ -1,0 +1,148 @@
+"""The GPU's image against the oracle's: per pixel and channel, inside the derived bound?
+
+A pixel is compared unless its centre lies within one pixel of a silhouette or a depth
+discontinuity in either image (there the two may legitimately see different surfaces), or
+the oracle marks it ambiguous (within a sub-pixel unit of an edge across which the shading
+jumps, or where two objects' depths tie within the depth buffer's precision). Excluded pixels
+are counted: a check fails when more than 2 % of the covered pixels are excluded, when
+nothing is covered, when coverage differs anywhere else, or when any compared value lies
+outside the oracle's interval [lo, hi] (error.py derives it from float32 rounding).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .oracle import OracleImage
+
+MAX_EXCLUDED = 0.02
+# The depth buffer holds 24 bits; float32 readback and the float32 depth computation add a
+# few ulp: two depths closer than this may be ordered either way by the GPU.
+DEPTH_PRECISION = 2.0**-22
+# (row, column) steps to the neighbours whose boundary with a pixel is within one pixel
+_NEIGHBOURS = ((0, 1), (1, 0), (1, 1), (1, -1))
+
+
+@dataclass
+class Comparison:
+    label: str
+    gpu: np.ndarray          # (H, W, 3) float32, the readback
+    expected: OracleImage
+    error: np.ndarray        # (H, W, 3) |GPU − oracle|
+    bound: np.ndarray        # (H, W, 3) the allowed |GPU − oracle| on the GPU's side
+    excluded: np.ndarray     # (H, W) bool
+    outside: np.ndarray      # (H, W) bool: compared, and some channel outside [lo, hi]
+    coverage_mismatch: np.ndarray  # (H, W) bool: compared, one image covers it and the other not
+    covered: int             # pixels covered in either image
+    finite: bool
+
+    @property
+    def compared(self) -> np.ndarray:
+        return ~self.excluded
+
+    @property
+    def excluded_share(self) -> float:
+        return np.count_nonzero(self.excluded) / max(self.covered, 1)
+
+    @property
+    def passed(self) -> bool:
+        return (self.finite and self.covered > 0 and self.excluded_share <= MAX_EXCLUDED
+                and not self.outside.any() and not self.coverage_mismatch.any())
+
+    def _compared_errors(self) -> np.ndarray:
+        return self.error[self.compared]
+
+    @property
+    def max_error(self) -> float:
+        errors = self._compared_errors()
+        return float(errors.max()) if errors.size else 0.0
+
+    @property
+    def mean_error(self) -> float:
+        errors = self._compared_errors()
+        return float(errors.mean()) if errors.size else 0.0
+
+    @property
+    def ratio(self) -> np.ndarray:
+        """(H, W) the largest error/bound over the channels (inf where the bound is 0 and the
+        error is not)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(self.error == 0, 0.0, self.error / self.bound)
+        return r.max(axis=2)
+
+    @property
+    def worst(self) -> tuple[int, int]:
+        """(column, row) of the compared pixel with the largest error/bound."""
+        ratio = np.where(self.compared, self.ratio, -1.0)
+        row, column = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+        return int(column), int(row)
+
+    def problems(self) -> list[str]:
+        out = []
+        if not self.finite:
+            out.append("NaN or Inf in the GPU image")
+        if self.covered == 0:
+            out.append("nothing is covered: there is nothing to compare")
+        if self.excluded_share > MAX_EXCLUDED:
+            out.append(f"{self.excluded_share:.1%} of the covered pixels are excluded "
+                       f"(at most {MAX_EXCLUDED:.0%})")
+        if self.coverage_mismatch.any():
+            out.append(f"coverage differs at {np.count_nonzero(self.coverage_mismatch)} pixels "
+                       "away from any silhouette")
+        if self.outside.any():
+            out.append(f"{np.count_nonzero(self.outside)} pixels outside the bound")
+        return out
+
+    def summary(self) -> str:
+        """One line: the errors, the worst error as a share of its bound, the pixel counts."""
+        column, row = self.worst
+        status = "ok" if self.passed else "FAIL: " + "; ".join(self.problems())
+        return (f"{self.label:<40} max {self.max_error:.1e}  mean {self.mean_error:.1e}  "
+                f"worst error/bound {self.ratio[row, column]:.2f} at ({column}, {row})  "
+                f"compared {np.count_nonzero(self.compared & ~self.coverage_mismatch)}  "
+                f"excluded {np.count_nonzero(self.excluded)} ({self.excluded_share:.1%})  "
+                f"{status}")
+
+
+def compare(gpu: np.ndarray, gpu_depth: np.ndarray, expected: OracleImage,
+            label: str = "") -> Comparison:
+    """`gpu` the (H, W, 3) float32 readback, `gpu_depth` its (H, W) depth buffer."""
+    fragments = expected.fragments
+    gpu_covered = gpu_depth < 1.0
+    excluded = expected.ambiguous.copy()
+    # two objects at the same depth: the depth test may keep either
+    excluded |= fragments.covered & (np.abs(fragments.rival_depth - fragments.depth)
+                                     <= DEPTH_PRECISION)
+    for dr, dc in _NEIGHBOURS:
+        p, q = _pairs(excluded.shape, dr, dc)
+        slope = (fragments.depth_slope_x if dc else 0) + (fragments.depth_slope_y if dr else 0)
+        allowed = slope[p] + slope[q] + DEPTH_PRECISION    # a continuous surface moves this much
+        edge = (gpu_covered[p] != gpu_covered[q]) | (fragments.covered[p] != fragments.covered[q])
+        edge |= fragments.object[p] != fragments.object[q]
+        edge |= np.abs(fragments.depth[p] - fragments.depth[q]) > allowed
+        edge |= np.abs(gpu_depth[p].astype(np.float64) - gpu_depth[q]) > allowed
+        excluded[p] |= edge
+        excluded[q] |= edge
+
+    value = gpu.astype(np.float64)
+    error = np.abs(value - expected.image)
+    bound = np.where(value >= expected.image, expected.hi - expected.image,
+                     expected.image - expected.lo)
+    finite = bool(np.isfinite(gpu).all())
+    inside = (value >= expected.lo) & (value <= expected.hi)
+    mismatch = ~excluded & (gpu_covered != fragments.covered)
+    outside = ~excluded & ~mismatch & ~inside.all(axis=2)
+    covered = int(np.count_nonzero(gpu_covered | fragments.covered))
+    return Comparison(label, gpu, expected, error, bound, excluded, outside, mismatch, covered, finite)
+
+
+def _pairs(shape, dr: int, dc: int):
+    """Index pairs (p, q) of all pixels p and their neighbour q = p + (dr, dc) in the image."""
+    H, W = shape
+    rows = slice(0, H - dr)
+    p_cols = slice(max(0, -dc), W - max(0, dc))
+    q_cols = slice(max(0, dc), W - max(0, -dc) if dc < 0 else W)
+    p = (rows, p_cols)
+    q = (slice(dr, H), q_cols)
+    return p, q
