@@ -1,0 +1,457 @@
+"""Run one function of shaders/lighting.glsl on N inputs and read the results back exactly.
+
+The dEQP ShaderExecutor idea, for the per-formula tier of tests (DESIGN.md §3):
+
+- fragment stage: one GL_POINTS point per input, each on its own pixel of an RGBA32F
+  framebuffer; a trivial vertex shader hands the inputs on in `flat` varyings and the fragment
+  shader calls the function. Alpha carries the vertex index, so a point that missed its pixel
+  (a gap or a duplicate) is caught rather than read as a result.
+- vertex stage: the vertex shader calls the function and transform feedback captures it.
+
+The wrapper shader is generated from the function's prototype, parsed out of the very text
+the renderer compiles (`programs.expand("lighting.glsl")`); `source=` replaces that text,
+so a test can hand in a deliberately broken copy.
+
+`compare()` checks GPU results against the float64 NumPy twin with a per-element bound
+derived from GLSL 4.60 §4.7.1 float32 precision (see `bound()`); nothing is tuned.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from . import programs
+from .programs import ShaderError
+
+STAGES = ("fragment", "vertex")
+WIDTH = 256  # framebuffer width of the fragment stage; the height is ceil(N / WIDTH)
+_COMPONENTS = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
+_SOURCE_NAMES = {"0": "lighting.glsl", "1": "harness"}  # the #line source numbers below
+
+
+class HarnessMismatch(AssertionError):
+    """GPU results outside the float32 bound; the message names the function and worst input."""
+
+
+# -- the function's prototype ------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Signature:
+    name: str
+    returns: str                           # "float", "vec2" or "vec3"
+    params: tuple[tuple[str, str], ...]    # (GLSL type, parameter name), in order
+
+    @property
+    def components(self) -> int:
+        return _COMPONENTS[self.returns]
+
+
+def lighting_source(source: str | None = None) -> str:
+    """lighting.glsl as the renderer splices it (or `source` in its place), with #line 1 0."""
+    return programs.expand("lighting.glsl")[0] if source is None else "#line 1 0\n" + source
+
+
+def signature(name: str, source: str | None = None) -> Signature:
+    """The prototype of `name`, parsed from lighting.glsl (or from `source`)."""
+    text = programs.chunk("lighting.glsl") if source is None else source
+    text = re.sub(r"//[^\n]*|/\*.*?\*/", " ", text, flags=re.S)  # a comment may quote a prototype
+    match = re.search(rf"\b(float|vec[23])\s+{re.escape(name)}\s*\(([^)]*)\)\s*\{{", text)
+    if match is None:
+        raise ValueError(f"lighting.glsl has no function {name}(...) returning float, vec2 or vec3")
+    params = []
+    for param in filter(None, (p.strip() for p in match[2].split(","))):
+        *qualifiers, type_, pname = param.split()
+        if type_ not in _COMPONENTS or set(qualifiers) - {"in", "const"}:
+            raise ValueError(f"{name}: parameter {param!r} is not a float/vecN input")
+        params.append((type_, pname))
+    return Signature(name, match[1], tuple(params))
+
+
+# -- the GPU side --------------------------------------------------------------------------
+
+class Harness:
+    """`Harness(ctx).run("diffuse", [kd, Il, NoL], stage="vertex")` → float32 results.
+
+    Programs are cached per (function, stage, source) and released by `release()`; every
+    other GL object lives for one run only.
+    """
+
+    def __init__(self, ctx: moderngl.Context, width: int = WIDTH):
+        self.ctx, self.width = ctx, width
+        self._programs: dict[tuple[str, str, str | None], moderngl.Program] = {}
+
+    def run(self, name: str, inputs, stage: str = "fragment", source: str | None = None) -> np.ndarray:
+        """`name` evaluated on each row of `inputs` (one array per argument, float32, rows
+        broadcast against each other; a vecN argument has a last axis of N). Returns float32,
+        shaped like the rows (plus a last axis for a vector result)."""
+        if stage not in STAGES:
+            raise ValueError(f"stage {stage!r}: allowed {', '.join(STAGES)}")
+        sig = signature(name, source)
+        columns, rows = _columns(sig, inputs)
+        n = math.prod(rows)
+        if n == 0:
+            return np.zeros(rows + ((sig.components,) if sig.components > 1 else ()), np.float32)
+        with self.ctx:
+            program = self._program(sig, stage, source)
+            buffers = [self.ctx.buffer(column.tobytes()) for column in columns]
+            # an input the function ignores is optimised out of the program: bind only the rest
+            content = [(buffer, f"{_COMPONENTS[type_]}f", f"in_{pname}")
+                       for buffer, (type_, pname) in zip(buffers, sig.params) if f"in_{pname}" in program]
+            vao = self.ctx.vertex_array(program, content)
+            try:
+                run = self._fragment if stage == "fragment" else self._vertex
+                result = run(program, vao, n, sig.components)
+            finally:
+                vao.release()
+                for buffer in buffers:
+                    buffer.release()
+            error = self.ctx.error
+        if error != "GL_NO_ERROR":
+            raise RuntimeError(f"harness: {name} ({stage} stage) left {error}")
+        return result.reshape(rows + ((sig.components,) if sig.components > 1 else ()))
+
+    def check(self, name: str, inputs, twin, stage: str = "fragment",
+              source: str | None = None) -> float:
+        """run() then compare() against `twin` (the NumPy function) on the same float32 inputs."""
+        inputs = [np.asarray(x, np.float32) for x in inputs]
+        gpu = self.run(name, inputs, stage, source)
+        expected = twin(*[x.astype(np.float64) for x in inputs])
+        return compare(name, inputs, gpu, expected, stage=stage)
+
+    def _fragment(self, program, vao, n: int, k: int) -> np.ndarray:
+        ctx = self.ctx
+        width = min(self.width, n)
+        height = -(-n // width)
+        target = ctx.renderbuffer((width, height), 4, dtype="f4")
+        fbo = ctx.framebuffer(color_attachments=[target])
+        scope = ctx.scope(fbo, enable_only=moderngl.NOTHING)  # no blending/depth; restored after
+        try:
+            with scope:
+                fbo.clear(0.0, 0.0, 0.0, -1.0)  # alpha -1: no point landed on this pixel
+                ctx.point_size = 1.0
+                program["u_size"] = (width, height)
+                vao.render(moderngl.POINTS, vertices=n)
+                # row 0 of the readback is GL's bottom row, where point 0 sits: no flip
+                pixels = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32)
+        finally:
+            for resource in (scope, fbo, target):
+                resource.release()
+        pixels = pixels.reshape(-1, 4)[:n]
+        if not np.array_equal(pixels[:, 3], np.arange(n, dtype=np.float32)):
+            missed = int(np.argmax(pixels[:, 3] != np.arange(n)))
+            raise RuntimeError(f"harness: pixel {missed} holds point {pixels[missed, 3]:g}, "
+                               "not its own (points must land one per pixel)")
+        return pixels[:, :k].copy()
+
+    def _vertex(self, program, vao, n: int, k: int) -> np.ndarray:
+        ctx = self.ctx
+        out = ctx.buffer(reserve=n * k * 4)
+        # nothing is rasterised, but a draw still needs a complete framebuffer bound (an EGL
+        # context without a surface has none: GL_INVALID_FRAMEBUFFER_OPERATION)
+        target = ctx.renderbuffer((1, 1), 4, dtype="f4")
+        fbo = ctx.framebuffer(color_attachments=[target])
+        scope = ctx.scope(fbo, enable_only=moderngl.NOTHING)
+        try:
+            with scope:
+                vao.transform(out, mode=moderngl.POINTS, vertices=n)
+            return np.frombuffer(out.read(), np.float32).reshape(n, k).copy()
+        finally:
+            for resource in (scope, fbo, target, out):
+                resource.release()
+
+    def _program(self, sig: Signature, stage: str, source: str | None) -> moderngl.Program:
+        key = (sig.name, stage, source)
+        if key not in self._programs:
+            shaders = wrapper_source(sig, stage, source)
+            try:
+                self._programs[key] = (self.ctx.program(**shaders, varyings=["result"])
+                                       if stage == "vertex" else self.ctx.program(**shaders))
+            except moderngl.Error as exc:
+                message = re.sub(r"(?m)^([01]):(\d+)",
+                                 lambda m: f"{_SOURCE_NAMES[m[1]]}:{m[2]}", str(exc))
+                raise ShaderError(f"harness for {sig.name} ({stage} stage) failed to build:\n"
+                                  + message) from None
+        return self._programs[key]
+
+    def release(self) -> None:
+        with self.ctx:
+            for program in self._programs.values():
+                program.release()
+        self._programs.clear()
+
+    def __enter__(self) -> "Harness":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+def wrapper_source(sig: Signature, stage: str, source: str | None = None) -> dict[str, str]:
+    """{'vertex_shader': ..., 'fragment_shader': ...} calling `sig.name` on the inputs."""
+    lighting = lighting_source(source)
+    pad = ", 0.0" * (3 - sig.components)  # the fragment stage writes vec4(result, pad, index)
+    attributes = "\n".join(f"in {type_} in_{pname};" for type_, pname in sig.params)
+    if stage == "vertex":
+        call = f"{sig.name}({', '.join(f'in_{p}' for _, p in sig.params)})"
+        vertex = (f"{programs.VERSION}\n{lighting}\n#line 1 1\n{attributes}\n"
+                  f"out {sig.returns} result;\n"
+                  f"void main() {{\n    result = {call};\n}}\n")
+        return {"vertex_shader": vertex}
+    flat_out = "\n".join(f"flat out {type_} v_{pname};" for type_, pname in sig.params)
+    flat_in = "\n".join(f"flat in {type_} v_{pname};" for type_, pname in sig.params)
+    copies = "\n".join(f"    v_{p} = in_{p};" for _, p in sig.params)
+    call = f"{sig.name}({', '.join(f'v_{p}' for _, p in sig.params)})"
+    vertex = f"""{programs.VERSION}
+#line 1 1
+uniform vec2 u_size;  // framebuffer width and height in pixels
+{attributes}
+{flat_out}
+flat out float v_index;
+void main() {{
+{copies}
+    v_index = float(gl_VertexID);
+    // point i on the centre of pixel (i % width, i / width)
+    int width = int(u_size.x);
+    vec2 centre = vec2(gl_VertexID % width, gl_VertexID / width) + 0.5;
+    gl_Position = vec4(2.0 * centre / u_size - 1.0, 0.0, 1.0);
+}}
+"""
+    fragment = f"""{programs.VERSION}
+{lighting}
+#line 1 1
+{flat_in}
+flat in float v_index;
+out vec4 f_result;
+void main() {{
+    f_result = vec4({call}{pad}, v_index);
+}}
+"""
+    return {"vertex_shader": vertex, "fragment_shader": fragment}
+
+
+def _columns(sig: Signature, inputs) -> tuple[list[np.ndarray], tuple[int, ...]]:
+    """One contiguous float32 (n, components) array per argument, and the shape of the rows."""
+    if len(inputs) != len(sig.params):
+        names = ", ".join(p for _, p in sig.params)
+        raise TypeError(f"{sig.name}({names}) takes {len(sig.params)} inputs, got {len(inputs)}")
+    arrays, shapes = [], []
+    for (type_, pname), value in zip(sig.params, inputs):
+        array, k = np.asarray(value, np.float32), _COMPONENTS[type_]
+        if k > 1 and array.shape[-1:] != (k,):
+            raise ValueError(f"{sig.name}: {pname} is a {type_}, so its last axis must be {k}")
+        arrays.append((array, k))
+        shapes.append(array.shape[:-1] if k > 1 else array.shape)
+    rows = np.broadcast_shapes(*shapes)
+    columns = [np.ascontiguousarray(np.broadcast_to(a, rows + ((k,) if k > 1 else ())).reshape(-1, k))
+               for a, k in arrays]
+    return columns, rows
+
+
+# -- the bound -----------------------------------------------------------------------------
+#
+# GLSL 4.60 §4.7.1, float32 ("highp"): + − × correctly rounded; a / b 2.5 ulp (for |b| in
+# [2^-126, 2^126]); inversesqrt 2 ulp; sqrt inherited from 1 / inversesqrt; exp2(x)
+# (3 + 2|x|) ulp; log2(x) 3 ulp outside [0.5, 2], absolute error < 2^-21 inside; pow(x, y)
+# inherited from exp2(y · log2 x); length and normalize inherited from their definitions,
+# sqrt(dot(x, x)) and x / length(x). Denormals, as inputs or results, may be flushed to 0.
+#
+# Conversions used throughout: k roundings of relative error ≤ u each, in any order, give
+# relative error ≤ γ(k) = k u / (1 − k u) (Higham); an ulp of a normal float32 r is at most
+# 2^-23 |r| = 2u |r|, so "k ulp" is relative error k · 2u. The float64 reference errs too, by
+# the same count of roundings at 2^-53 each: folded into γ by using u = 2^-24 + 2^-53.
+# A comparison (N·L > 0, x ≥ cos θ_l) is exact on both sides: the GPU and NumPy compare the
+# same float32 values, so both take the same branch and a 0 branch has bound 0.
+
+U32, U64 = 2.0**-24, 2.0**-53
+U = U32 + U64           # the unit roundoff of one float32 operation plus its float64 twin
+TINY = 2.0**-126        # the smallest normal float32; anything below may be flushed to 0
+
+
+def _gamma(k: float) -> float:
+    return k * U / (1.0 - k * U)
+
+
+def _ulps(k: float) -> float:
+    return k * 2.0 * U32
+
+
+def _abs(v):
+    return np.abs(np.asarray(v, np.float64))
+
+
+def _pow_relative(x, y):
+    """Relative error of GLSL pow(x, y) = exp2(y · log2 x), for x > 0.
+
+    log2 x errs by e = 2^-21 absolutely for x in [0.5, 2], else by 3 ulp ≤ 3·2u·|log2 x|; the
+    exponent t = y · log2 x then errs by δ = |y| e (1 + u) + u |t| (the product's rounding),
+    which scales the result by 2^δ; exp2 adds (3 + 2(|t| + δ)) ulp of its own. So the
+    relative error grows with |y| (n_s, a_l): at x ≈ 1 and y = 10^4 it is 2^(10^4·2^-21) − 1.
+    x = 0 (y > 0) gives exactly 0 = exp2(−∞): relative error 0.
+    """
+    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        log = np.log2(np.where(x > 0, x, 1.0))
+        log_error = np.where((x >= 0.5) & (x <= 2.0), 2.0**-21, _ulps(3) * np.abs(log))
+        t = np.abs(y * log)
+        delta = np.abs(y) * log_error * (1 + U) + U * t
+        relative = 2.0**delta * (1 + _ulps(3 + 2 * (t + delta))) * (1 + 2 * U64) - 1
+    return np.where(x > 0, relative, 0.0)
+
+
+def _ambient(out, ka, Ia):
+    # ka · Ia: one product per channel; a flushed product loses < TINY
+    return _gamma(1) * _abs(out) + TINY
+
+
+def _f_radatten(out, d, a):
+    # D = a0 + a1 d + a2 d d: the a2 d² term meets 4 roundings (2 products, 2 sums) in any
+    # order, so |D̂ − D| ≤ γ(4)(|a0| + |a1 d| + |a2 d²|) + 4 TINY (flushes). Then
+    # |1/D̂ − 1/D| / |1/D| = |D̂ − D| / |D̂| ≤ dD / (|D| − dD), and the 2.5-ulp division.
+    d, a = np.asarray(d, np.float64), np.asarray(a, np.float64)
+    terms = _abs(a[..., 0]) + _abs(a[..., 1] * d) + _abs(a[..., 2] * d * d)
+    D = np.abs(a[..., 0] + a[..., 1] * d + a[..., 2] * d * d)
+    dD = _gamma(4) * terms + 4 * TINY
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = (1 + dD / (D - dD)) * (1 + _ulps(2.5)) - 1
+    return relative * _abs(out) + TINY
+
+
+def _f_angatten(out, x, cos_cutoff, a_l):
+    # inside the cone pow(x, a_l) (see _pow_relative; an underflowed result loses < TINY);
+    # outside exactly 0 on both sides
+    inside = np.asarray(x) >= cos_cutoff
+    return np.where(inside, _pow_relative(x, a_l) * _abs(out) + TINY, 0.0)
+
+
+def _diffuse(out, kd, Il, NoL):
+    # kd · Il · NoL: 2 products in any order; each flush < TINY, the first one then scaled
+    # by the remaining factor (at most the largest of the three)
+    NoL = np.asarray(NoL, np.float64)[..., None]
+    largest = np.maximum(np.maximum(_abs(kd), _abs(Il)), np.abs(NoL))
+    return np.where(NoL > 0, _gamma(2) * _abs(out) + TINY * (1 + largest), 0.0)
+
+
+def _reflection_R(out, N, L):
+    # R_j = Σ_i 2 N_i L_i N_j − L_j: each product term meets 5 roundings (N_i L_i, 2 sums in
+    # dot, × N_j, − L_j; × 2 is exact), so |R̂_j − R_j| ≤ γ(5)(2 Σ|N_i L_i| |N_j| + |L_j|).
+    # This is an absolute bound: R_j may cancel to 0. Flushes: 5 in dot (scaled by 2|N_j|),
+    # then the product and the difference.
+    N, L = np.asarray(N, np.float64), np.asarray(L, np.float64)
+    dot_terms = np.sum(np.abs(N * L), axis=-1, keepdims=True)
+    return _gamma(5) * (2 * dot_terms * np.abs(N) + np.abs(L)) + TINY * (2 + 10 * np.abs(N))
+
+
+def _halfway_H(out, L, V):
+    # H = s / length(s), s = L + V, length(s) = 1 / inversesqrt(dot(s, s)):
+    # ŝ_j = s_j (1 ± u); dot(ŝ, ŝ) = |s|² (1 ± γ(7)) (2 from ŝ², 5 in dot), plus 5 TINY of
+    # flushes; 1/sqrt of that is off by (1 − rel)^(-1/2); inversesqrt 2 ulp, the 1/x in sqrt
+    # and the final division 2.5 ulp each. Per component, relative to |H_j|, plus a flushed
+    # s_j (< TINY) scaled by 1/|s|. (x * inversesqrt(dot), what compilers emit, is inside.)
+    s2 = np.sum((np.asarray(L, np.float64) + V) ** 2, axis=-1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel_dot = _gamma(7) + 5 * TINY / s2
+        relative = ((1 + U) * (1 - rel_dot) ** -0.5 * (1 + _ulps(2))
+                    * (1 + _ulps(2.5)) ** 2 - 1)
+        return relative * _abs(out) + TINY * (1 + 1 / np.sqrt(s2))
+
+
+def _specular(out, ks, Il, NoL, cosine, ns):
+    # ks · Il · pow(cosine, ns) where N·L > 0 and cosine > 0: pow's relative error (which
+    # grows with n_s), then 2 products; flushes: pow's result (< TINY, scaled by |ks Il|) and
+    # each product (< TINY, the first scaled by the largest remaining factor)
+    cosine = np.asarray(cosine, np.float64)
+    lit = ((np.asarray(NoL) > 0) & (cosine > 0))[..., None]
+    relative = (1 + _gamma(2)) * (1 + _pow_relative(np.where(lit[..., 0], cosine, 1.0), ns)) - 1
+    power = np.abs(np.where(lit[..., 0], cosine, 1.0) ** np.asarray(ns, np.float64))[..., None]
+    largest = np.maximum(np.maximum(_abs(ks), _abs(Il)), power)
+    flushes = TINY * (1 + largest + _abs(ks) * _abs(Il))
+    return np.where(lit, relative[..., None] * _abs(out) + flushes, 0.0)
+
+
+_BOUNDS = {"ambient": _ambient, "f_radatten": _f_radatten, "f_angatten": _f_angatten,
+           "diffuse": _diffuse, "reflection_R": _reflection_R, "halfway_H": _halfway_H,
+           "specular_phong": _specular, "specular_blinn": _specular}
+
+
+def _undefined(name: str, x: list[np.ndarray], rows: tuple[int, ...]) -> tuple[np.ndarray, str]:
+    """Rows whose GLSL result the precision rules do not pin down, and why."""
+    denormal = np.zeros(rows, bool)
+    for a in x:
+        flushable = (np.abs(a) < TINY) & (a != 0)
+        denormal |= flushable.any(axis=-1) if a.ndim > len(rows) else flushable
+    if denormal.any():
+        return denormal, "has a denormal input, which GLSL may flush to 0 (§4.7.1)"
+    if name == "f_angatten":
+        value, cos_cutoff, a_l = x
+        pow_undefined = (value >= cos_cutoff) & ((value < 0) | ((value == 0) & (a_l <= 0)))
+        return pow_undefined, "calls pow(x, y) with x < 0 or x = 0, y ≤ 0: undefined in GLSL"
+    if name == "f_radatten":
+        d, a = x
+        D = np.abs(a[..., 0] + a[..., 1] * d + a[..., 2] * d * d)
+        return (D < TINY) | (D > 2.0**126), "divides by a value outside [2^-126, 2^126]"
+    return denormal, ""
+
+
+def bound(name: str, inputs, expected) -> np.ndarray:
+    """The largest |GPU − NumPy| allowed per output element (see the derivations above)."""
+    x = [np.asarray(a, np.float64) for a in inputs]
+    expected = np.asarray(expected, np.float64)
+    with np.errstate(all="ignore"):  # inf/NaN bounds only where both sides are NaN
+        return np.broadcast_to(_BOUNDS[name](expected, *x), expected.shape)
+
+
+def compare(name: str, inputs, gpu, expected, *, stage: str | None = None) -> float:
+    """Raise HarnessMismatch unless every |gpu − expected| ≤ bound, naming the output that
+    exceeds its bound the most; else return the largest |gpu − expected| / bound (≤ 1). `inputs` are the float32 inputs the GPU saw, `expected`
+    the twin's float64 results on them. NaN matches NaN; equal infinities match.
+    Inputs whose GLSL result is undefined (pow(0, 0), denormals…) are refused (ValueError).
+    """
+    sig = signature(name)
+    names = [pname for _, pname in sig.params]
+    vectors = [type_ != "float" for type_, _ in sig.params]
+    x = [np.asarray(a, np.float32).astype(np.float64) for a in inputs]
+    rows = np.broadcast_shapes(*[a.shape[:-1] if v else a.shape for a, v in zip(x, vectors)])
+    x = [np.broadcast_to(a, rows + a.shape[-1:] if v else rows) for a, v in zip(x, vectors)]
+    gpu = np.asarray(gpu, np.float64)
+    expected = np.asarray(expected, np.float64)
+    undefined, why = _undefined(name, x, rows)
+    if undefined.any():
+        row = np.unravel_index(int(np.argmax(undefined.ravel())), rows)
+        raise ValueError(f"{name}: input #{_row(row)} ({_inputs(names, x, row)}) {why}; "
+                         f"leave such inputs out ({int(undefined.sum())} of them)")
+    tolerance = bound(name, x, expected)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        difference = np.abs(gpu - expected)
+        same = (gpu == expected) | (np.isnan(gpu) & np.isnan(expected))
+        ok = same | (difference <= tolerance)
+        ratio = np.where(same, 0.0, difference / tolerance)  # NaN where a value is NaN
+    if ok.all():
+        return float(np.where(ok, ratio, 0.0).max(initial=0.0))
+    # the worst output: the largest excess over its bound (a NaN exceeds every bound)
+    excess = np.where(ok, -np.inf, np.nan_to_num(difference - tolerance, nan=np.inf))
+    worst = np.unravel_index(int(np.argmax(excess)), excess.shape)
+    row = worst[:-1] if sig.components > 1 else worst
+    where = f" (component {worst[-1]})" if sig.components > 1 else ""
+    raise HarnessMismatch(
+        f"{name}{f' ({stage} stage)' if stage else ''}: {int((~ok).sum())} of {ok.size} outputs "
+        f"outside the float32 bound; worst at input #{_row(row)}: {_inputs(names, x, row)}; "
+        f"GPU {_value(gpu[row])} vs NumPy {_value(expected[row])}{where}: "
+        f"|GPU − NumPy| = {difference[worst]:.3g} > bound {tolerance[worst]:.3g}")
+
+
+def _row(row) -> str:
+    return ",".join(str(int(i)) for i in row) if len(row) else "0"
+
+
+def _inputs(names, x, row) -> str:
+    return ", ".join(f"{n}={_value(a[row], f32=True)}" for n, a in zip(names, x))
+
+
+def _value(v, f32: bool = False) -> str:
+    v = np.asarray(v)
+    text = [str(np.float32(e)) if f32 else f"{float(e):.9g}" for e in v.ravel()]
+    return text[0] if v.ndim == 0 else "(" + ", ".join(text) + ")"
