@@ -1,0 +1,258 @@
+"""Whole renders against the oracle (issue 3): every stage, shading, light type, specular
+model and viewer, on EGL and OSMesa; and deliberately wrong shaders are caught and named.
+
+The bound is the oracle's interval [lo, hi], derived in lighting_demo/oracle/error.py from
+float32 rounding and the rasteriser's sub-pixel precision: nothing here is tuned. The scenes
+fill the frame (a sphere seen from close by, a floor seen from above), so almost no pixel is
+excluded at silhouettes and a small image is a strict test.
+"""
+from __future__ import annotations
+
+import itertools
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from lighting_demo import Features, Renderer, default_scene
+from lighting_demo.apps.check import check_scene, stage_sets
+from lighting_demo.gl import programs
+from lighting_demo.scene import SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS
+
+SIZE = 64
+LIGHTS = {
+    "point": """
+        [[light]]
+        type = "point"
+        position = [1.5, 1.2, 2.0]
+        intensity = [1.0, 0.9, 0.8]
+        attenuation = [1.0, 0.2, 0.1]
+    """,
+    # from the left and behind: the terminator N·L = 0 crosses the image
+    "directional": """
+        [[light]]
+        type = "directional"
+        direction = [1.0, -0.3, -0.2]
+        intensity = [0.9, 0.9, 1.0]
+    """,
+    # aimed across the sphere so the cone's edge crosses the image
+    "spot": """
+        [[light]]
+        type = "spot"
+        position = [0.6, 0.8, 2.5]
+        direction = [-0.3, -0.4, -1.0]
+        cutoff = 14.0
+        exponent = 6.0
+        intensity = [1.0, 1.0, 0.7]
+        attenuation = [1.0, 0.0, 0.05]
+    """,
+}
+# A unit sphere seen from 1.6 units: its angular radius asin(1/1.6) = 38.7° exceeds the
+# half field of view, so it fills the frame and there is no silhouette at all.
+CLOSE_SPHERE = f"""
+    ambient = 0.2
+    [render]
+    width = {SIZE}
+    height = {SIZE}
+    [camera]
+    eye = [0.0, 0.0, 1.6]
+    target = [0.0, 0.0, 0.0]
+    fov_y = 40.0
+    near = 0.05
+    [material.plastic]
+    ka = [0.3, 0.2, 0.1]
+    kd = [0.7, 0.3, 0.2]
+    ks = [0.6, 0.6, 0.5]
+    ns = 24.0
+    [[object]]
+    mesh = "sphere"
+    material = "plastic"
+"""
+
+
+def assert_passes(report):
+    failing = [c.summary() for c in report.comparisons if not c.passed]
+    assert not failing, "\n".join(failing + report.findings)
+
+
+def stages_alone(features: Features):
+    return [(stage,) for stage in STAGES if stage in features.stages]
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+@pytest.mark.parametrize("light", LIGHTS)
+def test_each_stage_alone_and_accumulated(renderer_of, scene_from, shading, light):
+    scene = scene_from(CLOSE_SPHERE + LIGHTS[light])
+    renderer = renderer_of(SIZE, SIZE)
+    report = check_scene(renderer, scene, shading=shading)
+    expected = ["ambient", "diffuse", "specular"] + (["radial"] if light != "directional" else []) \
+        + (["angular"] if light == "spot" else [])
+    assert [c.label for c in report.comparisons] == ["+".join(expected[:k])
+                                                     for k in range(1, len(expected) + 1)]
+    assert_passes(report)
+    for alone in stages_alone(Features.from_scene(scene, shading=shading)):
+        assert_passes(check_scene(renderer, scene, shading=shading, stages=alone))
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+@pytest.mark.parametrize("specular, viewer", list(itertools.product(SPECULAR_MODELS, VIEWERS)))
+def test_specular_models_and_viewers_with_every_light_type(renderer_of, scene_from, shading,
+                                                           specular, viewer):
+    scene = scene_from(CLOSE_SPHERE + "".join(LIGHTS.values()))
+    report = check_scene(renderer_of(SIZE, SIZE), scene, shading=shading, specular=specular,
+                         viewer=viewer, stages=("diffuse", "specular", "radial", "angular"))
+    assert_passes(report)
+    spec = report.comparisons[-1].expected
+    assert np.nanmax(spec.term("light[0] (point).specular")) > 0.05, "a visible highlight"
+
+
+FLOOR = f"""
+    ambient = 0.1
+    [render]
+    width = {SIZE}
+    height = {SIZE}
+    [camera]
+    eye = [0.0, 2.0, 1.0]
+    target = [0.0, 0.0, -0.3]
+    fov_y = 50.0
+    [material.tiles]
+    kd = 0.6
+    ks = 0.4
+    ns = 60.0
+    [[object]]
+    mesh = "plane_fine"
+    material = "tiles"
+    scale = 6.0
+"""
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_floor_with_all_light_types(renderer_of, scene_from, shading):
+    """A flat floor filling the frame: flat, Gouraud and Phong differ only by interpolation."""
+    assert_passes(check_scene(renderer_of(SIZE, SIZE), scene_from(FLOOR + "".join(LIGHTS.values())),
+                              shading=shading))
+
+
+def test_default_scene_passes_at_its_own_size(renderer_of):
+    """The README's scene: silhouettes of a sphere and a torus over a floor at 512²."""
+    scene = default_scene()
+    report = check_scene(renderer_of(512, 512), scene, stages=scene.render.stages)
+    assert_passes(report)
+    assert all(c.excluded_share < 0.02 for c in report.comparisons)
+
+
+# -- the check can fail, and says which term -------------------------------------------------
+
+WRONG = {   # a mistake a student might make → the stage and term the check must name
+    "R = (N·L)N − L": (("2.0 * dot(N, L) * N - L", "dot(N, L) * N - L"), "specular"),
+    "n_s off by one": (("pow(VoR, ns)", "pow(VoR, ns + 1.0)"), "specular"),
+    "no d² term": (("a.z * d * d", "0.0"), "f_radatten"),
+    "Lambert without the gate": (("NoL > 0.0 ? kd * Il * NoL : vec3(0.0)", "kd * Il * abs(NoL)"),
+                                 "diffuse"),
+    "cone exponent halved": (("pow(VobjoVlight, a_l)", "pow(VobjoVlight, 0.5 * a_l)"),
+                             "f_angatten"),
+}
+
+
+@pytest.fixture
+def broken_shaders(monkeypatch):
+    """broken_shaders(old, new): the renderer's lighting.glsl with `old` replaced by `new`."""
+    original = programs.chunk
+
+    def install(old: str, new: str):
+        def chunk(name: str) -> str:
+            text = original(name)
+            if name == "lighting.glsl":
+                assert old in text, f"{old!r} is not in lighting.glsl"
+                text = text.replace(old, new)
+            return text
+        monkeypatch.setattr(programs, "chunk", chunk)
+    return install
+
+
+@pytest.mark.parametrize("mistake", WRONG)
+def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broken_shaders,
+                                                      mistake):
+    (old, new), term = WRONG[mistake]
+    broken_shaders(old, new)
+    scene = scene_from(CLOSE_SPHERE + "".join(LIGHTS.values()))   # the terminator is in view
+    with Renderer(SIZE, SIZE, backend=backend) as renderer:   # its own program cache
+        report = check_scene(renderer, scene)
+    assert not report.passed, f"{mistake} was not caught"
+    first = report.first_failure
+    assert first.outside.any()
+    assert f"(term {term})" in report.findings[0], report.findings
+    # the stages before the one that is wrong still pass
+    assert all(c.passed for c in report.comparisons[:report.comparisons.index(first)])
+
+
+def test_correct_shaders_pass_the_same_scene(renderer_of, scene_from):
+    """The control for the test above: the scene itself is not what fails."""
+    assert_passes(check_scene(renderer_of(SIZE, SIZE),
+                              scene_from(CLOSE_SPHERE + "".join(LIGHTS.values()))))
+
+
+# -- the comparison's own rules --------------------------------------------------------------
+
+def test_an_empty_image_cannot_pass(renderer_of, scene_from):
+    scene = scene_from(CLOSE_SPHERE.replace('eye = [0.0, 0.0, 1.6]', 'eye = [0.0, 0.0, -30.0]')
+                       .replace('target = [0.0, 0.0, 0.0]', 'target = [0.0, 0.0, -60.0]')
+                       + LIGHTS["point"])
+    report = check_scene(renderer_of(SIZE, SIZE), scene)
+    assert not report.passed
+    assert "nothing is covered" in report.comparisons[0].summary()
+
+
+def test_too_many_silhouette_pixels_fail(renderer_of, scene_from):
+    """A far, small sphere: most of its pixels touch the silhouette, so nothing is trusted."""
+    scene = scene_from(CLOSE_SPHERE.replace("1.6]", "12.0]") + LIGHTS["point"])
+    report = check_scene(renderer_of(SIZE, SIZE), scene)
+    comparison = report.comparisons[0]
+    assert comparison.excluded_share > 0.02 and not comparison.passed
+    assert not comparison.outside.any(), "the pixels that are compared still agree"
+
+
+def test_stage_sets_follow_the_lecture():
+    features = Features.from_scene(default_scene())
+    assert stage_sets(features) == [
+        ("ambient",), ("ambient", "diffuse"), ("ambient", "diffuse", "specular"),
+        ("ambient", "diffuse", "specular", "radial"),
+        ("ambient", "diffuse", "specular", "radial", "angular")]
+
+
+# -- the command ---------------------------------------------------------------------------
+
+def run(*args, env=None):
+    import os
+    return subprocess.run([sys.executable, "-m", "lighting_demo.cli", *args], capture_output=True,
+                          text=True, env={**os.environ, **(env or {})})
+
+
+def test_check_command_prints_one_line_per_stage_set_and_writes_a_heat_map(tmp_path, backend,
+                                                                           scene_from):
+    path = tmp_path / "scene.toml"
+    path.write_text(CLOSE_SPHERE + LIGHTS["spot"], encoding="utf-8")
+    heat = tmp_path / "diff.png"
+    result = run("check", str(path), "--shading", "gouraud", "--diff", str(heat),
+                 env={"LIGHTING_DEMO_BACKEND": backend})
+    assert result.returncode == 0, result.stdout + result.stderr
+    lines = [line for line in result.stdout.splitlines() if line.startswith("ambient")]
+    assert len(lines) == 5 and all(line.endswith("ok") for line in lines)
+    assert "within the bound" in result.stdout
+    assert Image.open(heat).size == (SIZE, SIZE)
+
+
+def test_check_command_exits_1_when_not_within_the_bound(tmp_path):
+    path = tmp_path / "scene.toml"
+    path.write_text(CLOSE_SPHERE.replace("1.6]", "12.0]") + LIGHTS["point"], encoding="utf-8")
+    result = run("check", str(path))
+    assert result.returncode == 1
+    assert "NOT within the bound" in result.stdout and "excluded" in result.stdout
+
+
+def test_check_command_rejects_a_heat_map_that_is_not_png(tmp_path):
+    result = run("check", "--size", "8x8", "--diff", str(tmp_path / "diff.jpg"))
+    assert result.returncode == 2 and "png" in result.stderr
+    assert not (tmp_path / "diff.jpg").exists()
