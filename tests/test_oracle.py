@@ -1,0 +1,228 @@
+"""Tier 1 (DESIGN.md §3): the oracle itself against closed forms, no GPU involved.
+
+The oracle works in float64, so where its geometry is exact (a plane, rays through pixel
+centres) it must match the closed form to within float64 rounding: 1e-12 relative.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lighting_demo import Features, oracle
+from lighting_demo.models import load_mesh
+from lighting_demo.oracle.terms import f_angatten, f_radatten
+
+EXACT = 1e-12   # float64 rounding of a few dozen operations, relative
+SIZE = 33       # odd: the centre pixel's ray is the camera's axis
+HEIGHT = 3.0
+FOV = 60.0
+
+
+def top_down(lights: str, ks: float = 0.0, ns: float = 20.0) -> str:
+    return f"""
+        ambient = 0.0
+        [render]
+        width = {SIZE}
+        height = {SIZE}
+        [camera]
+        eye = [0.0, {HEIGHT}, 0.0]
+        target = [0.0, 0.0, 0.0]
+        up = [0.0, 0.0, -1.0]
+        fov_y = {FOV}
+        [material.m]
+        ka = 0.0
+        kd = 0.8
+        ks = {ks}
+        ns = {ns}
+        [[object]]
+        mesh = "plane"
+        material = "m"
+        scale = 4.0
+    """ + lights
+
+
+def plane_points() -> np.ndarray:
+    """(H, W, 3) the world point of y = 0 under each pixel centre (DESIGN.md §2)."""
+    ndc = (np.arange(SIZE) + 0.5) / SIZE * 2.0 - 1.0
+    half = HEIGHT * np.tan(np.radians(FOV) / 2.0)
+    x, z = np.meshgrid(ndc * half, ndc * half)   # row 0 (the top) is −z
+    return np.stack([x, np.zeros_like(x), z], axis=-1)
+
+
+def render(scene, **choices):
+    return oracle.render(scene, Features.from_scene(scene, **choices), SIZE, SIZE)
+
+
+def test_pixel_centres_hit_the_plane_where_the_closed_form_says(scene_from):
+    image = render(scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]')))
+    assert image.covered.all()
+    eye_P = image.term("P")             # eye space: world (x, y, z) → (x, −z, y − 3)
+    world = plane_points()
+    expected = np.stack([world[..., 0], -world[..., 2], world[..., 1] - HEIGHT], axis=-1)
+    assert np.allclose(eye_P, expected, rtol=0, atol=EXACT * HEIGHT)
+
+
+@pytest.mark.parametrize("theta", np.linspace(0.0, 120.0, 25))
+def test_lambert_over_theta(scene_from, theta):
+    """A directional light θ from the normal: k_d I_l cos θ on every pixel, 0 beyond 90°."""
+    t = np.radians(theta)
+    light = f'[[light]]\ntype = "directional"\ndirection = [{-float(np.sin(t))!r}, {-float(np.cos(t))!r}, 0.0]'
+    image = render(scene_from(top_down(light)), stages=("diffuse",))
+    expected = 0.8 * max(np.cos(t), 0.0)
+    assert np.allclose(image.image, expected, rtol=0, atol=EXACT)
+
+
+def test_f_radatten_at_a_known_distance(scene_from):
+    """a = (1, 0.09, 0.032) at d = 50: 1 / (1 + 4.5 + 80) = 1/85.5."""
+    assert f_radatten(50.0, (1.0, 0.09, 0.032)) == pytest.approx(1 / 85.5, rel=EXACT)
+    light = """
+        [[light]]
+        type = "point"
+        position = [0.0, 50.0, 0.0]
+        attenuation = [1.0, 0.09, 0.032]
+    """
+    image = render(scene_from(top_down(light)), stages=("diffuse", "radial"))
+    c = SIZE // 2
+    terms = image.terms_at(c, c)
+    assert terms["light[0] (point).d"] == pytest.approx(50.0, rel=EXACT)
+    assert terms["light[0] (point).f_radatten"] == pytest.approx(1 / 85.5, rel=EXACT)
+    assert image.image[c, c] == pytest.approx(np.full(3, 0.8 / 85.5), rel=EXACT)
+
+
+def test_f_radatten_falls_with_distance():
+    d = np.linspace(0.0, 100.0, 1001)
+    assert (np.diff(f_radatten(d, (1.0, 0.3, 0.2))) < 0).all()
+
+
+@pytest.mark.parametrize("cutoff, exponent", [(10.0, 0.0), (25.0, 8.0), (60.0, 2.0), (90.0, 1.0)])
+def test_spotlight_boundary_is_the_circle_h_tan_theta(scene_from, cutoff, exponent):
+    h = 2.0
+    light = f"""
+        [[light]]
+        type = "spot"
+        position = [0.0, {h}, 0.0]
+        direction = [0.0, -1.0, 0.0]
+        cutoff = {cutoff}
+        exponent = {exponent}
+    """
+    image = render(scene_from(top_down(light)), stages=("diffuse", "angular"))
+    rho = np.hypot(plane_points()[..., 0], plane_points()[..., 2])
+    cos_angle = h / np.hypot(h, rho)
+    inside = rho < h * np.tan(np.radians(cutoff)) * (1 - 1e-9)
+    outside = rho > h * np.tan(np.radians(cutoff)) * (1 + 1e-9)
+    f = image.term("light[0] (spot).f_angatten")
+    assert np.allclose(f[inside], cos_angle[inside] ** exponent, rtol=EXACT, atol=0)
+    assert (f[outside] == 0).all()
+    if cutoff < 60:
+        assert inside.any() and outside.any()
+    assert f_angatten(np.cos(np.radians(cutoff)), np.cos(np.radians(cutoff)), exponent) > 0, \
+        "a point exactly on the cone's edge is inside (V_obj·V_light ≥ cos θ_l)"
+
+
+@pytest.mark.parametrize("theta", [0.0, 10.0, 30.0, 50.0, 70.0, 85.0])
+def test_phong_and_blinn_for_a_fixed_viewer_and_distant_light(scene_from, theta):
+    """V = N (looking straight down, infinite viewer) and L at θ from N, all coplanar: the
+    angle between V and R is θ, between N and H it is θ/2. So (V·R)^n = cos^n θ and
+    (N·H)^n = cos^n (θ/2)."""
+    t = np.radians(theta)
+    light = f'[[light]]\ntype = "directional"\ndirection = [{-float(np.sin(t))!r}, {-float(np.cos(t))!r}, 0.0]'
+    scene = scene_from(top_down(light, ks=0.5, ns=20.0))
+    phong = render(scene, stages=("specular",), specular="phong", viewer="infinite")
+    blinn = render(scene, stages=("specular",), specular="blinn", viewer="infinite")
+    assert np.allclose(phong.image, 0.5 * np.cos(t) ** 20, rtol=EXACT, atol=EXACT)
+    assert np.allclose(blinn.image, 0.5 * np.cos(t / 2) ** 20, rtol=EXACT, atol=EXACT)
+
+
+def test_local_viewer_highlight_peaks_at_the_mirror_point(scene_from):
+    """Eye at height 3, light at height 5, both above the origin: along the row z = 0 a point
+    x from the origin sees V at atan(x/3) and R at atan(x/5) on the other side of N, so
+    V·R = cos(atan(x/3) + atan(x/5)) and N·H = cos of half that; both are 1 at x = 0."""
+    light = '[[light]]\ntype = "point"\nposition = [0.0, 5.0, 0.0]'
+    scene = scene_from(top_down(light, ks=1.0, ns=10.0))
+    x = plane_points()[SIZE // 2, :, 0]
+    angle = np.arctan(np.abs(x) / 3) + np.arctan(np.abs(x) / 5)
+    for model, expected in (("phong", np.cos(angle)), ("blinn", np.cos(angle / 2))):
+        image = render(scene, stages=("specular",), specular=model)
+        assert np.allclose(image.image[SIZE // 2, :, 0], expected ** 10, rtol=1e-10, atol=EXACT)
+        assert image.image[SIZE // 2, SIZE // 2, 0] == pytest.approx(1.0, rel=EXACT)
+
+
+def test_the_nearer_surface_wins_the_depth_test(scene_from):
+    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]') + """
+        [material.red]
+        kd = [1.0, 0.0, 0.0]
+        ka = 0.0
+        [[object]]
+        mesh = "plane"
+        material = "red"
+        translate = [0.0, 0.5, 0.0]     # above the floor: nearer the eye, smaller
+    """)
+    image = render(scene, stages=("diffuse",))
+    red = image.fragments.object == 1
+    assert red[SIZE // 2, SIZE // 2] and not red[0, 0]
+    assert np.allclose(image.image[red], [1.0, 0.0, 0.0])
+    # the raised unit square seen from 2.5 above covers |x|, |z| ≤ 1 at distance 2.5
+    half = 2.5 * np.tan(np.radians(FOV) / 2)
+    ndc = (np.arange(SIZE) + 0.5) / SIZE * 2 - 1
+    inside = (np.abs(ndc * half) < 1.0)
+    assert (red == np.outer(inside, inside)).all()
+
+
+def test_nothing_behind_the_eye_or_past_far_is_drawn(scene_from):
+    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]')
+                       .replace("target = [0.0, 0.0, 0.0]", "target = [0.0, 6.0, 0.0]"))
+    assert not render(scene).covered.any()
+    far = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]')
+                     .replace("fov_y", "far = 2.0\n        fov_y"))
+    assert not render(far).covered.any()
+
+
+def test_a_fine_sphere_has_the_exact_normals_within_its_tessellation(scene_from):
+    """The 20480-triangle sphere against the exact unit sphere, pixel by pixel.
+
+    Vertex normals are exact, so the renormalised interpolated normal differs from the
+    exact normal at the same point of the triangle by at most c²/2, c the largest angular
+    circumradius of a face; and the ray meets the flat face up to the sagitta s = 1 − cos c
+    away from the sphere, which turns the exact normal by at most s / cos γ (γ between the
+    ray and the normal). Pixels with cos γ ≥ 0.5 are checked."""
+    scene = scene_from(f"""
+        [render]
+        width = 96
+        height = 96
+        [camera]
+        eye = [0.0, 0.0, 3.0]
+        fov_y = 45.0
+        [material.m]
+        ka = 0.0
+        [[object]]
+        mesh = "sphere"
+        material = "m"
+        [[light]]
+        type = "directional"
+        direction = [-1.0, -1.0, -1.0]
+    """)
+    image = oracle.render(scene, Features.from_scene(scene, stages=("diffuse",)), 96, 96)
+    mesh = load_mesh(scene.objects[0].mesh_path)
+    corners = mesh.positions[mesh.faces].astype(np.float64)
+    a, b, c = (np.linalg.norm(corners[:, i] - corners[:, j], axis=1) for i, j in ((1, 2), (2, 0), (0, 1)))
+    area = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1) / 2
+    circumradius = np.arcsin(np.minimum(a * b * c / (4 * area), 1.0)).max()
+    sagitta = 1 - np.cos(circumradius)
+
+    covered = image.covered
+    N = image.term("N")[covered]                         # eye space; the eye is at the origin
+    P = image.term("P")[covered]
+    ray = P / np.linalg.norm(P, axis=1, keepdims=True)
+    centre = np.array([0.0, 0.0, -3.0])
+    b_ = ray @ centre
+    t = b_ - np.sqrt(b_**2 - (centre @ centre - 1.0))    # the ray's hit on the exact sphere
+    exact = t[:, None] * ray - centre
+    cos_gamma = -np.sum(ray * exact, axis=1)
+    checked = cos_gamma >= 0.5
+    bound = circumradius**2 / 2 + sagitta / cos_gamma
+    error = np.linalg.norm(N - exact, axis=1)
+    assert checked.mean() > 0.6
+    assert (error[checked] <= bound[checked]).all(), error[checked].max()
+    L = np.ones(3) / np.sqrt(3)                           # the view is not rotated: eye = world axes
+    lambert = 0.7 * np.maximum(exact @ L, 0.0)
+    assert (np.abs(image.image[covered][:, 0] - lambert)[checked] <= 0.7 * bound[checked]).all()
