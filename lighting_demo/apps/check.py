@@ -86,8 +86,11 @@ def _explain(renderer, scene, features, subset, comparison, choices) -> list[str
                 continue   # this light gives the stage nothing to do
             c = _compare(renderer, alone, single, f"light[{i}] alone")
             if not c.passed:
+                column, row = c.worst
                 lines.append(f"light[{i}] ({light.type}) alone fails: term "
-                             f"light[{i}] ({light.type}).{STAGE_TERM[stage]}; {c.summary()}")
+                             f"light[{i}] ({light.type}).{STAGE_TERM[stage]}, "
+                             f"{np.count_nonzero(c.outside)} pixels outside the bound, "
+                             f"worst error/bound {c.ratio[row, column]:.2f}")
                 worst = worst if worst is not comparison else c
     column, row = worst.worst
     lines.append(f"at pixel ({column}, {row}): GPU {_rgb(worst.gpu[row, column])}, oracle "
