@@ -10,7 +10,9 @@ flat out vec3 g_color;
 
 void main() {
     vec3 P = (v_position[0] + v_position[1] + v_position[2]) / 3.0;
-    vec3 N = normalize(cross(v_position[1] - v_position[0], v_position[2] - v_position[0]));
+    vec3 across = cross(v_position[1] - v_position[0], v_position[2] - v_position[0]);
+    if (dot(across, across) < 1e-30) return;   // guard: a zero-area triangle covers no pixel; no NaN normal
+    vec3 N = across * inversesqrt(dot(across, across));
     vec3 color = illuminate(P, N);
     for (int i = 0; i < 3; ++i) {
         g_color = color;

@@ -22,7 +22,8 @@ vec3 light_term(vec3 L, float f, vec3 Il, vec3 N, vec3 V) {
 float toward(vec3 position, vec3 attenuation, vec3 P, out vec3 L) {
     vec3 to_light = position - P;
     float d = length(to_light);
-    L = to_light / d;
+    // guard: a light at the surface point has no direction: L = 0 (it lights nothing there)
+    L = d > 1e-15 ? to_light / d : vec3(0.0);
 #if STAGE_RADIAL
     return f_radatten(d, attenuation);
 #else

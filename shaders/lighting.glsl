@@ -1,6 +1,13 @@
 // The lecture's formulas, one pure function each (no uniforms: the harness calls them alone).
 // The NumPy oracle has a function of the same name with the same arguments in the same order.
 // Vectors are unit vectors; intensities and coefficients are RGB.
+// Each guard against a hard case (DESIGN.md §5) is marked "guard:" and mirrored in the oracle.
+
+// x^n for x ≥ 0, n ≥ 0, with x^0 = 1 for every x (the limit n → 0). GLSL leaves pow(0, 0)
+// undefined (llvmpipe gives 0, NumPy 1); taken literally, exp2(0·log2 0) is exp2(NaN).
+float power(float x, float n) {
+    return n == 0.0 ? 1.0 : pow(x, n);   // guard: 0^0 and denormal^0 are 1, never NaN
+}
 
 // Ambient: I = k_a I_a
 vec3 ambient(vec3 ka, vec3 Ia) {
@@ -9,12 +16,13 @@ vec3 ambient(vec3 ka, vec3 Ia) {
 
 // Radial attenuation: f_radatten(d) = 1 / (a0 + a1 d + a2 d²), a = (a0, a1, a2)
 float f_radatten(float d, vec3 a) {
-    return 1.0 / (a.x + a.y * d + a.z * d * d);
+    // guard: with a0 = 0 the denominator vanishes at d = 0; at most 10⁶, never inf
+    return 1.0 / max(a.x + a.y * d + a.z * d * d, 1e-6);
 }
 
 // Angular attenuation: f_angatten = (V_obj·V_light)^a_l inside the cone V_obj·V_light ≥ cos θ_l, else 0
 float f_angatten(float VobjoVlight, float cos_cutoff, float a_l) {
-    return VobjoVlight >= cos_cutoff ? pow(VobjoVlight, a_l) : 0.0;
+    return VobjoVlight >= cos_cutoff ? power(VobjoVlight, a_l) : 0.0;
 }
 
 // Lambert diffuse: I = k_d I_l (N·L) if N·L > 0, else 0
@@ -29,15 +37,27 @@ vec3 reflection_R(vec3 N, vec3 L) {
 
 // Phong specular: I = k_s I_l (V·R)^n_s if V·R > 0 and N·L > 0, else 0
 vec3 specular_phong(vec3 ks, vec3 Il, float NoL, float VoR, float ns) {
-    return NoL > 0.0 && VoR > 0.0 ? ks * Il * pow(VoR, ns) : vec3(0.0);
+    return NoL > 0.0 && VoR > 0.0 ? ks * Il * power(VoR, ns) : vec3(0.0);
 }
 
 // Blinn's halfway vector: H = (L + V) / ‖L + V‖
 vec3 halfway_H(vec3 L, vec3 V) {
-    return normalize(L + V);
+    vec3 s = L + V;
+    float s2 = dot(s, s);
+    // guard: L = −V leaves H undefined (0/0); H = 0 makes N·H = 0: no specular
+    return s2 > 1e-12 ? s * inversesqrt(s2) : vec3(0.0);
 }
 
 // Blinn specular: I = k_s I_l (N·H)^n_s if N·H > 0 and N·L > 0, else 0
 vec3 specular_blinn(vec3 ks, vec3 Il, float NoL, float NoH, float ns) {
-    return NoL > 0.0 && NoH > 0.0 ? ks * Il * pow(NoH, ns) : vec3(0.0);
+    return NoL > 0.0 && NoH > 0.0 ? ks * Il * power(NoH, ns) : vec3(0.0);
+}
+
+// Not a lecture formula: the unit normal to light with, from an interpolated (or vertex)
+// normal n and the triangle's own unit normal.
+vec3 shading_normal(vec3 n, vec3 geometric) {
+    float n2 = dot(n, n);
+    // guard: opposite vertex normals cancel (n → 0) and a zero normal has no direction: use
+    // the triangle's normal where |n| < 10⁻³, never normalize(0) = NaN
+    return n2 >= 1e-6 ? n * inversesqrt(n2) : geometric;
 }

@@ -18,6 +18,7 @@ from . import error
 from .error import INTERPOLATE, TINY, TRANSFORM, U
 from .raster import EyeMesh, Fragments, View, eye_meshes, rasterise
 from .shade import Evaluation, Points, eye_lights, illuminate
+from .terms import NORMAL_FLOOR, shading_normal
 
 
 @dataclass
@@ -138,12 +139,25 @@ def _phong(scene, features, meshes, fragments, shift):
     n, n_radius = _interpolate(fragments, n_corner, shift)
     n_radius += np.sum(fragments.bary * TRANSFORM * n_scale, axis=1)
     length = np.linalg.norm(n, axis=1)
-    N = n / length[:, None]
-    points = Points(P, P_radius, N, error.unit_radius(n_radius, length),
+    # the triangle's winding normal, which the GPU finds from cross(dFdx P, dFdy P): each
+    # derivative is a difference of two interpolated positions
+    dPdx = np.einsum("nk,nkj->nj", fragments.bary_dx, P_corner)
+    dPdy = np.einsum("nk,nkj->nj", fragments.bary_dy, P_corner)
+    winding = np.cross(P_corner[:, 1] - P_corner[:, 0], P_corner[:, 2] - P_corner[:, 0])
+    geometric = winding / np.maximum(np.linalg.norm(winding, axis=1), 1e-300)[:, None]
+    geometric_radius = error.unit_radius(
+        2 * P_radius * (np.linalg.norm(dPdx, axis=1) + np.linalg.norm(dPdy, axis=1)),
+        np.linalg.norm(np.cross(dPdx, dPdy), axis=1))
+    N = shading_normal(n, geometric)
+    fallback = length**2 < NORMAL_FLOOR
+    N_radius = np.where(fallback, geometric_radius, error.unit_radius(n_radius, length))
+    # where |n|² is within its error of the floor, the GPU may take either normal
+    undecided = np.abs(length**2 - NORMAL_FLOOR) <= 2 * length * n_radius + n_radius**2
+    points = Points(P, P_radius, N, N_radius,
                     **_materials(scene, fragments.object[fragments.covered]))
     evaluation = illuminate(points, eye_lights(scene, features), scene.ambient, features)
     return (evaluation, lambda values: values, evaluation.lo, evaluation.hi,
-            _seam_ambiguity(meshes, fragments, shift))
+            _seam_ambiguity(meshes, fragments, shift) | undecided)
 
 
 def _gouraud(scene, features, meshes, fragments, shift):
@@ -152,8 +166,9 @@ def _gouraud(scene, features, meshes, fragments, shift):
     n = np.concatenate([m.normals for m in meshes])
     length = np.linalg.norm(n, axis=1)
     owner = np.concatenate([np.full(len(m.positions), k) for k, m in enumerate(meshes)])
+    # a vertex has no triangle: a zero normal lights nothing but the ambient term
     points = Points(P, TRANSFORM * np.concatenate([m.position_scale for m in meshes]),
-                    n / length[:, None],
+                    shading_normal(n, np.zeros(3)),
                     error.unit_radius(TRANSFORM * np.concatenate([m.normal_scale for m in meshes]), length),
                     **_materials(scene, owner))
     evaluation = illuminate(points, eye_lights(scene, features), scene.ambient, features)

@@ -126,7 +126,8 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
         to_light_radius = 2 * U * np.linalg.norm(light.position) + points.P_radius + U * np.linalg.norm(to_light, axis=1)
         d = np.linalg.norm(to_light, axis=1)
         d_radius = to_light_radius + LENGTH * d
-        L = to_light / d[:, None]
+        # guard: a light at the surface point has no direction: L = 0 (it lights nothing there)
+        L = np.where(d[:, None] > 1e-15, to_light / np.maximum(d, 1e-15)[:, None], 0.0)
         L_radius = error.unit_radius(to_light_radius, d)
         terms[f"{name}.d"] = d
         if features.radial:

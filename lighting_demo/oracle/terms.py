@@ -2,7 +2,8 @@
 
 Each function has the GLSL function's name and arguments in the same order, and broadcasts
 over leading axes: a vector is an array whose last axis has length 3, a scalar an array of
-any shape (or a number). Nothing here is shared with the GPU path.
+any shape (or a number). Nothing here is shared with the GPU path. The guards against the
+hard cases (DESIGN.md §5) are the GLSL's, marked "guard:" in both.
 """
 from __future__ import annotations
 
@@ -13,9 +14,16 @@ def _dot(a, b):
     return np.einsum("...j,...j->...", a, b)
 
 
-def _unit(v):
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+RADATTEN_FLOOR = 1e-6     # the smallest denominator of f_radatten: f ≤ 10⁶
+NORMAL_FLOOR = 1e-6       # |n|² below this: the interpolated normal has no direction
+HALFWAY_FLOOR = 1e-12     # |L + V|² below this: L = −V, H is undefined
+
+
+def power(x, n):
+    """x^n for x > 0, n ≥ 0, with x^0 = 1 for every x (guard: 0^0 is 1, as the limit n → 0)."""
+    x, n = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(n, dtype=np.float64))
+    with np.errstate(divide="ignore"):
+        return np.where(n == 0.0, 1.0, np.power(np.maximum(x, 0.0), n))
 
 
 def ambient(ka, Ia):
@@ -26,14 +34,15 @@ def ambient(ka, Ia):
 def f_radatten(d, a):
     """Radial attenuation: f_radatten(d) = 1 / (a0 + a1 d + a2 d²), a = (a0, a1, a2)."""
     a = np.asarray(a, dtype=np.float64)
-    return 1.0 / (a[..., 0] + a[..., 1] * d + a[..., 2] * d * d)
+    # guard: with a0 = 0 the denominator vanishes at d = 0; at most 10⁶, never inf
+    return 1.0 / np.maximum(a[..., 0] + a[..., 1] * d + a[..., 2] * d * d, RADATTEN_FLOOR)
 
 
 def f_angatten(VobjoVlight, cos_cutoff, a_l):
     """Angular attenuation: (V_obj·V_light)^a_l inside the cone V_obj·V_light ≥ cos θ_l, else 0."""
     x = np.asarray(VobjoVlight, dtype=np.float64)
     inside = x >= cos_cutoff
-    return np.where(inside, np.power(np.where(inside, x, 1.0), a_l), 0.0)
+    return np.where(inside, power(np.where(inside, x, 1.0), a_l), 0.0)
 
 
 def diffuse(kd, Il, NoL):
@@ -54,7 +63,10 @@ def specular_phong(ks, Il, NoL, VoR, ns):
 
 def halfway_H(L, V):
     """Blinn's halfway vector: H = (L + V) / ‖L + V‖."""
-    return _unit(np.asarray(L) + V)
+    s = np.asarray(L, dtype=np.float64) + V
+    s2 = _dot(s, s)[..., None]
+    # guard: L = −V leaves H undefined (0/0); H = 0 makes N·H = 0: no specular
+    return np.where(s2 > HALFWAY_FLOOR, s / np.sqrt(np.maximum(s2, HALFWAY_FLOOR)), 0.0)
 
 
 def specular_blinn(ks, Il, NoL, NoH, ns):
@@ -66,9 +78,19 @@ def _specular(ks, Il, NoL, cosine, ns):
     """k_s I_l cosine^n_s where N·L > 0 and cosine > 0: Phong's and Blinn's common shape."""
     cosine = np.asarray(cosine, dtype=np.float64)
     lit = (np.asarray(NoL) > 0.0) & (cosine > 0.0)
-    power = np.power(np.where(lit, cosine, 1.0), ns)
-    return np.where(lit[..., None], np.asarray(ks) * Il * np.where(lit, power, 0.0)[..., None], 0.0)
+    raised = power(np.where(lit, cosine, 1.0), ns)
+    return np.where(lit[..., None], np.asarray(ks) * Il * np.where(lit, raised, 0.0)[..., None], 0.0)
 
 
-FORMULAS = {f.__name__: f for f in (ambient, f_radatten, f_angatten, diffuse, reflection_R,
-                                      specular_phong, halfway_H, specular_blinn)}
+def shading_normal(n, geometric):
+    """Not a lecture formula: the unit normal to light with, from an interpolated normal n
+    (guard: where |n| < 10⁻³, opposite vertex normals or a zero normal, the triangle's own
+    unit normal `geometric`)."""
+    n = np.asarray(n, dtype=np.float64)
+    n2 = _dot(n, n)[..., None]
+    return np.where(n2 >= NORMAL_FLOOR, n / np.sqrt(np.maximum(n2, NORMAL_FLOOR)), geometric)
+
+
+FORMULAS = {f.__name__: f for f in (power, ambient, f_radatten, f_angatten, diffuse,
+                                      reflection_R, specular_phong, halfway_H, specular_blinn,
+                                      shading_normal)}
