@@ -36,7 +36,7 @@ def bundled_models() -> dict[str, Path]:
 
 def load_mesh(path: Path) -> MeshData:
     """Load a mesh, once per (file, modification time): the file's vertex normals where it has
-    them, otherwise trimesh's smooth (area-weighted) vertex normals."""
+    them, otherwise (and for a zero normal) trimesh's smooth (area-weighted) vertex normals."""
     path = Path(path).resolve()
     try:
         mtime = path.stat().st_mtime_ns
@@ -64,9 +64,15 @@ def _load(path: Path, mtime: int) -> MeshData:
         raise SceneError(str(path), "mesh", "the file has no triangles")
     mesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)
 
-    normals = np.asarray(mesh.vertex_normals, dtype=np.float64)
+    normals = np.array(mesh.vertex_normals, dtype=np.float64)   # a copy: trimesh's is read-only
     length = np.linalg.norm(normals, axis=1, keepdims=True)
-    rescale = (length > 0) & (np.abs(length - 1.0) > 1e-6)  # zero normals stay zero
+    # guard: a zero (or non-finite) normal in the file has no direction; the vertex takes the
+    # normal of its own triangles (area-weighted, as trimesh computes it when a file has none)
+    broken = ~(np.isfinite(length[:, 0]) & (length[:, 0] > 1e-6))
+    if broken.any():
+        own = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False).vertex_normals
+        normals[broken], length[broken] = own[broken], 1.0
+    rescale = (length > 0) & (np.abs(length - 1.0) > 1e-6)
     normals = np.divide(normals, length, out=normals.copy(), where=rescale)
     arrays = (np.asarray(mesh.vertices, dtype=np.float32), normals.astype(np.float32),
               np.asarray(mesh.faces, dtype=np.uint32))
