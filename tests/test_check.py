@@ -147,11 +147,11 @@ def test_default_scene_passes_at_its_own_size(renderer_of):
 
 WRONG = {   # a mistake a student might make → the stage and term the check must name
     "R = (N·L)N − L": (("2.0 * dot(N, L) * N - L", "dot(N, L) * N - L"), "specular"),
-    "n_s off by one": (("pow(VoR, ns)", "pow(VoR, ns + 1.0)"), "specular"),
+    "n_s off by one": (("power(VoR, ns)", "power(VoR, ns + 1.0)"), "specular"),
     "no d² term": (("a.z * d * d", "0.0"), "f_radatten"),
     "Lambert without the gate": (("NoL > 0.0 ? kd * Il * NoL : vec3(0.0)", "kd * Il * abs(NoL)"),
                                  "diffuse"),
-    "cone exponent halved": (("pow(VobjoVlight, a_l)", "pow(VobjoVlight, 0.5 * a_l)"),
+    "cone exponent halved": (("power(VobjoVlight, a_l)", "power(VobjoVlight, 0.5 * a_l)"),
                              "f_angatten"),
 }
 

@@ -3,12 +3,20 @@
 Every formula runs on ≥ 10,000 inputs (random with a fixed seed, a grid, and values at and
 next to each threshold) in the fragment and the vertex stage, on both backends, within the
 bound harness.bound() derives from GLSL float32 precision. A broken copy of lighting.glsl
-must fail, naming its function.
+must fail, naming its function, and so must a copy with a guard (DESIGN.md §5) removed.
 
-Inputs left out on purpose: pow(0, 0) (f_angatten with V_obj·V_light = cos θ_l = 0 and
-a_l = 0; GLSL leaves it undefined, llvmpipe gives 0 and NumPy 1: DESIGN.md §4) and denormal
-inputs (GLSL may flush them to 0, so "one ulp below 0" is −2^-126, the smallest normal).
-compare() refuses both, see the last tests.
+The guards' hard cases are all tested: power(0, 0) = 1 (f_angatten on the cone edge at
+V_obj·V_light = cos θ_l = 0 with a_l = 0, n_s = 0), f_radatten with a0 = 0 at d = 0 (10⁶),
+L = −V exactly (H = 0), zero and cancelled normals (the triangle's normal). Near a guard's
+threshold (|L + V|² = 1e-12, |n|² = 1e-6, denominator 1e-6) either branch is allowed within
+the computed value's rounding, and no further.
+
+Inputs still left out on purpose, because GLSL does not define their result: denormal
+inputs (GLSL may flush them to 0, so "one ulp below 0" is −2^-126, the smallest normal);
+pow(x, y) with x < 0, or x = 0 and y < 0 (power(x, n) with n ≠ 0; no lecture formula calls
+it there, since V·R, N·H > 0 and cos θ_l ≥ 0); f_radatten whose denominator or d² exceeds
+2^126 (float32 overflow, outside division's 2.5-ulp rule). compare() refuses them, see the
+last tests.
 """
 from __future__ import annotations
 
@@ -19,8 +27,10 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
+from lighting_demo.gl import harness as harness_module
 from lighting_demo.gl.harness import Harness, HarnessMismatch, bound, compare, signature
 from lighting_demo.gl.programs import ShaderError, chunk
+from lighting_demo.oracle import terms
 from lighting_demo.oracle.terms import FORMULAS
 
 SEED = 20240613
@@ -68,6 +78,16 @@ def _around(values):
     return np.array(out, F32)
 
 
+def _ulps_around(value, k):
+    """float32(value) and its k float32 neighbours on either side, in order."""
+    v = F32(value)
+    below, above = [v], [v]
+    for _ in range(k):
+        below.append(np.nextafter(below[-1], F32(-np.inf)))
+        above.append(np.nextafter(above[-1], F32(np.inf)))
+    return np.array(below[::-1] + above[1:], F32)
+
+
 # scalar dot products at and next to 0, the threshold of every `> 0.0` test
 NEAR_ZERO = np.array([0.0, -0.0, TINY, -TINY, 1e-30, -1e-30, 1e-7, -1e-7], F32)
 
@@ -109,6 +129,20 @@ def _specular_inputs(rng):
 @lru_cache(maxsize=None)
 def inputs_for(name: str) -> tuple[np.ndarray, ...]:
     rng, n = _rng(name), RANDOM
+    if name == "power":
+        x = rng.random(n)
+        x[::97] = 0.0
+        ns = rng.uniform(0, 200, n)
+        ns[::10] = 10 ** rng.uniform(np.log10(200), 4, len(ns[::10]))   # some up to 10^4
+        ns[::7] = 0.0
+        # x: 0 (and −0), the smallest normal and its neighbour above (below it: denormals),
+        # 1 and one ulp either side; n: 0 (x^0 = 1 for every x, 0^0 included), small, 1 … 10^4
+        xs = np.concatenate([[0.0, -0.0, TINY, np.nextafter(TINY, F32(1))],
+                             _around([1e-30, 1e-7, 0.5, 1.0]), np.linspace(0, 1, 41)])
+        gx, gn = _grid(xs, np.array([0.0, -0.0, TINY, 1e-30, 1e-7, 1e-3, 0.5, 1.0, 7.5, 200, 1e4]))
+        # n = 0 with x < 0: the guard gives 1 without calling pow (pow(x < 0, y) is undefined)
+        negative = F32([-TINY, -1e-7, -0.5, -1.0, -2.0])
+        return tuple(_rows((x, ns), (gx, gn), (negative, np.zeros(5)), (negative, np.full(5, -0.0))))
     if name == "ambient":
         g = np.linspace(0, 1, 17)
         a, b = _grid(g, g)
@@ -123,7 +157,16 @@ def inputs_for(name: str) -> tuple[np.ndarray, ...]:
         a[::7, 2] = 0.0
         gd, a0, a1, a2 = _grid(np.r_[0.0, np.geomspace(1e-3, 1e4, 36)], np.array([1e-3, 0.5, 1.0]),
                                np.array([0.0, 0.1, 1.0]), np.array([0.0, 0.01, 1.0]))
-        return tuple(_rows((d, a), (gd, _vec(a0, a1, a2))))
+        # the guard: a0 = 0 at d = 0 (also a = 0, which a scene may not have) and at small d,
+        # the denominator below the floor 1e-6 (f = 10⁶ on both sides) and across it; and a0,
+        # a1 d or a2 d² within float32 ulps of the floor, where either branch may be taken
+        zd, z1, z2 = _grid(np.r_[0.0, np.geomspace(1e-12, 1e-2, 41)], np.array([0.0, 0.5, 1.0, 3.0]),
+                           np.array([0.0, 1.0, 100.0]))
+        floor = _ulps_around(1e-6, 8)
+        root = _ulps_around(1e-3, 8)
+        return tuple(_rows((d, a), (gd, _vec(a0, a1, a2)), (zd, _vec(0.0, z1, z2)),
+                           (np.zeros(len(floor)), _vec(floor, 0.0, 0.0)),
+                           (floor, _vec(0.0 * floor, 1.0, 0.0)), (root, _vec(0.0 * root, 0.0, 1.0))))
     if name == "f_angatten":
         cos_cutoff = rng.random(n)
         x = rng.uniform(-1, 1, n)
@@ -131,16 +174,18 @@ def inputs_for(name: str) -> tuple[np.ndarray, ...]:
         a_l = rng.uniform(0, 64, n)
         gx, gc, ga = _grid(np.linspace(-1, 1, 41), np.linspace(0, 1, 11),
                            np.array([0, 0.5, 1, 2, 8, 64]))
-        keep = ~((gx == 0) & (gc == 0) & (ga == 0))   # pow(0, 0): see the module docstring
         # the cone edge: V_obj·V_light == cos θ_l exactly and one float32 ulp either side,
-        # for random cutoffs and for θ_l = 90°, tiny θ_l (cos = 1) and 1°
+        # for random cutoffs and for θ_l = 90°, tiny θ_l (cos = 1) and 1°; a_l = 0 in a
+        # quarter of them, 0^0 = 1 at θ_l = 90° included
         edges = np.concatenate([F32(rng.random(300)), F32([0.0, 1.0, np.cos(np.radians(1.0))])])
         ex = np.concatenate([_around([c]) for c in edges])
         ec = np.repeat(edges, 3)
         ea = rng.uniform(0, 64, len(ex))
         ea[::4] = 0.0
-        ea[(ex == 0) & (ea == 0)] = 1.0   # no pow(0, 0)
-        return tuple(_rows((x, cos_cutoff, a_l), (gx[keep], gc[keep], ga[keep]), (ex, ec, ea)))
+        # 0^0 with every sign of zero (expected 1), and a_l = 0 inside a cone wider than 90°
+        zx, zc, za = _grid([0.0, -0.0], [0.0, -0.0], [0.0, -0.0])
+        wide = (F32([-0.5, -1.0, 0.0]), F32([-1.0, -1.0, -1.0]), np.zeros(3))
+        return tuple(_rows((x, cos_cutoff, a_l), (gx, gc, ga), (ex, ec, ea), (zx, zc, za), wide))
     if name == "diffuse":
         g = np.linspace(-1, 1, 201)
         colours = np.array([[1.0, 0.5, 0.25], [0.2, 0.4, 0.6], [1.0, 1.0, 1.0]])
@@ -153,10 +198,8 @@ def inputs_for(name: str) -> tuple[np.ndarray, ...]:
     if name in ("reflection_R", "halfway_H"):
         theta, phi = _grid(np.linspace(0, np.pi, 33), np.linspace(0, 2 * np.pi, 33))
         sphere = _vec(np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta))
-        z = np.broadcast_to([0.0, 0.0, 1.0], sphere.shape)
+        z = np.broadcast_to([0.0, 0.0, 1.0], sphere.shape)   # the grid's θ = π: L ≈ −V
         if name == "halfway_H":
-            sphere = sphere[sphere[:, 2] > -0.999]   # L = −V has no H (DESIGN.md §5.4)
-            z = z[: len(sphere)]
             L = _unit(rng, 300)
             # L = V, L ⟂ V, and L nearly −V (L + V cancels to 1e-1 … 1e-5 of its length)
             perpendicular = np.cross(L, _unit(rng, 300))
@@ -164,21 +207,80 @@ def inputs_for(name: str) -> tuple[np.ndarray, ...]:
             special = (np.concatenate([L, L] + [L] * 3),
                        np.concatenate([L, perpendicular / np.linalg.norm(perpendicular, axis=-1,
                                                                          keepdims=True)] + opposite))
-        else:
-            # N·L = 0 exactly and ±tiny (N = z, L in the xy-plane), L = ±N, and N·L ≈ 0 from
-            # L ⟂ N for random N (float32 rounding leaves |N·L| ~ 1e-8)
-            phi_t = rng.uniform(0, 2 * np.pi, 40)
-            tilts = np.concatenate([NEAR_ZERO, [1.0, -1.0]])
-            p, t = _grid(phi_t, tilts)
-            L = _vec(np.cos(p) * np.sqrt(1 - t * t), np.sin(p) * np.sqrt(1 - t * t), t)
-            N = _unit(rng, 300)
-            side = np.cross(N, _unit(rng, 300))
-            special = (np.concatenate([np.broadcast_to([0.0, 0.0, 1.0], L.shape), N]),
-                       np.concatenate([L, side / np.linalg.norm(side, axis=-1, keepdims=True)]))
+            return tuple(_rows((_unit(rng, n), _unit(rng, n)), (z, sphere), (sphere, z), special,
+                               *_halfway_guard_inputs(rng)))
+        # N·L = 0 exactly and ±tiny (N = z, L in the xy-plane), L = ±N, and N·L ≈ 0 from
+        # L ⟂ N for random N (float32 rounding leaves |N·L| ~ 1e-8)
+        phi_t = rng.uniform(0, 2 * np.pi, 40)
+        tilts = np.concatenate([NEAR_ZERO, [1.0, -1.0]])
+        p, t = _grid(phi_t, tilts)
+        L = _vec(np.cos(p) * np.sqrt(1 - t * t), np.sin(p) * np.sqrt(1 - t * t), t)
+        N = _unit(rng, 300)
+        side = np.cross(N, _unit(rng, 300))
+        special = (np.concatenate([np.broadcast_to([0.0, 0.0, 1.0], L.shape), N]),
+                   np.concatenate([L, side / np.linalg.norm(side, axis=-1, keepdims=True)]))
         return tuple(_rows((_unit(rng, n), _unit(rng, n)), (z, sphere), (sphere, z), special))
     if name in ("specular_phong", "specular_blinn"):
         return tuple(_specular_inputs(rng))
+    if name == "shading_normal":
+        return tuple(_shading_normal_inputs(rng))
     raise KeyError(name)
+
+
+AXES = np.concatenate([np.eye(3), -np.eye(3)])   # ±x, ±y, ±z
+
+
+def _halfway_guard_inputs(rng):
+    """halfway_H's guard |L + V|² > 1e-12: L = −V exactly, |L + V| from 1e-8 to 1e-4, and
+    |L + V| within float32 rounding of 1e-6, where either branch (H or 0) may be taken."""
+    L = _unit(rng, 300).astype(F32)
+    exact = (L, -L)                                    # L + V = 0 exactly: H = 0
+    axes = (AXES, -AXES)
+    # V = −L + a small random vector, rounded to float32: |L + V| across the threshold
+    small = np.repeat(np.geomspace(1e-8, 1e-4, 25), 40)
+    Ls = _unit(rng, len(small)).astype(F32)
+    across = (Ls, (-Ls + small[:, None] * _unit(rng, len(small))).astype(F32))
+    # L = σ e_k + t, V = −σ e_k with t ⟂ e_k of length 10^-6 (1 + 10^-7 j): L + V = t exactly
+    # and |t|² = 1e-12 (1 + 2·10^-7 j), j = −40 … 40; dot's rounding band (γ(7) ≈ 4.2e-7, so
+    # j ≈ −2 … 2, blurred by t's own float32 rounding) allows either branch, the rest not
+    k, j, phi = _grid(np.arange(6), np.arange(-40, 41), rng.uniform(0, 2 * np.pi, 8))
+    k = k.astype(int)
+    axis = AXES[k]
+    e_a, e_b = np.roll(np.abs(axis), 1, axis=-1), np.roll(np.abs(axis), 2, axis=-1)
+    r = (1e-6 * (1 + 1e-7 * j))[:, None]
+    t = (r * (np.cos(phi)[:, None] * e_a + np.sin(phi)[:, None] * e_b)).astype(F32)
+    band = (axis + t, -axis)
+    return exact, axes, across, band
+
+
+def _shading_normal_inputs(rng):
+    """shading_normal: |n| from 1e-6 to 2, at and around the guard's |n| = 10⁻³ (|n|² = 1e-6),
+    zero and cancelled normals; `geometric` a random unit vector."""
+    n = RANDOM
+    length = 10 ** rng.uniform(-6, np.log10(2), n)
+    random = (_unit(rng, n) * length[:, None], _unit(rng, n))
+    theta, phi = _grid(np.linspace(0, np.pi, 9), np.linspace(0, 2 * np.pi, 9))
+    directions = _vec(np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta))
+    directions[np.abs(directions) < 1e-12] = 0.0   # sin π ≈ 1e-16 would scale to a denormal
+    di, gl = _grid(np.arange(len(directions)), np.geomspace(1e-6, 2, 40))
+    grid = (directions[di.astype(int)] * gl[:, None], _unit(rng, len(gl)))
+    # along an axis: F32(10⁻³) and 12 float32 ulps either side. |n|² = t² is within dot's
+    # rounding of 1e-6 only at F32(10⁻³) and one ulp below (either branch allowed there);
+    # from 2 ulps away on, the branch is determined and both sides must take it
+    t = _ulps_around(1e-3, 12)
+    ai, ti = _grid(np.arange(6), np.arange(len(t)))
+    axis = (AXES[ai.astype(int)] * t[ti.astype(int)][:, None], _unit(rng, len(ai)))
+    # random directions, lengths 10⁻³ (1 + 10⁻⁷ j): |n|² from 1e-6 (1 − 2e-6) to (1 + 2e-6)
+    j = np.repeat(np.arange(-10, 11), 100)
+    near = (_unit(rng, len(j)) * (1e-3 * (1 + 1e-7 * j))[:, None], _unit(rng, len(j)))
+    # zero normals (±0), components whose squares flush to 0 (normalize would give inf), and
+    # opposite unit vertex normals a, −a interpolated at w ≈ 1/2 in float32: (1 − w) a − w a
+    zero = (F32([[0, 0, 0], [-0.0, 0, 0], [1e-20, 1e-20, 1e-20], [TINY, 0, 0], [0, TINY, -TINY]]),
+            _unit(rng, 5))
+    a = _unit(rng, 400).astype(F32)
+    w = F32(0.5 + rng.choice([0.0, 1e-8, 1e-6, 1e-4, 1e-3, 3e-3], 400) * rng.choice([-1, 1], 400))
+    cancelled = (F32(1 - w)[:, None] * a + w[:, None] * -a, _unit(rng, 400))
+    return _rows(random, grid, axis, near, zero, cancelled)
 
 
 # -- every formula, both stages, both backends ---------------------------------------------
@@ -197,23 +299,67 @@ def test_the_glsl_and_numpy_twins_take_the_same_arguments():
         assert [p for _, p in signature(name).params] == list(inspect.signature(twin).parameters)
 
 
+def test_the_bounds_know_the_guards_thresholds():
+    # harness.bound() reasons about lighting.glsl's literals and terms.py's float64 constants
+    source = chunk("lighting.glsl")
+    for guard, literal, constant in (("max(a.x + a.y * d + a.z * d * d, 1e-6)", 1e-6, "RADATTEN_FLOOR"),
+                                     ("s2 > 1e-12 ?", 1e-12, "HALFWAY_FLOOR"),
+                                     ("n2 >= 1e-6 ?", 1e-6, "NORMAL_FLOOR")):
+        assert source.count(guard) == 1
+        assert getattr(harness_module, constant) == getattr(terms, constant) == literal
+
+
 # -- the harness can fail ------------------------------------------------------------------
 
-MUTATIONS = {   # a deliberately wrong copy of lighting.glsl: (text, replaced by)
-    "reflection_R": ("2.0 * dot(N, L) * N - L", "dot(N, L) * N - L"),
-    "specular_phong": ("pow(VoR, ns)", "pow(VoR, ns + 1.0)"),
-    "f_radatten": (" + a.z * d * d", ""),
-}
+MUTATIONS = [   # a deliberately wrong copy of lighting.glsl: (function, text, replaced by)
+    ("reflection_R", "2.0 * dot(N, L) * N - L", "dot(N, L) * N - L"),
+    ("specular_phong", "power(VoR, ns)", "power(VoR, ns + 1.0)"),
+    ("f_radatten", " + a.z * d * d", ""),
+]
+# the guards removed; each must be caught on its own hard case: (function, text, replaced by,
+# the hard case's rows, GPU vs NumPy there). Observed on llvmpipe (DESIGN.md §4): pow(0, 0)
+# is 0, normalize(vec3(0)) NaN, 1/0 inf.
+GUARDS = [
+    ("power", "n == 0.0 ? 1.0 : pow(x, n)", "pow(x, n)",
+     lambda x, n: (x == 0) & (n == 0), "GPU 0 vs NumPy 1"),
+    ("halfway_H", "s2 > 1e-12 ? s * inversesqrt(s2) : vec3(0.0)", "normalize(s)",
+     lambda L, V: (L == -V).all(axis=-1), "GPU (nan, nan, nan) vs NumPy (0, 0, 0)"),
+    ("shading_normal", "n2 >= 1e-6 ? n * inversesqrt(n2) : geometric", "normalize(n)",
+     lambda n, geometric: (n == 0).all(axis=-1), "GPU (nan, nan, nan) vs NumPy ("),
+    ("f_radatten", "max(a.x + a.y * d + a.z * d * d, 1e-6)", "(a.x + a.y * d + a.z * d * d)",
+     lambda d, a: a[:, 0] + a[:, 1] * d + a[:, 2] * d * d == 0, "GPU inf vs NumPy 1000000"),
+]
+
+
+def _mutated(old, new):
+    source = chunk("lighting.glsl")
+    assert source.count(old) == 1
+    return source.replace(old, new)
 
 
 @pytest.mark.parametrize("stage", ["fragment", "vertex"])
-@pytest.mark.parametrize("name", sorted(MUTATIONS))
-def test_a_wrong_formula_fails_and_names_its_function(harness, name, stage):
-    old, new = MUTATIONS[name]
-    source = chunk("lighting.glsl")
-    assert source.count(old) == 1
+@pytest.mark.parametrize("name, old, new", MUTATIONS + [g[:3] for g in GUARDS],
+                         ids=[m[0] for m in MUTATIONS] + [f"{g[0]}-guard" for g in GUARDS])
+def test_a_wrong_formula_fails_and_names_its_function(harness, name, old, new, stage):
     with pytest.raises(HarnessMismatch, match=rf"^{name} \({stage} stage\): .* worst at input"):
-        harness.check(name, inputs_for(name), FORMULAS[name], stage, source=source.replace(old, new))
+        harness.check(name, inputs_for(name), FORMULAS[name], stage, source=_mutated(old, new))
+
+
+@pytest.mark.parametrize("stage", ["fragment", "vertex"])
+@pytest.mark.parametrize("name, old, new, hard_case, shown", GUARDS, ids=[g[0] for g in GUARDS])
+def test_removing_a_guard_fails_on_every_input_of_its_hard_case(harness, name, old, new,
+                                                                hard_case, shown, stage):
+    inputs = inputs_for(name)
+    rows = hard_case(*inputs)
+    assert rows.sum() >= 5
+    inputs = [x[rows] for x in inputs]
+    k = signature(name).components
+    assert harness.check(name, inputs, FORMULAS[name], stage) <= 1.0   # with the guard
+    with pytest.raises(HarnessMismatch) as failure:
+        harness.check(name, inputs, FORMULAS[name], stage, source=_mutated(old, new))
+    message = str(failure.value)
+    assert message.startswith(f"{name} ({stage} stage): {rows.sum() * k} of {rows.sum() * k} outputs")
+    assert shown in message
 
 
 def test_a_broken_copy_that_does_not_compile_names_lighting_glsl(harness):
@@ -242,11 +388,63 @@ def test_compare_reports_the_worst_input_gpu_numpy_and_bound():
 
 
 def test_compare_refuses_inputs_whose_glsl_result_is_undefined():
+    with pytest.raises(ValueError, match="pow"):   # inside a cone wider than 90°, a_l ≠ 0
+        compare("f_angatten", [F32([-0.5]), F32([-1.0]), F32([2.0])], F32([0.25]), [0.0])
     with pytest.raises(ValueError, match="pow"):
-        compare("f_angatten", [np.zeros(1), np.zeros(1), np.zeros(1)], np.zeros(1), np.ones(1))
+        compare("power", [np.zeros(1), F32([-1.0])], F32([np.inf]), [np.inf])
+    with pytest.raises(ValueError, match="2\\^126"):
+        compare("f_radatten", [F32([1e20]), F32([[1.0, 0.0, 1.0]])], np.zeros(1), [1e-40])
     with pytest.raises(ValueError, match="denormal"):
         compare("diffuse", [np.ones((1, 3)), np.ones((1, 3)), np.array([1e-40], F32)],
                 np.zeros((1, 3)), np.full((1, 3), 1e-40))
+
+
+def test_the_guards_hard_cases_are_compared_not_refused():
+    # defined since the guards: 0^0 = 1 (also for the cone edge at 90° with a_l = 0), x^0 = 1
+    # for x < 0 (pow is not called), 1 / max(0, 1e-6) = 10⁶, L = −V → 0, n = 0 → geometric
+    assert compare("power", [F32([0.0, -0.0, -1.0]), np.zeros(3)], np.ones(3), np.ones(3)) == 0
+    assert compare("f_angatten", [np.zeros(1), np.zeros(1), np.zeros(1)], F32([1]), [1.0]) == 0
+    assert compare("f_radatten", [np.zeros(1), np.zeros((1, 3))], F32([1e6]), [1e6]) == 0
+    L = F32([[0.6, 0.8, 0.0]])
+    assert compare("halfway_H", [L, -L], np.zeros((1, 3)), np.zeros((1, 3))) == 0
+    g = F32([[0.0, 0.0, 1.0]])
+    assert compare("shading_normal", [np.zeros((1, 3)), g], g, g) == 0
+    # the bound is exactly 0 where the guard's value is exact
+    assert bound("power", [0.0, 0.0], 1.0) == 0 and bound("power", [0.5, 0.0], 1.0) == 0
+    assert bound("halfway_H", [L, -L], np.zeros((1, 3))).max() == 0
+
+
+def _accepts(name, inputs, gpu) -> bool:
+    inputs = [np.asarray(x, F32) for x in inputs]
+    expected = FORMULAS[name](*[x.astype(np.float64) for x in inputs])
+    try:
+        compare(name, inputs, np.asarray(gpu, F32), expected)
+    except HarnessMismatch:
+        return False
+    return True
+
+
+def test_near_a_guard_either_branch_is_allowed_only_within_rounding():
+    # shading_normal at |n| = F32(10⁻³) ± k ulps along x: |n|² = t² is 1e-6 (1 + 9.5e-8) at
+    # k = 0, and moves by 2.3e-7 per ulp; dot's rounding (γ(3) ≈ 1.8e-7) decides the band
+    t = _ulps_around(1e-3, 3)
+    geometric, unit = [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]]
+    accepts = {(k, branch): _accepts("shading_normal", [[[t[k + 3], 0, 0]], geometric], gpu)
+               for k in range(-3, 4) for branch, gpu in (("unit", unit), ("geometric", geometric))}
+    assert [k for k in range(-3, 4) if accepts[k, "unit"] and accepts[k, "geometric"]] == [-1, 0]
+    assert all(accepts[k, "unit"] and not accepts[k, "geometric"] for k in (1, 2, 3))
+    assert all(accepts[k, "geometric"] and not accepts[k, "unit"] for k in (-3, -2))
+    # halfway_H with L + V = (0, s, 0): |L + V|² = 1e-12 (1 − 5e-9) at s = F32(10⁻⁶), in the band
+    # (γ(7) ≈ 4.2e-7); at s (1 ± 10⁻⁵) the branch is determined
+    for s, allowed in ((1e-6, {"H", "0"}), (1e-6 * (1 + 1e-5), {"H"}), (1e-6 * (1 - 1e-5), {"0"})):
+        L, V = [[1.0, F32(s), 0.0]], [[-1.0, 0.0, 0.0]]
+        got = {branch for branch, gpu in (("H", [[0, 1, 0]]), ("0", [[0, 0, 0]]))
+               if _accepts("halfway_H", [L, V], gpu)}
+        assert got == allowed, s
+    # f_radatten: a0 within ulps of the floor at d = 0 both give 10⁶ up to rounding; 1/a0 from
+    # a0 = 2e-6 on must not be confused with 10⁶
+    assert _accepts("f_radatten", [[0.0], [[F32(1e-6), 0, 0]]], [1e6])
+    assert not _accepts("f_radatten", [[0.0], [[2e-6, 0, 0]]], [1e6])
 
 
 def test_the_pow_bound_grows_with_the_exponent():

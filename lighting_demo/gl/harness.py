@@ -257,18 +257,36 @@ def _columns(sig: Signature, inputs) -> tuple[list[np.ndarray], tuple[int, ...]]
 # [2^-126, 2^126]); inversesqrt 2 ulp; sqrt inherited from 1 / inversesqrt; exp2(x)
 # (3 + 2|x|) ulp; log2(x) 3 ulp outside [0.5, 2], absolute error < 2^-21 inside; pow(x, y)
 # inherited from exp2(y · log2 x); length and normalize inherited from their definitions,
-# sqrt(dot(x, x)) and x / length(x). Denormals, as inputs or results, may be flushed to 0.
+# sqrt(dot(x, x)) and x / length(x); max and comparisons exact. Denormals, as inputs or
+# results, may be flushed to 0.
 #
 # Conversions used throughout: k roundings of relative error ≤ u each, in any order, give
 # relative error ≤ γ(k) = k u / (1 − k u) (Higham); an ulp of a normal float32 r is at most
 # 2^-23 |r| = 2u |r|, so "k ulp" is relative error k · 2u. The float64 reference errs too, by
 # the same count of roundings at 2^-53 each: folded into γ by using u = 2^-24 + 2^-53.
-# A comparison (N·L > 0, x ≥ cos θ_l) is exact on both sides: the GPU and NumPy compare the
-# same float32 values, so both take the same branch and a 0 branch has bound 0.
+# A comparison of inputs (N·L > 0, x ≥ cos θ_l, n_s == 0) is exact on both sides: the GPU and
+# NumPy compare the same float32 values, so both take the same branch and a 0 branch has
+# bound 0. A guard that compares a *computed* value with a threshold (|L + V|² > 1e-12,
+# |n|² ≥ 1e-6, max(D, 1e-6)) is not: the GPU's value errs, and its literal is the float32
+# nearest the oracle's float64 constant. Within that error of the threshold either side may
+# take either branch, and the bound there covers the gap between the two branches' results.
 
 U32, U64 = 2.0**-24, 2.0**-53
 U = U32 + U64           # the unit roundoff of one float32 operation plus its float64 twin
 TINY = 2.0**-126        # the smallest normal float32; anything below may be flushed to 0
+BIG = 2.0**126          # the largest divisor the 2.5-ulp rule for a / b covers
+
+# The guards' thresholds: lighting.glsl's literals (float32 there) and terms.py's float64
+# constants of the same names and values (a test checks that the three agree).
+RADATTEN_FLOOR = 1e-6     # f_radatten: 1 / max(D, 1e-6)
+NORMAL_FLOOR = 1e-6       # shading_normal: |n|² ≥ 1e-6
+HALFWAY_FLOOR = 1e-12     # halfway_H: |L + V|² > 1e-12
+
+
+def _literal(value: float) -> tuple[float, float]:
+    """A GLSL float literal's float32 value, and its distance from the float64 `value`."""
+    f32 = float(np.float32(value))
+    return f32, abs(f32 - value)
 
 
 def _gamma(k: float) -> float:
@@ -302,6 +320,21 @@ def _pow_relative(x, y):
     return np.where(x > 0, relative, 0.0)
 
 
+def _power_relative(x, n):
+    """Relative error of power(x, n) = n == 0.0 ? 1.0 : pow(x, n) (lighting.glsl's guard).
+
+    n == 0 compares an input, so both sides take the same branch: exactly 1 there (relative
+    error 0, also at x = 0 and for x < 0, where pow is never called), else pow's error.
+    """
+    return np.where(np.asarray(n) == 0, 0.0, _pow_relative(x, n))
+
+
+def _power(out, x, n):
+    # exactly 1 where n = 0 (bound 0); elsewhere pow(x, n) (see _pow_relative), and an
+    # underflowed result loses < TINY
+    return np.where(np.asarray(n) == 0, 0.0, _power_relative(x, n) * _abs(out) + TINY)
+
+
 def _ambient(out, ka, Ia):
     # ka · Ia: one product per channel; a flushed product loses < TINY
     return _gamma(1) * _abs(out) + TINY
@@ -309,22 +342,30 @@ def _ambient(out, ka, Ia):
 
 def _f_radatten(out, d, a):
     # D = a0 + a1 d + a2 d d: the a2 d² term meets 4 roundings (2 products, 2 sums) in any
-    # order, so |D̂ − D| ≤ γ(4)(|a0| + |a1 d| + |a2 d²|) + 4 TINY (flushes). Then
-    # |1/D̂ − 1/D| / |1/D| = |D̂ − D| / |D̂| ≤ dD / (|D| − dD), and the 2.5-ulp division.
+    # order, so |D̂ − D| ≤ dD = γ(4)(|a0| + |a1 d| + |a2 d²|) + 4 TINY (flushes).
+    # guard: the GPU divides by m̂ = max(D̂, F̂), F̂ the float32 literal 1e-6, NumPy by
+    # m = max(D, F), F = 1e-6. max is exact, so whichever branch each side takes (near D = F
+    # they may differ) m̂ ∈ [lo, hi] = [max(D − dD, F̂), max(D + dD, F̂)], with lo ≥ F̂ > 0:
+    # |1/m̂ − 1/m| / (1/m) ≤ max(m/lo − 1, 1 − m/hi); then the 2.5-ulp division (m̂ ≤ 2^126:
+    # _undefined refuses larger) and NumPy's own rounding. Where D + dD < F̂ (a0 = 0 at d = 0)
+    # both sides give 10⁶ up to F̂/F − 1 (2.5e-9) and the division: never inf.
     d, a = np.asarray(d, np.float64), np.asarray(a, np.float64)
     terms = _abs(a[..., 0]) + _abs(a[..., 1] * d) + _abs(a[..., 2] * d * d)
-    D = np.abs(a[..., 0] + a[..., 1] * d + a[..., 2] * d * d)
+    D = a[..., 0] + a[..., 1] * d + a[..., 2] * d * d
     dD = _gamma(4) * terms + 4 * TINY
-    with np.errstate(divide="ignore", invalid="ignore"):
-        relative = (1 + dD / (D - dD)) * (1 + _ulps(2.5)) - 1
+    floor = _literal(RADATTEN_FLOOR)[0]
+    m = np.maximum(D, RADATTEN_FLOOR)
+    lo, hi = np.maximum(D - dD, floor), np.maximum(D + dD, floor)
+    spread = np.maximum(m / lo - 1, 1 - m / hi)
+    relative = (1 + spread) * (1 + _ulps(2.5)) * (1 + U64) - 1
     return relative * _abs(out) + TINY
 
 
 def _f_angatten(out, x, cos_cutoff, a_l):
-    # inside the cone pow(x, a_l) (see _pow_relative; an underflowed result loses < TINY);
+    # inside the cone power(x, a_l) (see _power: exactly 1 where a_l = 0, 0^0 included);
     # outside exactly 0 on both sides
     inside = np.asarray(x) >= cos_cutoff
-    return np.where(inside, _pow_relative(x, a_l) * _abs(out) + TINY, 0.0)
+    return np.where(inside, _power(out, x, a_l), 0.0)
 
 
 def _diffuse(out, kd, Il, NoL):
@@ -345,54 +386,102 @@ def _reflection_R(out, N, L):
     return _gamma(5) * (2 * dot_terms * np.abs(N) + np.abs(L)) + TINY * (2 + 10 * np.abs(N))
 
 
+def _guarded_unit(v, v2, dv2, relative, flush, floor, fallback):
+    """Bound per component of `dot(v, v) > floor ? v * inversesqrt(dot(v, v)) : fallback`
+    (or ≥: the same bound), against NumPy's float64 twin of it.
+
+    v is the exact vector (float64, from the float32 inputs) and v2 = |v|²; the GPU's dot errs
+    by at most dv2, so it lies on the side of the float32 literal F̂ that v2 lies of NumPy's F,
+    unless |v2 − F| ≤ dv2 + |F̂ − F| (NumPy's own rounding is inside dv2: u holds 2^-53).
+    Above that band both normalise: `relative` · |v_j|/|v| + `flush`. Below it both return
+    `fallback` exactly (an input, or 0): bound 0. Inside it either side may return either,
+    so the bound is the gap between the two, |v_j/|v| − fallback_j|, plus normalising's.
+    """
+    literal_error = _literal(floor)[1]
+    margin = dv2 + literal_error
+    unit = v / np.sqrt(v2)
+    normalised = relative * np.abs(unit) + flush
+    either = np.abs(unit - fallback) + normalised
+    return np.where(v2 - floor > margin, normalised, np.where(floor - v2 > margin, 0.0, either))
+
+
 def _halfway_H(out, L, V):
-    # H = s / length(s), s = L + V, length(s) = 1 / inversesqrt(dot(s, s)):
-    # ŝ_j = s_j (1 ± u); dot(ŝ, ŝ) = |s|² (1 ± γ(7)) (2 from ŝ², 5 in dot), plus 5 TINY of
-    # flushes; 1/sqrt of that is off by (1 − rel)^(-1/2); inversesqrt 2 ulp, the 1/x in sqrt
-    # and the final division 2.5 ulp each. Per component, relative to |H_j|, plus a flushed
-    # s_j (< TINY) scaled by 1/|s|. (x * inversesqrt(dot), what compilers emit, is inside.)
-    s2 = np.sum((np.asarray(L, np.float64) + V) ** 2, axis=-1, keepdims=True)
+    # H = s * inversesqrt(dot(s, s)), s = L + V: ŝ_j = s_j (1 ± u); dot(ŝ, ŝ) = |s|² (1 ± γ(7))
+    # (2 from ŝ², 5 in dot), plus 5 TINY of flushes; 1/sqrt of that is off by
+    # (1 − rel)^(-1/2); inversesqrt 2 ulp, and 2.5 ulp twice for the product (s / length(s),
+    # with sqrt's 1/x and a division, is inside the same bound). Per component, relative to
+    # |H_j|, plus a flushed s_j (< TINY) scaled by 1/|s|.
+    # guard: dot(ŝ, ŝ) > 1e-12, else 0 (see _guarded_unit). L = −V exactly gives ŝ = 0 on
+    # both sides: exactly 0, bound 0.
+    s = np.asarray(L, np.float64) + V
+    s2 = np.sum(s**2, axis=-1, keepdims=True)
+    dv2 = _gamma(7) * s2 + 5 * TINY
     with np.errstate(divide="ignore", invalid="ignore"):
-        rel_dot = _gamma(7) + 5 * TINY / s2
-        relative = ((1 + U) * (1 - rel_dot) ** -0.5 * (1 + _ulps(2))
+        relative = ((1 + U) * (1 - dv2 / s2) ** -0.5 * (1 + _ulps(2))
                     * (1 + _ulps(2.5)) ** 2 - 1)
-        return relative * _abs(out) + TINY * (1 + 1 / np.sqrt(s2))
+        return _guarded_unit(s, s2, dv2, relative, TINY * (1 + 1 / np.sqrt(s2)),
+                             HALFWAY_FLOOR, 0.0)
 
 
 def _specular(out, ks, Il, NoL, cosine, ns):
-    # ks · Il · pow(cosine, ns) where N·L > 0 and cosine > 0: pow's relative error (which
-    # grows with n_s), then 2 products; flushes: pow's result (< TINY, scaled by |ks Il|) and
-    # each product (< TINY, the first scaled by the largest remaining factor)
+    # ks · Il · power(cosine, ns) where N·L > 0 and cosine > 0: power's relative error (which
+    # grows with n_s; 0 at n_s = 0), then 2 products; flushes: power's result (< TINY, scaled
+    # by |ks Il|) and each product (< TINY, the first scaled by the largest remaining factor)
     cosine = np.asarray(cosine, np.float64)
     lit = ((np.asarray(NoL) > 0) & (cosine > 0))[..., None]
-    relative = (1 + _gamma(2)) * (1 + _pow_relative(np.where(lit[..., 0], cosine, 1.0), ns)) - 1
+    relative = (1 + _gamma(2)) * (1 + _power_relative(np.where(lit[..., 0], cosine, 1.0), ns)) - 1
     power = np.abs(np.where(lit[..., 0], cosine, 1.0) ** np.asarray(ns, np.float64))[..., None]
     largest = np.maximum(np.maximum(_abs(ks), _abs(Il)), power)
     flushes = TINY * (1 + largest + _abs(ks) * _abs(Il))
     return np.where(lit, relative[..., None] * _abs(out) + flushes, 0.0)
 
 
-_BOUNDS = {"ambient": _ambient, "f_radatten": _f_radatten, "f_angatten": _f_angatten,
-           "diffuse": _diffuse, "reflection_R": _reflection_R, "halfway_H": _halfway_H,
-           "specular_phong": _specular, "specular_blinn": _specular}
+def _shading_normal(out, n, geometric):
+    # n * inversesqrt(dot(n, n)): dot(n, n) sums 3 non-negative squares, each meeting 3
+    # roundings in any order, so it is |n|² (1 ± γ(3)), plus 5 TINY of flushes (3 squares,
+    # 2 sums); then as in _halfway_H, less ŝ's rounding (n is an input, exact), plus a
+    # flushed result (< TINY).
+    # guard: dot(n, n) ≥ 1e-6, else `geometric`, passed through exactly (see _guarded_unit).
+    n = np.asarray(n, np.float64)
+    n2 = np.sum(n**2, axis=-1, keepdims=True)
+    dv2 = _gamma(3) * n2 + 5 * TINY
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = (1 - dv2 / n2) ** -0.5 * (1 + _ulps(2)) * (1 + _ulps(2.5)) ** 2 - 1
+        return _guarded_unit(n, n2, dv2, relative, TINY, NORMAL_FLOOR,
+                             np.asarray(geometric, np.float64))
+
+
+_BOUNDS = {"power": _power, "ambient": _ambient, "f_radatten": _f_radatten,
+           "f_angatten": _f_angatten, "diffuse": _diffuse, "reflection_R": _reflection_R,
+           "halfway_H": _halfway_H, "specular_phong": _specular, "specular_blinn": _specular,
+           "shading_normal": _shading_normal}
 
 
 def _undefined(name: str, x: list[np.ndarray], rows: tuple[int, ...]) -> tuple[np.ndarray, str]:
-    """Rows whose GLSL result the precision rules do not pin down, and why."""
+    """Rows whose GLSL result the precision rules do not pin down, and why.
+
+    Not among them since the guards: pow(0, 0) (power's n == 0 branch gives 1 without
+    calling pow), a denominator of f_radatten below 2^-126 (the floor 1e-6 replaces it),
+    L = −V and |n| → 0 (halfway_H and shading_normal never normalise a vector that short).
+    """
     denormal = np.zeros(rows, bool)
     for a in x:
         flushable = (np.abs(a) < TINY) & (a != 0)
         denormal |= flushable.any(axis=-1) if a.ndim > len(rows) else flushable
     if denormal.any():
         return denormal, "has a denormal input, which GLSL may flush to 0 (§4.7.1)"
-    if name == "f_angatten":
-        value, cos_cutoff, a_l = x
-        pow_undefined = (value >= cos_cutoff) & ((value < 0) | ((value == 0) & (a_l <= 0)))
-        return pow_undefined, "calls pow(x, y) with x < 0 or x = 0, y ≤ 0: undefined in GLSL"
+    if name in ("power", "f_angatten"):
+        value, *_, n = x
+        called = value >= x[1] if name == "f_angatten" else np.ones(rows, bool)
+        pow_undefined = called & (n != 0) & ((value < 0) | ((value == 0) & (n < 0)))
+        return pow_undefined, ("calls pow(x, y) with x < 0 or x = 0, y < 0 (y = 0 never calls "
+                               "pow: the guard gives 1): undefined in GLSL")
     if name == "f_radatten":
         d, a = x
-        D = np.abs(a[..., 0] + a[..., 1] * d + a[..., 2] * d * d)
-        return (D < TINY) | (D > 2.0**126), "divides by a value outside [2^-126, 2^126]"
+        terms = np.abs(a[..., 0]) + np.abs(a[..., 1] * d) + np.abs(a[..., 2] * d * d)
+        large = np.maximum(np.maximum(terms, d * d), np.abs(a[..., 2] * d)) > BIG
+        return large, ("has a denominator or a product above 2^126 (float32 overflow, or "
+                       "a divisor outside the 2.5-ulp rule)")
     return denormal, ""
 
 
@@ -408,7 +497,7 @@ def compare(name: str, inputs, gpu, expected, *, stage: str | None = None) -> fl
     """Raise HarnessMismatch unless every |gpu − expected| ≤ bound, naming the output that
     exceeds its bound the most; else return the largest |gpu − expected| / bound (≤ 1). `inputs` are the float32 inputs the GPU saw, `expected`
     the twin's float64 results on them. NaN matches NaN; equal infinities match.
-    Inputs whose GLSL result is undefined (pow(0, 0), denormals…) are refused (ValueError).
+    Inputs whose GLSL result is undefined (pow(x < 0, y), denormals…) are refused (ValueError).
     """
     sig = signature(name)
     names = [pname for _, pname in sig.params]
