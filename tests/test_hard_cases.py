@@ -1,0 +1,329 @@
+"""DESIGN.md §5: every hard case gives finite values with the documented limit, on the GPU
+(EGL and OSMesa) and in the oracle, and the two agree within the derived bound.
+
+Each test renders a scene that puts the hazard under pixel centres, checks the float image
+for NaN/Inf, compares GPU and oracle (lighting_demo.compare: the bound of oracle/error.py),
+and checks the limit the README's "Numerical notes" promise. (Refraction at the critical
+angle and k_t = 0 or 1 belong to the transparency issue.)
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from lighting_demo import Features, SceneError, oracle
+from lighting_demo.compare import compare
+from lighting_demo.images import to_8bit
+from lighting_demo.scene import SHADINGS
+
+SIZE = 33        # odd: the centre pixel's ray is the camera's axis and hits the origin
+F32 = np.float32
+
+
+def rendered(renderer, scene, **choices):
+    """(GPU image, oracle image, comparison) for one stage set; both images finite."""
+    features = Features.from_scene(scene, **choices)
+    gpu = renderer.render_features(scene, features)
+    expected = oracle.render(scene, features, renderer.width, renderer.height,
+                             renderer.ctx.info["GL_SUBPIXEL_BITS"])
+    comparison = compare(gpu, renderer.read_depth(), expected)
+    assert np.isfinite(gpu).all(), "NaN or Inf in the GPU image"
+    assert np.isfinite(expected.image).all(), "NaN or Inf in the oracle image"
+    assert comparison.passed, comparison.summary()
+    return gpu, expected, comparison
+
+
+def plane(lights: str, *, eye_y: float = 3.0, ka=0.2, kd=0.8, ks=0.5, ns=20.0, mesh="plane") -> str:
+    """A plane y = 0 filling the frame, seen straight down (or up, eye_y < 0)."""
+    return f"""
+        ambient = 0.5
+        [render]
+        width = {SIZE}
+        height = {SIZE}
+        [camera]
+        eye = [0.0, {eye_y}, 0.0]
+        target = [0.0, 0.0, 0.0]
+        up = [0.0, 0.0, -1.0]
+        fov_y = 60.0
+        [material.m]
+        ka = {ka}
+        kd = {kd}
+        ks = {ks}
+        ns = {ns}
+        [[object]]
+        mesh = "{mesh}"
+        material = "m"
+        scale = 4.0
+    """ + lights
+
+
+# 1. N·L < 0 and N·L = 0 ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("direction", ["[0.0, 1.0, 0.0]", "[1.0, 0.0, 0.0]"],
+                         ids=["behind", "grazing"])
+def test_light_behind_or_grazing_adds_nothing(renderer_of, scene_from, direction):
+    scene = scene_from(plane(f'[[light]]\ntype = "directional"\ndirection = {direction}'))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene)
+    # the limit: no diffuse, no specular, so exactly the float32 product k_a I_a
+    assert (gpu == F32(0.2) * F32(0.5)).all()
+    assert (expected.image == 0.2 * 0.5).all()
+
+
+# 2, 3. n_s = 0, V·R < 0 with a large n_s, n_s = 10⁴ --------------------------------------------
+
+MIRROR = '[[light]]\ntype = "point"\nposition = [0.0, 5.0, 0.0]'   # above the eye: peak at the centre
+
+
+@pytest.mark.parametrize("model", ["phong", "blinn"])
+def test_ns_zero_gives_ks_Il_wherever_the_gates_open(renderer_of, scene_from, model):
+    scene = scene_from(plane(MIRROR, ns=0.0, ks=0.5))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene, stages=("specular",),
+                                specular=model)
+    # x^0 = 1 (also 0^0): k_s I_l where V·R > 0 (N·H > 0) and N·L > 0, else 0
+    assert set(np.unique(expected.image)) <= {0.0, 0.5}
+    assert (expected.image == 0.5).mean() > 0.9
+    assert np.isin(gpu, [F32(0.0), F32(0.5)]).all()
+
+
+@pytest.mark.parametrize("model", ["phong", "blinn"])
+def test_ns_ten_thousand_peaks_at_the_mirror_point_and_vanishes_elsewhere(renderer_of,
+                                                                          scene_from, model):
+    scene = scene_from(plane(MIRROR, ns=1e4, ks=0.5))
+    gpu, expected, comparison = rendered(renderer_of(SIZE, SIZE), scene, stages=("specular",),
+                                         specular=model)
+    c = SIZE // 2
+    assert expected.image[c, c, 0] == 0.5                      # (V·R)^n_s = 1 at the peak
+    assert comparison.bound[c, c, 0] >= abs(gpu[c, c, 0] - 0.5)
+    assert gpu[c, c, 0] == pytest.approx(0.5, rel=0.01)       # pow's error at n_s = 10⁴ ≤ 0.4 %
+    far = np.abs(np.arange(SIZE) - c) > 3
+    assert (gpu[np.ix_(far, far)] < 1e-30).all(), "(V·R)^10⁴ is 0 well away from the peak"
+
+
+def test_VoR_below_zero_with_a_large_ns_is_exactly_zero(renderer_of, scene_from):
+    """The light low on the horizon: R points away from the eye over most of the plane."""
+    scene = scene_from(plane('[[light]]\ntype = "directional"\ndirection = [-1.0, -0.05, 0.0]',
+                             ns=5000.0))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene, stages=("specular",))
+    negative = expected.term("light[0] (directional).VoR") < 0
+    assert negative.mean() > 0.4
+    assert (gpu[negative] == 0).all()
+
+
+# 4. L = −V for Blinn ---------------------------------------------------------------------------
+
+def test_blinn_with_L_opposite_V_has_no_specular(renderer_of, scene_from):
+    """Seen from below with the fixed viewer V = (0, 0, 1), a light shining down on the plane's
+    top has L = −V exactly: H = (L + V)/‖L + V‖ is 0/0. The guard makes H = 0: no specular."""
+    scene = scene_from(plane('[[light]]\ntype = "directional"\ndirection = [0.0, -1.0, 0.0]',
+                             eye_y=-3.0))
+    renderer = renderer_of(SIZE, SIZE)
+    gpu, expected, _ = rendered(renderer, scene, stages=("specular",), specular="blinn",
+                                viewer="infinite")
+    assert (gpu == 0).all() and (expected.image == 0).all()
+    lit, _, _ = rendered(renderer, scene, stages=("diffuse", "specular"), specular="blinn",
+                         viewer="infinite")
+    assert (lit == F32(0.8)).all(), "k_d I_l (N·L) with N·L = 1, and nothing else"
+
+
+# 5, 6. the light at the surface (d → 0), a0 = 0, and all-zero attenuation ----------------------
+
+def test_a_light_on_the_surface_point_lights_nothing_there(renderer_of, scene_from):
+    """The light at the origin, in the plane, above the centre pixel's hit: d = 0 there and the
+    guard makes L = 0. Everywhere else L lies in the plane: N·L = 0. With a0 = 0,
+    f_radatten = 1/(a2 d²) would be inf at d = 0; it is capped at 10⁶."""
+    scene = scene_from(plane('[[light]]\ntype = "point"\nposition = [0.0, 0.0, 0.0]\n'
+                             'attenuation = [0.0, 0.0, 1.0]'))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene,
+                                stages=("diffuse", "specular", "radial"))
+    c = SIZE // 2
+    terms = expected.terms_at(c, c)
+    assert terms["light[0] (point).d"] == 0 and terms["light[0] (point).f_radatten"] == 1e6
+    assert (terms["light[0] (point).L"] == 0).all()
+    assert gpu[c, c, 0] == 0.0
+    # elsewhere N·L is 0 up to the float64 rounding of the eye-space transform (~1e-16),
+    # times f_radatten ≤ 10⁶
+    assert np.abs(expected.image).max() < 1e-9
+
+
+def test_a_light_just_above_the_surface_is_bright_but_finite(renderer_of, scene_from):
+    scene = scene_from(plane('[[light]]\ntype = "point"\nposition = [0.0, 1e-4, 0.0]\n'
+                             'attenuation = [0.0, 0.0, 1.0]'))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene, stages=("diffuse", "radial"))
+    c = SIZE // 2
+    # f_radatten = 1 / max(d², 10⁻⁶) = 10⁶ at d = 10⁻⁴, and N·L = 1 straight below the light
+    assert expected.image[c, c, 0] == pytest.approx(0.8 * 1e6, rel=1e-9)
+    assert to_8bit(gpu)[c, c, 0] == 255
+
+
+def test_all_zero_attenuation_is_rejected_when_the_scene_loads(scene_from):
+    with pytest.raises(SceneError, match=r"light\[0\]\.attenuation: must not be all zero"):
+        scene_from(plane('[[light]]\ntype = "point"\nposition = [0.0, 1.0, 0.0]\n'
+                         'attenuation = [0.0, 0.0, 0.0]'))
+
+
+# 7. the spotlight: θ_l = 90°, a tiny θ_l, a_l = 0, the cone's edge -------------------------------
+
+def spot(position, direction, cutoff, exponent):
+    return f"""
+        [[light]]
+        type = "spot"
+        position = {position}
+        direction = {direction}
+        cutoff = {cutoff}
+        exponent = {exponent}
+    """
+
+
+def test_a_90_degree_cone_with_exponent_zero_lights_its_whole_half_space(renderer_of, scene_from):
+    """Aimed along +x from above the origin: the centre column has V_obj·V_light = 0 = cos 90°
+    up to rounding, on the edge, where f_angatten = 0^0 (test_harness.py has it exactly): the
+    guard makes it 1, as everywhere inside; just outside it is 0."""
+    scene = scene_from(plane(spot("[0.0, 1.0, 0.0]", "[1.0, 0.0, 0.0]", 90.0, 0.0)))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene, stages=("diffuse", "angular"))
+    f = expected.term("light[0] (spot).f_angatten")
+    c = SIZE // 2
+    assert (f[:, c + 1:] == 1).all() and (f[:, :c] == 0).all()
+    assert set(np.unique(f[:, c])) <= {0.0, 1.0}, "on the edge: inside (0^0 = 1) or outside"
+
+
+def test_a_tiny_cone_lights_at_most_its_axis(renderer_of, scene_from):
+    scene = scene_from(plane(spot("[0.0, 2.0, 0.0]", "[0.0, -1.0, 0.0]", 1e-3, 2.0)))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene, stages=("diffuse", "angular"))
+    assert np.count_nonzero(gpu.max(axis=2)) <= 1
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_the_cone_edge_is_one_step_with_no_flicker(renderer_of, scene_from, shading):
+    """A spot straight down at height h with θ_l = 45° edges the circle of radius h, which
+    passes through pixel centres of the middle row. Along that row the light falls
+    monotonically from the centre and steps to 0 once on each side."""
+    h = 2 * (SIZE // 2 - 8 + 0.5) / SIZE * 3.0 * np.tan(np.radians(30))   # a pixel centre's x
+    scene = scene_from(plane(spot(f"[0.0, {float(h)!r}, 0.0]", "[0.0, -1.0, 0.0]", 45.0, 4.0),
+                             mesh="plane_fine"))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene, stages=("diffuse", "angular"),
+                                shading=shading)
+    row = gpu[SIZE // 2, :, 0]
+    lit = row > 0
+    assert lit.any() and not lit.all()
+    edges = np.flatnonzero(np.diff(lit.astype(int)))
+    assert len(edges) == 2, f"the lit run should be one interval, got {lit.astype(int)}"
+    if shading == "phong":
+        half = row[SIZE // 2:][lit[SIZE // 2:]]
+        assert (np.diff(half) <= 1e-6).all(), "f_angatten falls away from the axis"
+
+
+# 9. degenerate normals and zero-area triangles ---------------------------------------------------
+
+def degenerate_mesh(folder) -> str:
+    """A square of two triangles and a zero-area one. Triangle 0 has opposite vertex normals
+    (+y, −y, +y): its interpolated normal (1 − 2 b₁)·y vanishes on a line across it. Vertex 3
+    has a zero normal in the file. Triangle 2 repeats a vertex: no area."""
+    vertices = [[-1, 0, -1], [1, 0, -1], [-1, 0, 1], [1, 0, 1]]
+    faces = [[0, 2, 1], [1, 2, 3], [0, 0, 3]]
+    normals = [[0, 1, 0], [0, -1, 0], [0, 1, 0], [0, 0, 0]]
+    mesh = trimesh.Trimesh(vertices, faces, vertex_normals=normals, process=False)
+    path = folder / "degenerate.ply"
+    mesh.export(path, vertex_normal=True)
+    return str(path)
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_degenerate_normals_fall_back_and_stay_finite(renderer_of, scene_from, tmp_path, shading):
+    size = 129
+    scene = scene_from(plane('[[light]]\ntype = "point"\nposition = [0.3, 1.0, 0.2]',
+                             mesh=degenerate_mesh(tmp_path)).replace(f"= {SIZE}", f"= {size}")
+                       .replace("scale = 4.0", "scale = 1.8"))
+    gpu, expected, comparison = rendered(renderer_of(size, size), scene, shading=shading)
+    if shading == "phong":
+        # the line where the normals cancel runs through pixel centres, which were lit with
+        # the triangle's normal: every normal used is a unit vector
+        from lighting_demo.models import load_mesh
+        mesh, fragments = load_mesh(scene.objects[0].mesh_path), expected.fragments
+        n = np.einsum("nk,nkj->nj", fragments.bary, mesh.normals[mesh.faces[fragments.triangle]])
+        assert np.count_nonzero(np.linalg.norm(n, axis=1) < 1e-3) > 10
+        N = expected.term("N")[expected.covered]
+        assert np.all(np.abs(np.linalg.norm(N, axis=1) - 1) < 1e-12)
+    lit = gpu.max(axis=2) > 0.2 * 0.5 + 1e-3
+    assert lit.mean() > 0.5, "the repaired and the fallback normals face the light"
+
+
+def test_the_loader_repairs_a_zero_normal_from_its_triangles(tmp_path):
+    from lighting_demo.models import load_mesh
+    mesh = load_mesh(degenerate_mesh(tmp_path))
+    assert np.allclose(mesh.normals[3], [0.0, 1.0, 0.0])
+    assert np.allclose(mesh.normals[:3], [[0, 1, 0], [0, -1, 0], [0, 1, 0]])
+
+
+# 10. far from the origin -------------------------------------------------------------------------
+
+CLOSE_SPHERE = """
+    ambient = 0.2
+    [render]
+    width = 48
+    height = 48
+    [camera]
+    eye = [{x}, {y}, {z_eye}]
+    target = [{x}, {y}, {z}]
+    fov_y = 40.0
+    near = 0.05
+    [material.plastic]
+    ka = [0.3, 0.2, 0.1]
+    kd = [0.7, 0.3, 0.2]
+    ks = [0.6, 0.6, 0.5]
+    ns = 24.0
+    [[object]]
+    mesh = "sphere"
+    material = "plastic"
+    translate = [{x}, {y}, {z}]
+    [[light]]
+    type = "point"
+    position = [{lx}, {ly}, {lz}]
+    attenuation = [1.0, 0.2, 0.1]
+    [[light]]
+    type = "spot"
+    position = [{sx}, {sy}, {sz}]
+    direction = [-0.3, -0.4, -1.0]
+    cutoff = 14.0
+    exponent = 6.0
+"""
+
+
+def sphere_at(offset):
+    x, y, z = offset
+    return CLOSE_SPHERE.format(x=x, y=y, z=z, z_eye=z + 1.6, lx=x + 1.5, ly=y + 1.2, lz=z + 2.0,
+                               sx=x + 0.6, sy=y + 0.8, sz=z + 2.5)
+
+
+@pytest.mark.parametrize("offset", [(1e4, -2e4, 3e4), (1e5, 1e5, -1e5)])
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_scene_far_from_the_origin_renders_like_the_scene_at_the_origin(
+        renderer_of, scene_from, offset, shading):
+    renderer = renderer_of(48, 48)
+    near = scene_from(sphere_at((0.0, 0.0, 0.0)), "near.toml")
+    far = scene_from(sphere_at(offset), "far.toml")
+    features = Features.from_scene(far, shading=shading)
+    gpu_far = renderer.render_features(far, features)
+    at_origin = oracle.render(near, Features.from_scene(near, shading=shading), 48, 48)
+    comparison = compare(gpu_far, renderer.read_depth(), at_origin)
+    assert comparison.passed, comparison.summary()
+
+
+# 11. many lights summing past 1 -----------------------------------------------------------------
+
+def test_many_lights_sum_past_one_unclamped_and_saturate_the_png(renderer_of, scene_from):
+    lights = "".join(f'[[light]]\ntype = "directional"\ndirection = [{float(np.sin(a))!r}, -1.0, '
+                     f'{float(np.cos(a))!r}]\nintensity = 0.3\n'
+                     for a in map(float, np.linspace(0, 2 * np.pi, 16, endpoint=False)))
+    scene = scene_from(plane(lights))
+    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene)
+    assert gpu.max() > 2.0 and expected.image.max() > 2.0
+    assert (to_8bit(gpu)[gpu > 1.0] == 255).all()
+
+
+# the lesson of Gouraud shading is not a bug ------------------------------------------------------
+
+@pytest.mark.parametrize("shading", ["gouraud", "phong"])
+def test_the_lowpoly_sphere_is_finite_and_agrees_with_the_oracle(renderer_of, scene_from, shading):
+    scene = scene_from(sphere_at((0.0, 0.0, 0.0)).replace('"sphere"', '"sphere_lowpoly"'))
+    rendered(renderer_of(48, 48), scene, shading=shading)
