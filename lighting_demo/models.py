@@ -20,6 +20,7 @@ class MeshData:
     positions: np.ndarray  # (V, 3) float32, model space
     normals: np.ndarray    # (V, 3) float32, unit vertex normals
     faces: np.ndarray      # (F, 3) uint32, counter-clockwise seen from outside
+    closed: bool = False   # watertight with outward winding: from outside, back faces are hidden
 
 
 def bundled_path(name: str) -> Path:
@@ -78,4 +79,12 @@ def _load(path: Path, mtime: int) -> MeshData:
               np.asarray(mesh.faces, dtype=np.uint32))
     for array in arrays:
         array.flags.writeable = False  # shared by every caller through the cache
-    return MeshData(*arrays)
+    return MeshData(*arrays, closed=_closed(mesh))
+
+
+def _closed(mesh: trimesh.Trimesh) -> bool:
+    """Watertight (vertices welded by position, so split normals do not open seams), its
+    winding consistent, and facing outward (positive volume)."""
+    welded = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
+    with np.errstate(all="ignore"):
+        return bool(welded.is_watertight and welded.is_winding_consistent and welded.volume > 0)

@@ -276,3 +276,31 @@ def test_msaa_resolves_and_smooths_edges(backend, scene_from):
     partial = (image[..., 0] > 0) & (image[..., 0] < 1)
     assert partial.sum() > 20, "edge pixels should be partly covered"
     assert image[SIZE // 2, SIZE // 2, 0] == 1.0 and image[0, 0, 0] == 0.0
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_culling_back_faces_of_closed_meshes_changes_no_pixel(renderer_of, shading):
+    """The default scene's sphere and torus are closed and seen from outside: their back
+    faces are skipped, and the image is the same, bit for bit, as without culling."""
+    from lighting_demo import default_scene
+    renderer = renderer_of(SIZE, SIZE)
+    scene = default_scene()
+    culled = renderer.render(scene, shading=shading)
+    renderer.cull = False
+    try:
+        whole = renderer.render(scene, shading=shading)
+    finally:
+        renderer.cull = True
+    assert np.array_equal(culled, whole)
+
+
+def test_no_culling_from_inside_a_closed_mesh_or_where_the_near_plane_cuts_it():
+    from lighting_demo.gl.renderer import back_faces_hidden
+    from lighting_demo.models import bundled_path, load_mesh
+    from lighting_demo.scene import Camera
+    sphere, model = load_mesh(bundled_path("sphere")), np.identity(4)
+    assert sphere.closed and not load_mesh(bundled_path("plane")).closed
+    assert back_faces_hidden(sphere, model, Camera(eye=(0.0, 0.0, 5.0)), 1.0)
+    assert not back_faces_hidden(sphere, model, Camera(eye=(0.0, 0.0, 0.5)), 1.0)   # inside
+    # 0.05 outside the bounding box, but the near plane (0.1) reaches into it
+    assert not back_faces_hidden(sphere, model, Camera(eye=(0.0, 0.0, 1.05)), 1.0)

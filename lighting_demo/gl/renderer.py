@@ -39,6 +39,7 @@ class Renderer:
             self.release()
             raise UserError(f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)")
         self.width, self.height, self.msaa = width, height, msaa
+        self.cull = True   # skip the back faces of closed meshes seen from outside (exact)
         self.programs = ProgramCache(ctx)
         self._meshes: dict[Path, tuple[moderngl.Buffer, moderngl.Buffer]] = {}
         self._vertex_arrays: dict[tuple[object, Path], moderngl.VertexArray] = {}
@@ -94,11 +95,16 @@ class Renderer:
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.clear(*scene.render.background, 1.0, depth=1.0)
         for obj in scene.objects:
-            modelview = view @ model_matrix(obj.translate, obj.rotate, obj.scale)
+            model = model_matrix(obj.translate, obj.rotate, obj.scale)
+            modelview = view @ model
             _set_matrix(program, "u_modelview", modelview)
             _set_matrix(program, "u_normal_matrix", normal_matrix(modelview))
             per_object(program, scene.materials[obj.material])
+            if self.cull and back_faces_hidden(load_mesh(obj.mesh_path), model, camera,
+                                               self.width / self.height):
+                self.ctx.enable(moderngl.CULL_FACE)   # half the fragments, the same image
             self._vertex_array(program, key, obj.mesh_path).render(moderngl.TRIANGLES)
+            self.ctx.disable(moderngl.CULL_FACE)
         return self._read()
 
     def _read(self) -> np.ndarray:
@@ -152,6 +158,23 @@ class Renderer:
 
     def __exit__(self, *exc) -> None:
         self.release()
+
+
+def back_faces_hidden(mesh, model: np.ndarray, camera, aspect: float) -> bool:
+    """Whether culling this object's back faces cannot change the image: the mesh is closed,
+    and the eye is farther from its bounding box than the corners of the near plane's
+    rectangle, so the eye is outside it and the near plane cuts nothing open. Then every back
+    face lies behind a front face of the same mesh."""
+    if not mesh.closed:
+        return False
+    low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
+                        for z in (low[2], high[2])], dtype=np.float64)
+    world = corners @ model[:3, :3].T + model[:3, 3]
+    gap = np.maximum(np.maximum(world.min(axis=0) - camera.eye, camera.eye - world.max(axis=0)), 0)
+    tan_y = np.tan(np.radians(camera.fov_y) / 2)
+    near_corner = camera.near * np.sqrt(1 + tan_y**2 * (1 + aspect**2))
+    return bool(np.linalg.norm(gap) > near_corner)
 
 
 def _set(program: moderngl.Program, name: str, value) -> None:
