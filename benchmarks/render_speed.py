@@ -2,6 +2,9 @@
 
 1. A 512² Phong render of the ~20k-triangle sphere with 4 point lights, against a
    pass-through shader drawing the same mesh with the same float readback: ratio ≤ 1.5.
+   The renderer skips the back faces of a closed mesh seen from outside (the same image);
+   the ratios are reported with that culling on both sides and against a pass-through that
+   draws every triangle.
 2. `lighting-demo render` of the default scene, cold (a new process), under 1.5 s.
 
 Frames are timed with ctx.finish() around time.perf_counter() (timer queries mean nothing
@@ -43,19 +46,36 @@ def frame_time(renderer: Renderer, draw) -> float:
     return time.perf_counter() - start
 
 
-def shader_ratio() -> tuple[float, float]:
+def uncull(renderer: Renderer, draw):
+    """`draw` with back-face culling off: every triangle of the mesh is drawn."""
+    def whole():
+        renderer.cull = False
+        try:
+            return draw()
+        finally:
+            renderer.cull = True
+    return whole
+
+
+def shader_times() -> dict[str, float]:
+    """Median frame times: Phong and pass-through, each with the renderer's culling of the
+    closed sphere's back faces and with every triangle drawn."""
     scene = four_light_sphere()
     with Renderer(512, 512) as renderer:
         phong = lambda: renderer.render(scene, shading="phong")
         baseline = lambda: renderer.render_passthrough(scene)
+        draws = {"phong": phong, "passthrough": baseline,
+                 "phong, every triangle": uncull(renderer, phong),
+                 "passthrough, every triangle": uncull(renderer, baseline)}
         for _ in range(5):  # warm-up: compile, upload, fault in the llvmpipe code
-            phong(), baseline()
-        times = {"phong": [], "passthrough": []}
-        for _ in range(FRAMES):
-            times["phong"].append(frame_time(renderer, phong))
-            times["passthrough"].append(frame_time(renderer, baseline))
+            for draw in draws.values():
+                draw()
+        times = {name: [] for name in draws}
+        for _ in range(FRAMES):   # interleaved, so a noisy neighbour slows all alike
+            for name, draw in draws.items():
+                times[name].append(frame_time(renderer, draw))
         print(f"backend {renderer.backend}, {renderer.gl.renderer}")
-    return statistics.median(times["phong"]), statistics.median(times["passthrough"])
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
 def cold_render() -> float:
@@ -67,9 +87,13 @@ def cold_render() -> float:
 
 
 def main() -> None:
-    phong, baseline = shader_ratio()
-    print(f"512² Phong, 4 point lights, 20k-triangle sphere: {phong * 1e3:.2f} ms; "
-          f"pass-through: {baseline * 1e3:.2f} ms; ratio {phong / baseline:.2f} (target ≤ 1.5)")
+    t = shader_times()
+    for name, value in t.items():
+        print(f"512² {name} (20k-triangle sphere, 4 point lights): {value * 1e3:.2f} ms")
+    print(f"ratio Phong / pass-through, both culled: {t['phong'] / t['passthrough']:.2f}; "
+          f"Phong culled / pass-through drawing every triangle: "
+          f"{t['phong'] / t['passthrough, every triangle']:.2f}; both drawing every triangle: "
+          f"{t['phong, every triangle'] / t['passthrough, every triangle']:.2f} (target ≤ 1.5)")
     colds = [cold_render() for _ in range(3)]
     print(f"lighting-demo render of the default scene, cold: median {statistics.median(colds):.2f} s "
           f"of {', '.join(f'{c:.2f}' for c in colds)} (target < 1.5 s)")
