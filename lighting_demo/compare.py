@@ -15,15 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .oracle import OracleImage
+from .oracle.raster import edges
 
 MAX_EXCLUDED = 0.02
-# The depth buffer holds 24 bits; float32 readback and the float32 depth computation add a
-# few ulp: two depths closer than this may be ordered either way by the GPU.
-DEPTH_PRECISION = 2.0**-22
-# (row, column) steps to the neighbours whose boundary with a pixel is within one pixel
-_NEIGHBOURS = ((0, 1), (1, 0), (1, 1), (1, -1))
-
-
 @dataclass
 class Comparison:
     label: str
@@ -110,20 +104,10 @@ def compare(gpu: np.ndarray, gpu_depth: np.ndarray, expected: OracleImage,
     """`gpu` the (H, W, 3) float32 readback, `gpu_depth` its (H, W) depth buffer."""
     fragments = expected.fragments
     gpu_covered = gpu_depth < 1.0
-    excluded = expected.ambiguous.copy()
-    # two objects at the same depth: the depth test may keep either
-    excluded |= fragments.covered & (np.abs(fragments.rival_depth - fragments.depth)
-                                     <= DEPTH_PRECISION)
-    for dr, dc in _NEIGHBOURS:
-        p, q = _pairs(excluded.shape, dr, dc)
-        slope = (fragments.depth_slope_x if dc else 0) + (fragments.depth_slope_y if dr else 0)
-        allowed = slope[p] + slope[q] + DEPTH_PRECISION    # a continuous surface moves this much
-        edge = (gpu_covered[p] != gpu_covered[q]) | (fragments.covered[p] != fragments.covered[q])
-        edge |= fragments.object[p] != fragments.object[q]
-        edge |= np.abs(fragments.depth[p] - fragments.depth[q]) > allowed
-        edge |= np.abs(gpu_depth[p].astype(np.float64) - gpu_depth[q]) > allowed
-        excluded[p] |= edge
-        excluded[q] |= edge
+    # the oracle's own doubts, the edges of the surfaces it sees (also those seen through a
+    # transparent one), and the GPU's edges of coverage and depth
+    excluded = expected.ambiguous | expected.edges
+    excluded |= edges(fragments, gpu_covered, gpu_depth.astype(np.float64))
 
     value = gpu.astype(np.float64)
     error = np.abs(value - expected.image)
@@ -135,14 +119,3 @@ def compare(gpu: np.ndarray, gpu_depth: np.ndarray, expected: OracleImage,
     outside = ~excluded & ~mismatch & ~inside.all(axis=2)
     covered = int(np.count_nonzero(gpu_covered | fragments.covered))
     return Comparison(label, gpu, expected, error, bound, excluded, outside, mismatch, covered, finite)
-
-
-def _pairs(shape, dr: int, dc: int):
-    """Index pairs (p, q) of all pixels p and their neighbour q = p + (dr, dc) in the image."""
-    H, W = shape
-    rows = slice(0, H - dr)
-    p_cols = slice(max(0, -dc), W - max(0, dc))
-    q_cols = slice(max(0, dc), W - max(0, -dc) if dc < 0 else W)
-    p = (rows, p_cols)
-    q = (slice(dr, H), q_cols)
-    return p, q

@@ -48,6 +48,9 @@ DIVIDE = 2.5 * ULP    # a / b: relative
 TRANSFORM = 6 * U     # M·p in float32 with a float32-rounded M: relative to ‖M₃‖‖p‖ + ‖t‖
 INTERPOLATE = 32 * U  # the rasteriser's interpolation: relative to the largest vertex value
 TINY = 2.0**-126      # the smallest normal float32: anything below may be flushed to zero
+# The depth buffer holds 24 bits; float32 readback and the float32 depth computation add a
+# few ulp: two window depths closer than this may be ordered either way by the GPU.
+DEPTH_PRECISION = 2.0**-22
 
 
 def unit_radius(vector_radius, length):

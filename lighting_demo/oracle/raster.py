@@ -14,6 +14,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..models import load_mesh
+from .error import DEPTH_PRECISION
 from ..scene import Camera, Scene
 
 _CHUNK = 1 << 20   # (triangle, pixel) candidates per batch: bounds the memory in use
@@ -164,39 +165,74 @@ class Fragments:
     edge_distance: np.ndarray  # (n, 3) distance in pixels to edge k (opposite vertex k)
 
 
-def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
-    H, W = view.height, view.width
+@dataclass(frozen=True)
+class Hits:
+    """Every (pixel, triangle) pair whose triangle covers the pixel centre between the near
+    and far planes: the layers behind each pixel, in no order."""
+    view: View
+    corners: np.ndarray   # (T, 3, 3) eye-space vertices of every triangle of every object
+    c: np.ndarray         # (T, 3, 3) P_j × P_k: the ray's barycentrics are r·c_k / r·Σc
+    owner: np.ndarray     # (T,) the object of each triangle
+    first: np.ndarray     # (O + 1,) each object's first triangle (global numbering)
+    pixel: np.ndarray     # (h,) row-major pixel index
+    triangle: np.ndarray  # (h,) global triangle index
+    t: np.ndarray         # (h,) distance along the eye-space ray (x, y, −1): −z of the hit
+
+    def nearest(self, among: np.ndarray | None = None) -> np.ndarray:
+        """The index of the nearest hit per pixel (−1: none), among the hits where `among`."""
+        H, W = self.view.height, self.view.width
+        chosen = np.arange(len(self.t)) if among is None else np.flatnonzero(among)
+        best = np.full(H * W, np.inf)
+        np.minimum.at(best, self.pixel[chosen], self.t[chosen])
+        winners = chosen[self.t[chosen] == best[self.pixel[chosen]]]
+        nearest = np.full(H * W, len(self.t))
+        np.minimum.at(nearest, self.pixel[winners], winners)   # a tie: the first listed
+        return np.where(nearest < len(self.t), nearest, -1)
+
+
+def cast(meshes: list[EyeMesh], view: View) -> Hits:
     vertices = [m.positions[m.faces] for m in meshes]                  # (F, 3, 3) each
     corners = np.concatenate(vertices) if vertices else np.zeros((0, 3, 3))
     owner = np.concatenate([np.full(len(v), k) for k, v in enumerate(vertices)] or [[]]).astype(int)
     P0, P1, P2 = corners[:, 0], corners[:, 1], corners[:, 2]
     c = np.stack([np.cross(P1, P2), np.cross(P2, P0), np.cross(P0, P1)], axis=1)   # (T, 3, 3)
     volume = np.einsum("ij,ij->i", P0, c[:, 0])                         # det(P0, P1, P2)
-
     lo, hi = _pixel_boxes(corners, view)
     # a zero-area triangle covers no pixel centre (its plane through the eye is undefined)
     e1, e2 = P1 - P0, P2 - P0
     area = np.linalg.norm(np.cross(e1, e2), axis=1)
     hi[area <= 1e-12 * np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1)] = -1
-    best = np.full(H * W, np.inf)
-    hits = []   # per batch: (pixel, triangle, t)
-    for first, last in _batches(lo, hi):
-        pixel, tri, t = _hits(c, volume, lo, hi, first, last, view)
-        np.minimum.at(best, pixel, t)
-        hits.append((pixel, tri, t))
-    pixel, tri, t = (np.concatenate(x) for x in zip(*hits)) if hits else (np.zeros(0, int),) * 3
+    found = [_hits(c, volume, lo, hi, first, last, view) for first, last in _batches(lo, hi)]
+    pixel, tri, t = (np.concatenate(x) for x in zip(*found)) if found else (np.zeros(0, int),) * 3
+    first = np.concatenate([[0], np.cumsum([len(v) for v in vertices])]).astype(int)
+    return Hits(view, corners, c, owner, first, pixel, tri, t)
 
-    front = np.full(H * W, -1)
-    nearest = t == best[pixel]
-    front[pixel[nearest]] = tri[nearest]        # equal depths (a shared edge): either one
-    covered = front >= 0
-    obj = np.where(covered, owner[np.maximum(front, 0)], -1)
+
+def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
+    """The front-most surface under each pixel centre (the depth test)."""
+    hits = cast(meshes, view)
+    return fragments(hits, hits.nearest())
+
+
+def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None) -> Fragments:
+    """Fragments from one chosen hit per pixel (`chosen`: (H·W,) hit index or −1). The rival
+    depth is the nearest hit of another object than the chosen one's (of every hit, or of
+    those where `rival_of`)."""
+    view = hits.view
+    H, W = view.height, view.width
+    covered = chosen >= 0
+    front, obj = np.full(H * W, -1), np.full(H * W, -1)
+    front[covered] = hits.triangle[chosen[covered]]
+    obj[covered] = hits.owner[front[covered]]
     rival = np.full(H * W, np.inf)
-    other = obj[pixel] != owner[tri]
-    np.minimum.at(rival, pixel[other], t[other])
+    other = obj[hits.pixel] != hits.owner[hits.triangle]
+    if rival_of is not None:
+        other &= rival_of
+    np.minimum.at(rival, hits.pixel[other], hits.t[other])
 
     index = np.flatnonzero(covered)
     T = front[index]
+    c = hits.c
     r = np.stack([view.x[index % W], view.y[index // W], -np.ones(len(index))], axis=1)
     s = np.einsum("nj,nkj->nk", r, c[T])          # r·c_k, k = 0, 1, 2
     total = s.sum(axis=1, keepdims=True)
@@ -205,21 +241,21 @@ def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
     ds_y = view.dy * c[T][:, :, 1]
     bary_dx = (ds_x - bary * ds_x.sum(axis=1, keepdims=True)) / total
     bary_dy = (ds_y - bary * ds_y.sum(axis=1, keepdims=True)) / total
-    t_front = best[index]
-    slope = view.depth_per_t(t_front) * t_front / total[:, 0]   # |d depth / d(r·S)| · …
+    t_front = hits.t[chosen[index]]
+    slope = view.depth_per_t(t_front) * t_front / total[:, 0]
     depth = np.ones(H * W)
     depth[index] = view.window_depth(t_front)
     slope_x, slope_y = np.zeros(H * W), np.zeros(H * W)
     slope_x[index] = np.abs(slope * ds_x.sum(axis=1))   # t = volume/(r·S): dt = −t d(r·S)/(r·S)
     slope_y[index] = np.abs(slope * ds_y.sum(axis=1))
 
-    local = T - np.concatenate([[0], np.cumsum([len(v) for v in vertices])])[obj[index]]
+    local = T - hits.first[obj[index]]
     shape = (H, W)
     return Fragments(view, covered.reshape(shape), obj.reshape(shape), depth.reshape(shape),
                      slope_x.reshape(shape), slope_y.reshape(shape),
                      np.where(np.isinf(rival), 1.0, view.window_depth(rival)).reshape(shape),
                      local, bary, bary_dx, bary_dy,
-                     _edge_distances(bary, corners[T], view))
+                     _edge_distances(bary, hits.corners[T], view))
 
 
 def _pixel_boxes(corners: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarray]:
@@ -289,3 +325,38 @@ def _edge_distances(bary, corners, view: View) -> np.ndarray:
     heights = np.stack([area2 / np.linalg.norm(e[k], axis=1) for k in range(3)], axis=1)
     distance = np.abs(lam) * heights
     return np.where(np.isnan(distance), np.inf, distance)
+
+
+# (row, column) steps to the neighbours whose boundary with a pixel is within one pixel
+_NEIGHBOURS = ((0, 1), (1, 0), (1, 1), (1, -1))
+
+
+def edges(fragments: Fragments, covered=None, depth=None) -> np.ndarray:
+    """(H, W) pixels within one pixel of a silhouette or a depth discontinuity of this
+    surface: a neighbour differs in coverage or object, or its depth differs by more than the
+    two pixels' slopes allow a continuous surface. `covered` and `depth` are another image's
+    (the GPU's), tested the same way with the oracle's slopes. Objects tying in depth within
+    the depth buffer's precision are marked too: the depth test may keep either."""
+    marked = fragments.covered & (np.abs(fragments.rival_depth - fragments.depth)
+                                  <= DEPTH_PRECISION)
+    for dr, dc in _NEIGHBOURS:
+        p, q = _pairs(marked.shape, dr, dc)
+        slope = (fragments.depth_slope_x if dc else 0) + (fragments.depth_slope_y if dr else 0)
+        allowed = slope[p] + slope[q] + DEPTH_PRECISION    # a continuous surface moves this much
+        edge = fragments.covered[p] != fragments.covered[q]
+        edge |= fragments.object[p] != fragments.object[q]
+        edge |= np.abs(fragments.depth[p] - fragments.depth[q]) > allowed
+        if covered is not None:
+            edge |= covered[p] != covered[q]
+            edge |= np.abs(depth[p] - depth[q]) > allowed
+        marked[p] |= edge
+        marked[q] |= edge
+    return marked
+
+
+def _pairs(shape, dr: int, dc: int):
+    """Slices (p, q) over all pixels p and their neighbours q = p + (dr, dc) in the image."""
+    H, W = shape
+    p_cols = slice(max(0, -dc), W - max(0, dc))
+    q_cols = slice(max(0, dc), W - max(0, -dc))
+    return (slice(0, H - dr), p_cols), (slice(dr, H), q_cols)
