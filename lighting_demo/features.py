@@ -26,8 +26,8 @@ class Features:
     num_point_lights: int       # with the angular stage off, spotlights are counted here
     num_directional_lights: int
     num_spot_lights: int
-    transparency: bool = False  # issue 5
-    refraction: bool = False
+    transparency: bool = False  # some object has k_t > 0: layers behind it show through
+    refraction: bool = False    # and its front-most surface bends the view ray (needs transparency)
 
     @classmethod
     def from_scene(cls, scene: Scene, stages=None, shading=None, specular=None,
@@ -72,6 +72,9 @@ _DEFINES = {
     "NUM_POINT_LIGHTS": lambda f: f.num_point_lights,
     "NUM_DIRECTIONAL_LIGHTS": lambda f: f.num_directional_lights,
     "NUM_SPOT_LIGHTS": lambda f: f.num_spot_lights,
+    # set only in the transparent objects' pass (gl/renderer.py), never in the opaque one
+    "STAGE_TRANSPARENCY": lambda f: int(f.transparency),
+    "STAGE_REFRACTION": lambda f: int(f.refraction),
 }
 DEFINE_NAMES = frozenset(_DEFINES)  # the program builder rejects any other name
 
@@ -133,10 +136,20 @@ def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
     angular = stage("angular", lit and bool(spots), "the scene has no lit spotlight")
     if has_specular:
         why.append(f"specular model={model}, viewer={viewer}")
-    else:
-        why.append("viewer: not compiled (only the specular term uses V)")
-    for name in ("transparency", "refraction"):
-        stage(name, False, "not implemented yet: every surface renders opaque")
+    transparency = stage("transparency", any(max(m.kt) > 0 for m in materials),
+                         "k_t = 0 on every object: every surface is opaque")
+    refraction = stage("refraction", transparency,
+                       "nothing is transparent (transparency is off or k_t = 0 everywhere)")
+    if refraction:
+        why.append("the front-most transparent surface shows the procedural environment "
+                   "along the bent ray T")
+    elif transparency:
+        why.append("transparent layers are peeled back to front and composited")
+    uses_V = has_specular or refraction
+    if refraction:
+        why.append(f"viewer={viewer} (refraction bends V)")
+    elif not has_specular:
+        why.append("viewer: not compiled (only the specular term and refraction use V)")
 
     count = {kind: sum(l.type == kind for l in lights) if lit else 0 for kind in LIGHT_TYPES}
     if not angular:
@@ -147,5 +160,6 @@ def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
     why.append(f"lights compiled: {count['point']} point, {count['directional']} directional, "
                f"{count['spot']} spot")
     features = Features(shading, ambient, diffuse, model if has_specular else None,
-                        viewer if has_specular else None, radial, count["point"], count["directional"], count["spot"])
+                        viewer if uses_V else None, radial, count["point"],
+                        count["directional"], count["spot"], transparency, refraction)
     return features, why

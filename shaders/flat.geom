@@ -13,7 +13,10 @@ void main() {
     vec3 across = cross(v_position[1] - v_position[0], v_position[2] - v_position[0]);
     if (dot(across, across) < 1e-30) return;   // guard: a zero-area triangle covers no pixel; no NaN normal
     vec3 N = across * inversesqrt(dot(across, across));
-    vec3 color = illuminate(P, N);
+#if STAGE_TRANSPARENCY
+    if (dot(N, P) > 0.0) N = -N;   // a transparent back face is lit from the viewer's side
+#endif
+    vec3 color = shade(P, N);
     for (int i = 0; i < 3; ++i) {
         g_color = color;
         gl_Position = gl_in[i].gl_Position;

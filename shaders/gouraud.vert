@@ -4,11 +4,18 @@
 #include "illuminate.glsl"
 
 out vec3 v_color;
+#if STAGE_TRANSPARENCY
+out vec3 v_color_back;   // lit with the normal turned round, for a transparent back face
+#endif
 
 void main() {
     vec4 P = u_modelview * vec4(in_position, 1.0);
     // a vertex has no triangle: a zero normal (one the mesh loader could not repair) lights
     // nothing but the ambient term
-    v_color = illuminate(P.xyz, shading_normal(u_normal_matrix * in_normal, vec3(0.0)));
+    vec3 N = shading_normal(u_normal_matrix * in_normal, vec3(0.0));
+    v_color = shade(P.xyz, N);
+#if STAGE_TRANSPARENCY
+    v_color_back = shade(P.xyz, -N);
+#endif
     gl_Position = u_projection * P;
 }

@@ -31,17 +31,22 @@ float toward(vec3 position, vec3 attenuation, vec3 P, out vec3 L) {
 #endif
 }
 
+// V, the unit vector from eye-space point P toward the viewer
+vec3 viewer(vec3 P) {
+#if VIEWER_INFINITE
+    return vec3(0.0, 0.0, 1.0);   // the lecture's fixed viewer
+#else
+    return normalize(-P);         // local viewer: toward the eye at the origin
+#endif
+}
+
 // The intensity at eye-space point P with unit normal N.
 vec3 illuminate(vec3 P, vec3 N) {
     vec3 I = vec3(0.0);
 #if STAGE_AMBIENT
     I += ambient(u_ka, u_Ia);
 #endif
-#if VIEWER_INFINITE
-    vec3 V = vec3(0.0, 0.0, 1.0);   // the lecture's fixed viewer
-#else
-    vec3 V = normalize(-P);         // local viewer: toward the eye at the origin
-#endif
+    vec3 V = viewer(P);
     vec3 L;
 #if NUM_POINT_LIGHTS > 0
     for (int i = 0; i < NUM_POINT_LIGHTS; ++i) {
@@ -64,4 +69,25 @@ vec3 illuminate(vec3 P, vec3 N) {
     }
 #endif
     return I;
+}
+
+#if STAGE_REFRACTION
+#include "environment.glsl"
+// The front-most transparent surface: I = (1 − k_t) I_refl + k_t I_trans, where I_trans is
+// the procedural environment along the bent ray T (one interface, no path shift: the
+// lecture's own simplification). η_i = 1 outside, η_r = the material's eta.
+vec3 refracted(vec3 P, vec3 N, vec3 I_refl) {
+    vec3 T = refraction_T(N, viewer(P), 1.0, u_eta);
+    return transmit(u_kt, I_refl, environment(u_eye_to_world * T));
+}
+#endif
+
+// What a surface shows at P with the unit normal N (its own lit colour, or, refracting, the
+// blend with the environment)
+vec3 shade(vec3 P, vec3 N) {
+#if STAGE_REFRACTION
+    return refracted(P, N, illuminate(P, N));
+#else
+    return illuminate(P, N);
+#endif
 }

@@ -25,3 +25,7 @@ uniform vec3 u_spot_attenuation[NUM_SPOT_LIGHTS];
 uniform float u_spot_cos_cutoff[NUM_SPOT_LIGHTS];      // cos θ_l
 uniform float u_spot_exponent[NUM_SPOT_LIGHTS];        // a_l
 #endif
+
+#if STAGE_TRANSPARENCY
+#include "transparency_pars.glsl"
+#endif

@@ -53,6 +53,23 @@ vec3 specular_blinn(vec3 ks, vec3 Il, float NoL, float NoH, float ns) {
     return NoL > 0.0 && NoH > 0.0 ? ks * Il * power(NoH, ns) : vec3(0.0);
 }
 
+// The basic transparency model: I = (1 − k_t) I_refl + k_t I_trans
+vec3 transmit(vec3 kt, vec3 I_refl, vec3 I_trans) {
+    return (1.0 - kt) * I_refl + kt * I_trans;
+}
+
+// Snell's law for the direction: T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V, with
+// cos θ_i = N·V and cos θ_r = sqrt(1 − (η_i/η_r)² (1 − cos² θ_i)) (sin θ_r = (η_i/η_r) sin θ_i).
+// V is the unit vector toward the viewer (the slide's L), N the unit normal on its side.
+vec3 refraction_T(vec3 N, vec3 V, float eta_i, float eta_r) {
+    float ratio = eta_i / eta_r;
+    float cos_i = dot(N, V);
+    float cos2_r = 1.0 - ratio * ratio * (1.0 - cos_i * cos_i);
+    // guard: past the critical angle (sin θ_r > 1) there is no refracted ray: total internal
+    // reflection, the reflected ray 2(N·V)N − V, never sqrt of a negative
+    return cos2_r >= 0.0 ? (ratio * cos_i - sqrt(cos2_r)) * N - ratio * V : 2.0 * cos_i * N - V;
+}
+
 // Not a lecture formula: the unit normal to light with, from an interpolated (or vertex)
 // normal n and the triangle's own unit normal.
 vec3 shading_normal(vec3 n, vec3 geometric) {

@@ -1,14 +1,23 @@
 // Phong shading: light every fragment with the interpolated, renormalised normal.
 #include "illuminate.glsl"
+#include "peel.glsl"
 
 in vec3 v_position;
 in vec3 v_normal;
-out vec4 f_color;
+layout(location = 0) out vec4 f_color;
 
 void main() {
     // the triangle's own normal (its winding's, as flat shading uses), for where the
     // interpolated normal vanishes; derivatives are taken outside any branch
     vec3 across = cross(dFdx(v_position), dFdy(v_position));
     vec3 geometric = across * inversesqrt(max(dot(across, across), 1e-30)) * (gl_FrontFacing ? 1.0 : -1.0);
-    f_color = vec4(illuminate(v_position, shading_normal(v_normal, geometric)), 1.0);
+    vec3 N = shading_normal(v_normal, geometric);
+#if STAGE_TRANSPARENCY
+    if (!gl_FrontFacing) N = -N;   // a transparent back face is lit from the viewer's side
+#endif
+#if STAGE_TRANSPARENCY && !STAGE_REFRACTION
+    if (already_peeled()) discard;
+    write_layer();
+#endif
+    f_color = vec4(shade(v_position, N), 1.0);
 }

@@ -22,6 +22,9 @@ PROGRAMS = {
     "gouraud": ("gouraud.vert", None, "gouraud.frag"),
     "flat": ("flat.vert", "flat.geom", "flat.frag"),
     "passthrough": ("passthrough.vert", None, "passthrough.frag"),
+    # the transparency stage's full-screen passes (gl/renderer.py)
+    "composite": ("screen.vert", None, "composite.frag"),
+    "present": ("screen.vert", None, "present.frag"),
 }
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 

@@ -5,6 +5,7 @@ for the Features lights them; the image is read back unclamped with row 0 at the
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import moderngl
@@ -16,6 +17,7 @@ from ..models import load_mesh
 from ..scene import Scene
 from .context import create_context
 from .programs import ProgramCache, build
+from .transparency import DepthPeeling
 from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspective
 
 _ATTRIBUTES = ("in_position", "in_normal")  # interleaved 3f position, 3f normal
@@ -44,6 +46,7 @@ class Renderer:
         self._meshes: dict[Path, tuple[moderngl.Buffer, moderngl.Buffer]] = {}
         self._vertex_arrays: dict[tuple[object, Path], moderngl.VertexArray] = {}
         self._passthrough: moderngl.Program | None = None
+        self._peeling: DepthPeeling | None = None   # made by the first transparent render
         size = (width, height)
         self._resolved = ctx.framebuffer(ctx.renderbuffer(size, 4, dtype="f4"),
                                          ctx.depth_renderbuffer(size))
@@ -68,13 +71,51 @@ class Renderer:
             return self._render_features(scene, features)
 
     def _render_features(self, scene: Scene, features: Features) -> np.ndarray:
+        view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
+        if not features.transparency:
+            self._begin(scene)
+            self._draw_objects(scene, self._lit_program(scene, features, view), features, view,
+                               scene.objects, per_object=_set_material)
+            return self._read()
+        if self.msaa:
+            raise UserError("--msaa with a transparent object (k_t > 0) is not supported; "
+                            "render without --msaa")
+        opaque = [o for o in scene.objects if max(scene.materials[o.material].kt) == 0]
+        clear = [o for o in scene.objects if max(scene.materials[o.material].kt) > 0]
+        opaque_features = replace(features, transparency=False, refraction=False)
+        program = self._lit_program(scene, features, view)
+        _set_matrix(program, "u_eye_to_world", view[:3, :3].T)
+        if features.refraction:
+            # the front-most transparent surface in front of the opaque scene overwrites it
+            # (the depth test keeps the nearest) with its blend of I_refl and the environment
+            self._begin(scene)
+            self._draw_objects(scene, self._lit_program(scene, opaque_features, view),
+                               opaque_features, view, opaque, per_object=_set_material)
+            self._draw_objects(scene, program, features, view, clear,
+                               per_object=_set_transparent_material, cull=False)
+            return self._read()
+        if self._peeling is None:
+            self._peeling = DepthPeeling(self.ctx, (self.width, self.height))
+        peeling = self._peeling
+        peeling.begin_opaque(scene.render.background)
+        self._draw_objects(scene, self._lit_program(scene, opaque_features, view),
+                           opaque_features, view, opaque, per_object=_set_material)
+        while peeling.begin_layer(program):
+            with peeling.counting():
+                self._draw_objects(scene, program, features, view, clear,
+                                   per_object=_set_transparent_material, cull=False)
+            peeling.composite()
+        peeling.present(self._resolved)
+        return self._read()
+
+    def _lit_program(self, scene: Scene, features: Features, view) -> moderngl.Program:
+        """The variant for `features`, with the scene's light and ambient uniforms set."""
         program, evicted = self.programs.get(features)
         if evicted is not None:
             self._forget_vertex_arrays(evicted)
-        view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
         _set(program, "u_Ia", scene.ambient)
         _set_lights(program, features.light_groups(scene), view)
-        return self._draw(scene, program, features, view, per_object=_set_material)
+        return program
 
     def render_passthrough(self, scene: Scene) -> np.ndarray:
         """The same meshes, transforms and readback with no lighting: the speed baseline."""
@@ -82,30 +123,35 @@ class Renderer:
             if self._passthrough is None:
                 self._passthrough = build(self.ctx, "passthrough", {})
             view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
-            return self._draw(scene, self._passthrough, "passthrough", view,
-                              per_object=lambda program, material: None)
+            self._begin(scene)
+            self._draw_objects(scene, self._passthrough, "passthrough", view, scene.objects,
+                               per_object=lambda program, material: None)
+            return self._read()
 
     # -- drawing --------------------------------------------------------------------------
 
-    def _draw(self, scene: Scene, program, key, view, per_object) -> np.ndarray:
-        camera = scene.camera
-        projection = perspective(camera.fov_y, self.width / self.height, camera.near, camera.far)
-        _set_matrix(program, "u_projection", projection)
+    def _begin(self, scene: Scene) -> None:
         self._target.use()
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.clear(*scene.render.background, 1.0, depth=1.0)
-        for obj in scene.objects:
+
+    def _draw_objects(self, scene: Scene, program, key, view, objects, per_object,
+                      cull: bool = True) -> None:
+        """Draw `objects` into the framebuffer in use, with `program`."""
+        camera = scene.camera
+        projection = perspective(camera.fov_y, self.width / self.height, camera.near, camera.far)
+        _set_matrix(program, "u_projection", projection)
+        for obj in objects:
             model = model_matrix(obj.translate, obj.rotate, obj.scale)
             modelview = view @ model
             _set_matrix(program, "u_modelview", modelview)
             _set_matrix(program, "u_normal_matrix", normal_matrix(modelview))
             per_object(program, scene.materials[obj.material])
-            if self.cull and back_faces_hidden(load_mesh(obj.mesh_path), model, camera,
-                                               self.width / self.height):
+            if cull and self.cull and back_faces_hidden(load_mesh(obj.mesh_path), model, camera,
+                                                        self.width / self.height):
                 self.ctx.enable(moderngl.CULL_FACE)   # half the fragments, the same image
             self._vertex_array(program, key, obj.mesh_path).render(moderngl.TRIANGLES)
             self.ctx.disable(moderngl.CULL_FACE)
-        return self._read()
 
     def _read(self) -> np.ndarray:
         if self._target is not self._resolved:  # a multisampled target cannot be read
@@ -150,6 +196,7 @@ class Renderer:
     # -- lifetime -------------------------------------------------------------------------
 
     def release(self) -> None:
+        self._peeling = None
         if self.gl.ctx is not None:
             self.gl.release()  # the context's objects go with it
 
@@ -191,6 +238,12 @@ def _set_matrix(program: moderngl.Program, name: str, matrix: np.ndarray) -> Non
 def _set_material(program: moderngl.Program, material) -> None:
     for name in ("ka", "kd", "ks", "ns"):
         _set(program, f"u_{name}", getattr(material, name))
+
+
+def _set_transparent_material(program: moderngl.Program, material) -> None:
+    _set_material(program, material)
+    _set(program, "u_kt", material.kt)
+    _set(program, "u_eta", material.eta)
 
 
 def _set_lights(program: moderngl.Program, groups, view: np.ndarray) -> None:
