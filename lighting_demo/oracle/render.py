@@ -7,7 +7,7 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -15,10 +15,30 @@ import numpy as np
 from ..features import Features
 from ..scene import Scene
 from . import error
-from .error import INTERPOLATE, TINY, TRANSFORM, U
-from .raster import EyeMesh, Fragments, View, eye_meshes, rasterise
-from .shade import Evaluation, Points, eye_lights, illuminate
-from .terms import NORMAL_FLOOR, shading_normal
+from .error import DEPTH_PRECISION, INTERPOLATE, TINY, TRANSFORM, U
+from .raster import EyeMesh, Fragments, Hits, View, cast, edges, eye_meshes, fragments, view_matrix
+from .shade import Evaluation, Points, eye_lights, illuminate, refracted
+from .terms import NORMAL_FLOOR, shading_normal, transmit
+
+
+@dataclass
+class Surface:
+    """One surface per pixel (the front-most opaque one, or one transparent layer), shaded:
+    its values, their float32 interval and its terms, over the covered pixels of `fragments`."""
+    fragments: Fragments
+    evaluation: Evaluation
+    to_pixels: Callable[[np.ndarray], np.ndarray]   # evaluation points → covered pixels
+    lo: np.ndarray
+    hi: np.ndarray
+    ambiguous: np.ndarray
+
+    @property
+    def index(self) -> np.ndarray:
+        return np.flatnonzero(self.fragments.covered)
+
+    @property
+    def value(self) -> np.ndarray:
+        return self.to_pixels(self.evaluation.value)
 
 
 @dataclass
@@ -29,11 +49,12 @@ class OracleImage:
     image: np.ndarray        # (H, W, 3) float64
     lo: np.ndarray           # (H, W, 3): a float32 GPU's value lies in [lo, hi]
     hi: np.ndarray
-    fragments: Fragments
-    ambiguous: np.ndarray    # (H, W) bool: the centre is within a sub-pixel unit of an edge
-                             # across which the shading jumps (which side the GPU takes is open)
-    _evaluation: Evaluation
-    _to_pixels: Callable[[np.ndarray], np.ndarray]
+    fragments: Fragments     # the front-most surface of all (coverage, depth, objects)
+    ambiguous: np.ndarray    # (H, W) bool: which of two values the GPU takes is open here
+                             # (an edge where the shading jumps, a tie in depth, ...)
+    edges: np.ndarray        # (H, W) bool: near a silhouette or depth step of a surface seen
+                             # through a transparent one (the front-most's are in `fragments`)
+    surfaces: list[Surface]  # front to back: transparent layers, then the opaque surface
 
     @property
     def covered(self) -> np.ndarray:
@@ -41,23 +62,33 @@ class OracleImage:
 
     @property
     def term_names(self) -> list[str]:
-        return list(self._evaluation.terms)
+        return list(dict.fromkeys(n for s in self.surfaces for n in s.evaluation.terms))
 
     def term(self, name: str) -> np.ndarray:
-        """One term as an image, (H, W) or (H, W, 3), NaN where nothing is hit. Gouraud's
-        terms are interpolated from the vertices and flat's are the triangle's."""
-        values = self._to_pixels(self._evaluation.terms[name])
+        """One term of the front-most surface as an image, (H, W) or (H, W, 3), NaN where no
+        surface has it. Gouraud's terms are interpolated from the vertices, flat's are the
+        triangle's."""
         H, W = self.image.shape[:2]
-        out = np.full((H * W,) + values.shape[1:], np.nan)
-        out[np.flatnonzero(self.covered)] = values
-        return out.reshape((H, W) + values.shape[1:])
+        out = None
+        for surface in reversed(self.surfaces):   # nearer surfaces overwrite farther ones
+            if name in surface.evaluation.terms:
+                values = surface.to_pixels(surface.evaluation.terms[name])
+                if out is None:
+                    out = np.full((H * W,) + values.shape[1:], np.nan)
+                out[surface.index] = values
+        if out is None:
+            raise KeyError(f"no term {name!r}; there are {', '.join(self.term_names)}")
+        return out.reshape((H, W) + out.shape[1:])
 
     def terms_at(self, column: int, row: int) -> dict[str, np.ndarray]:
-        """Every term at one pixel (empty where nothing is hit)."""
-        if not self.covered[row, column]:
-            return {}
-        k = int(np.count_nonzero(self.covered.reshape(-1)[:row * self.image.shape[1] + column]))
-        return {name: self._to_pixels(values)[k] for name, values in self._evaluation.terms.items()}
+        """Every term of the front-most surface at one pixel (empty where nothing is hit)."""
+        pixel = row * self.image.shape[1] + column
+        for surface in self.surfaces:
+            if surface.fragments.covered.reshape(-1)[pixel]:
+                k = int(np.searchsorted(surface.index, pixel))
+                return {name: surface.to_pixels(values)[k]
+                        for name, values in surface.evaluation.terms.items()}
+        return {}
 
 
 def render(scene: Scene, features: Features, width: int, height: int,
@@ -68,22 +99,93 @@ def render(scene: Scene, features: Features, width: int, height: int,
     rasteriser may sample (see error.py)."""
     view = View.of(scene.camera, width, height)
     meshes = eye_meshes(scene)
-    fragments = rasterise(meshes, view)
+    hits = cast(meshes, view)
     shift = 2.0**-subpixel_bits
-    shade = {"phong": _phong, "gouraud": _gouraud, "flat": _flat}[features.shading]
-    evaluation, to_pixels, lo, hi, ambiguous = shade(scene, features, meshes, fragments, shift)
+
+    def shade(chosen, with_features) -> Surface:
+        method = {"phong": _phong, "gouraud": _gouraud, "flat": _flat}[features.shading]
+        these = fragments(hits, chosen)
+        return Surface(these, *method(scene, with_features, meshes, these, shift))
 
     background = np.asarray(scene.render.background, dtype=np.float64)
-    index = np.flatnonzero(fragments.covered)
     image = np.broadcast_to(background, (height * width, 3)).copy()
     low, high = image * (1 - U), image * (1 + U)     # the clear colour, stored as float32
-    image[index], low[index], high[index] = to_pixels(evaluation.value), lo, hi
-    shape = (height, width, 3)
     flags = np.zeros(height * width, dtype=bool)
-    flags[index] = ambiguous
+    front = fragments(hits, hits.nearest())
+    if not features.transparency:
+        surfaces = [shade(hits.nearest(), features)]
+    else:
+        clear = np.array([max(scene.materials[o.material].kt) > 0 for o in scene.objects])
+        is_clear = clear[hits.owner[hits.triangle]]
+        opaque_hit = hits.nearest(~is_clear)
+        t_opaque = np.where(opaque_hit >= 0, hits.t[np.maximum(opaque_hit, 0)], np.inf)
+        layers, ties = _layers(hits, is_clear, t_opaque)
+        flags |= ties
+        if features.refraction:
+            layers = layers[:1]   # only the front-most transparent surface bends the ray
+        surfaces = [shade(layer, features) for layer in layers]
+        surfaces.append(shade(opaque_hit, replace(features, transparency=False,
+                                                  refraction=False)))
+    # back to front: the opaque surface, then each transparent layer over what lies behind
+    for k, surface in enumerate(reversed(surfaces)):
+        i = surface.index
+        if k == 0 or features.refraction:
+            image[i], low[i], high[i] = surface.value, surface.lo, surface.hi
+        else:
+            kt = _kt(scene, surface.fragments)
+            image[i] = transmit(kt, surface.value, image[i])
+            low[i], high[i] = error.widen(transmit(kt, surface.lo, low[i]),
+                                          transmit(kt, surface.hi, high[i]), 5 * U)
+        flags[i] |= surface.ambiguous
+    seen_through = np.zeros((height, width), dtype=bool)
+    for surface in surfaces[1:] if features.transparency and not features.refraction else ():
+        seen_through |= edges(surface.fragments)
+    shape = (height, width, 3)
     return OracleImage(scene, features, image.reshape(shape), low.reshape(shape),
-                       high.reshape(shape), fragments, flags.reshape(height, width),
-                       evaluation, to_pixels)
+                       high.reshape(shape), front, flags.reshape(height, width), seen_through,
+                       surfaces)
+
+
+def _kt(scene: Scene, fragments: Fragments) -> np.ndarray:
+    table = np.array([scene.materials[o.material].kt for o in scene.objects], dtype=np.float64)
+    return table[fragments.object[fragments.covered]]
+
+
+def _layers(hits: Hits, is_clear: np.ndarray, t_opaque: np.ndarray):
+    """The transparent hits (`is_clear`) in front of the opaque surface as layers, front to
+    back: a list of (H·W,) hit indices (−1: no such layer), and the pixels where the GPU's
+    depth order is open (two layers, or a transparent and the opaque surface, within the
+    depth buffer's precision).
+
+    One surface hit twice (a centre on an edge shared by two of its triangles) is one layer;
+    of two objects at exactly the same depth only the first listed is kept, as the GPU's depth
+    test keeps the one drawn first."""
+    view = hits.view
+    opaque_depth = view.window_depth(t_opaque[hits.pixel[is_clear]])
+    ties = np.zeros(view.width * view.height, dtype=bool)
+    ties[hits.pixel[is_clear][np.abs(view.window_depth(hits.t[is_clear]) - opaque_depth)
+                              <= DEPTH_PRECISION]] = True
+    idx = np.flatnonzero(is_clear & (hits.t < t_opaque[hits.pixel]))
+    owner = hits.owner[hits.triangle[idx]]
+    order = np.lexsort((owner, hits.t[idx], hits.pixel[idx]))
+    idx, owner = idx[order], owner[order]
+    pixel, t = hits.pixel[idx], hits.t[idx]
+    same_pixel = pixel[1:] == pixel[:-1]
+    twice = same_pixel & (owner[1:] == owner[:-1]) & (t[1:] - t[:-1] <= 1e-9 * t[1:])
+    tie = same_pixel & (t[1:] == t[:-1])
+    keep = np.concatenate([[True], ~(twice | tie)])
+    idx, pixel, t = idx[keep], pixel[keep], t[keep]
+    depth = view.window_depth(t)
+    close = (pixel[1:] == pixel[:-1]) & (depth[1:] - depth[:-1] <= DEPTH_PRECISION)
+    ties[pixel[1:][close]] = True
+    start = np.concatenate([[True], pixel[1:] != pixel[:-1]])
+    rank = np.arange(len(idx)) - np.maximum.accumulate(np.where(start, np.arange(len(idx)), 0))
+    layers = []
+    for k in range(int(rank.max()) + 1 if len(rank) else 0):
+        layer = np.full(view.width * view.height, -1)
+        layer[pixel[rank == k]] = idx[rank == k]
+        layers.append(layer)
+    return layers, ties
 
 
 # -- the three shading methods: evaluation points, and how they reach the pixels -------------
@@ -91,8 +193,28 @@ def render(scene: Scene, features: Features, width: int, height: int,
 def _materials(scene: Scene, owner: np.ndarray):
     materials = [scene.materials[obj.material] for obj in scene.objects]
     table = {name: np.array([getattr(m, name) for m in materials], dtype=np.float64)
-             for name in ("ka", "kd", "ks", "ns")}
+             for name in ("ka", "kd", "ks", "ns", "kt", "eta")}
     return {name: values[owner] for name, values in table.items()}
+
+
+def _evaluate(scene: Scene, features: Features, points: Points) -> Evaluation:
+    """The lecture's sum at the points, and for the refraction stage the blend with the
+    environment along the bent ray."""
+    evaluation = illuminate(points, eye_lights(scene, features), scene.ambient, features)
+    if features.refraction:
+        evaluation = refracted(points, evaluation, features, view_matrix(scene.camera)[:3, :3].T)
+    return evaluation
+
+
+def _back_facing(corners: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) eye-space triangles → which face away from the eye at the origin (their
+    winding normal points away: what the GPU's gl_FrontFacing says of the projection)."""
+    winding = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    return _dot(winding, corners[:, 0]) > 0
+
+
+def _dot(a, b):
+    return np.einsum("ij,ij->i", a, b)
 
 
 def _pixel_corners(meshes: list[EyeMesh], fragments: Fragments, attribute: str):
@@ -149,13 +271,15 @@ def _phong(scene, features, meshes, fragments, shift):
         2 * P_radius * (np.linalg.norm(dPdx, axis=1) + np.linalg.norm(dPdy, axis=1)),
         np.linalg.norm(np.cross(dPdx, dPdy), axis=1))
     N = shading_normal(n, geometric)
+    if features.transparency:   # a transparent back face is lit from the viewer's side
+        N = np.where(_back_facing(P_corner)[:, None], -N, N)
     fallback = length**2 < NORMAL_FLOOR
     N_radius = np.where(fallback, geometric_radius, error.unit_radius(n_radius, length))
     # where |n|² is within its error of the floor, the GPU may take either normal
     undecided = np.abs(length**2 - NORMAL_FLOOR) <= 2 * length * n_radius + n_radius**2
     points = Points(P, P_radius, N, N_radius,
                     **_materials(scene, fragments.object[fragments.covered]))
-    evaluation = illuminate(points, eye_lights(scene, features), scene.ambient, features)
+    evaluation = _evaluate(scene, features, points)
     return (evaluation, lambda values: values, evaluation.lo, evaluation.hi,
             _seam_ambiguity(meshes, fragments, shift) | undecided)
 
@@ -171,7 +295,10 @@ def _gouraud(scene, features, meshes, fragments, shift):
                     shading_normal(n, np.zeros(3)),
                     error.unit_radius(TRANSFORM * np.concatenate([m.normal_scale for m in meshes]), length),
                     **_materials(scene, owner))
-    evaluation = illuminate(points, eye_lights(scene, features), scene.ambient, features)
+    if features.transparency:   # each vertex also lit with its normal turned, for back faces
+        points = Points(*[np.concatenate([v, -v if name == "N" else v])
+                          for name, v in vars(points).items()])
+    evaluation = _evaluate(scene, features, points)
 
     offsets = np.cumsum([0] + [len(m.positions) for m in meshes])
     obj = fragments.object[fragments.covered]
@@ -179,6 +306,8 @@ def _gouraud(scene, features, meshes, fragments, shift):
     for k, mesh in enumerate(meshes):
         mine = obj == k
         corners[mine] = mesh.faces[fragments.triangle[mine]] + offsets[k]
+    if features.transparency:   # a back-facing triangle takes the turned vertices' colours
+        corners += np.where(_back_facing(P[corners]), len(P), 0)[:, None]
 
     def to_pixels(values):
         v = values[corners]
@@ -192,7 +321,46 @@ def _gouraud(scene, features, meshes, fragments, shift):
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
     spread = INTERPOLATE * np.abs(colours).max(axis=1) + shift * (dx + dy) + 16 * TINY
     lo, hi = to_pixels(evaluation.lo) - spread, to_pixels(evaluation.hi) + spread
+    # within a sub-pixel unit of an edge the GPU may interpolate in the triangle across it,
+    # whose far vertex may differ a lot (a checker edge of the environment between them)
+    for k in range(3):
+        rows = np.flatnonzero(fragments.edge_distance[:, k] <= shift)
+        across = np.full(len(rows), -1)
+        for m, mesh in enumerate(meshes):
+            mine = obj[rows] == m
+            face = mesh.neighbour[fragments.triangle[rows[mine]], k]
+            across[mine] = face
+        rows, across, owners = rows[across >= 0], across[across >= 0], obj[rows][across >= 0]
+        if not len(rows):
+            continue
+        vertex = np.concatenate([meshes[m].faces[f][None] for m, f in zip(owners, across)]) \
+            + offsets[owners][:, None]
+        corners_P = P[vertex]
+        b = _barycentrics(corners_P, fragments, rows)
+        if features.transparency:
+            vertex = vertex + np.where(_back_facing(corners_P), len(P), 0)[:, None]
+        for bound, pick in ((lo, np.minimum), (hi, np.maximum)):
+            low = np.einsum("nk,nkc->nc", b, np.where(b[..., None] >= 0, evaluation.lo[vertex],
+                                                      evaluation.hi[vertex]))
+            high = np.einsum("nk,nkc->nc", b, np.where(b[..., None] >= 0, evaluation.hi[vertex],
+                                                       evaluation.lo[vertex]))
+            bound[rows] = pick(bound[rows], (low if pick is np.minimum else high)
+                               + (-1 if pick is np.minimum else 1) * spread[rows])
     return evaluation, to_pixels, lo, hi, _seam_ambiguity(meshes, fragments, shift)
+
+
+def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray) -> np.ndarray:
+    """(n, 3) perspective-correct barycentrics of the covered pixels `rows` in the eye-space
+    triangles `corners` (n, 3, 3): those of the ray through each pixel centre, outside the
+    triangle too (a negative weight)."""
+    view = fragments.view
+    pixel = np.flatnonzero(fragments.covered)[rows]
+    r = np.stack([view.x[pixel % view.width], view.y[pixel // view.width],
+                  -np.ones(len(pixel))], axis=1)
+    c = np.stack([np.cross(corners[:, 1], corners[:, 2]), np.cross(corners[:, 2], corners[:, 0]),
+                  np.cross(corners[:, 0], corners[:, 1])], axis=1)
+    s = np.einsum("nj,nkj->nk", r, c)
+    return s / s.sum(axis=1, keepdims=True)
 
 
 def _flat(scene, features, meshes, fragments, shift):
@@ -210,9 +378,11 @@ def _flat(scene, features, meshes, fragments, shift):
     cross = np.cross(e1, e2)
     length = np.linalg.norm(cross, axis=1)
     N = cross / np.maximum(length, 1e-300)[:, None]
+    if features.transparency:   # a transparent back face is lit from the viewer's side
+        N = np.where((_dot(N, P) > 0)[:, None], -N, N)
     N_radius = error.unit_radius(l1 * r2 + l2 * r1 + 3 * U * l1 * l2, length)
     points = Points(P, P_radius, N, N_radius, **_materials(scene, owner))
-    evaluation = illuminate(points, eye_lights(scene, features), scene.ambient, features)
+    evaluation = _evaluate(scene, features, points)
 
     offsets = np.cumsum([0] + [len(m.faces) for m in meshes])
     obj = fragments.object[fragments.covered]

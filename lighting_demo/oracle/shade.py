@@ -17,8 +17,9 @@ from ..scene import Scene
 from . import error
 from .error import DOT, LENGTH, U
 from .raster import view_matrix
+from .environment import HIGHEST, LOWEST, environment, near_an_edge
 from .terms import (ambient, diffuse, f_angatten, f_radatten, halfway_H, reflection_R,
-                    specular_blinn, specular_phong)
+                    refraction_T, specular_blinn, specular_phong, transmit)
 
 
 @dataclass(frozen=True)
@@ -61,6 +62,8 @@ class Points:
     kd: np.ndarray
     ks: np.ndarray
     ns: np.ndarray         # (n,)
+    kt: np.ndarray | None = None    # (n, 3), for the transparency stage
+    eta: np.ndarray | None = None   # (n,)
 
 
 @dataclass
@@ -92,6 +95,39 @@ def illuminate(points: Points, lights: list[EyeLight], Ia, features: Features) -
     # the float32 sum of the terms, then the store into the RGBA32F target
     total.lo, total.hi = error.widen(total.lo, total.hi, (additions + 1) * U)
     return total
+
+
+def refracted(points: Points, lit: Evaluation, features: Features,
+              eye_to_world: np.ndarray) -> Evaluation:
+    """The front-most transparent surface: I = (1 − k_t) I_refl + k_t I_trans, I_trans the
+    procedural environment along T (η_i = 1 outside, η_r = the material's eta)."""
+    N, N_radius = points.N, points.N_radius
+    V, V_radius = _viewer(points, features)
+    T = refraction_T(N, V, 1.0, points.eta)
+    ratio = 1.0 / points.eta
+    cos_i = _dot(N, V)
+    cos_radius = N_radius + V_radius + DOT
+    cos2_r = 1.0 - ratio**2 * (1.0 - cos_i**2)
+    spread = 2 * ratio**2 * np.abs(cos_i) * cos_radius + 4 * U   # of cos² θ_r
+    a = np.abs(ratio * cos_i - np.sqrt(np.maximum(cos2_r, 0.0)))
+    # d cos θ_r = (η_i/η_r)² cos θ_i d cos θ_i / cos θ_r; near the critical angle the GPU may
+    # take either branch, refraction or total internal reflection: then T is unknown (2)
+    T_radius = np.where(cos2_r >= 0,
+                        a * N_radius + ratio * (V_radius + cos_radius)
+                        + ratio**2 * np.abs(cos_i) * cos_radius / np.sqrt(np.maximum(cos2_r, 1e-300)),
+                        2 * cos_radius + 2 * N_radius + V_radius) + 8 * U
+    T_radius = np.where(np.abs(cos2_r) <= spread, 2.0, np.minimum(T_radius, 2.0))
+    world = T @ eye_to_world.T
+    seen = environment(world)
+    # an edge of a cell or an axis mark within reach: the GPU may see either side
+    unsure = near_an_edge(world / np.linalg.norm(world, axis=1, keepdims=True), T_radius)
+    seen_lo = np.where(unsure[:, None], LOWEST, seen)
+    seen_hi = np.where(unsure[:, None], HIGHEST, seen)
+    kt = points.kt
+    out = Evaluation(transmit(kt, lit.value, seen), *error.widen(
+        transmit(kt, lit.lo, seen_lo), transmit(kt, lit.hi, seen_hi), 5 * U), dict(lit.terms))
+    out.terms.update({"I_refl": lit.value, "T": T, "I_trans": seen})
+    return out
 
 
 def _dot(a, b):

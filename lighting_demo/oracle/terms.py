@@ -82,6 +82,25 @@ def _specular(ks, Il, NoL, cosine, ns):
     return np.where(lit[..., None], np.asarray(ks) * Il * np.where(lit, raised, 0.0)[..., None], 0.0)
 
 
+def transmit(kt, I_refl, I_trans):
+    """The basic transparency model: I = (1 − k_t) I_refl + k_t I_trans."""
+    kt = np.asarray(kt, dtype=np.float64)
+    return (1.0 - kt) * I_refl + kt * I_trans
+
+
+def refraction_T(N, V, eta_i, eta_r):
+    """Snell's law for the direction: T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V, with
+    cos θ_i = N·V and cos θ_r = sqrt(1 − (η_i/η_r)² (1 − cos² θ_i)). Past the critical angle
+    (guard: no sqrt of a negative) total internal reflection: the reflected ray 2(N·V)N − V."""
+    N, V = np.asarray(N, dtype=np.float64), np.asarray(V, dtype=np.float64)
+    ratio = np.asarray(eta_i, dtype=np.float64) / eta_r
+    cos_i = _dot(N, V)
+    cos2_r = 1.0 - ratio * ratio * (1.0 - cos_i * cos_i)
+    refracted = ((ratio * cos_i - np.sqrt(np.maximum(cos2_r, 0.0)))[..., None] * N
+                 - np.asarray(ratio)[..., None] * V)
+    return np.where((cos2_r >= 0.0)[..., None], refracted, 2.0 * cos_i[..., None] * N - V)
+
+
 def shading_normal(n, geometric):
     """Not a lecture formula: the unit normal to light with, from an interpolated normal n
     (guard: where |n| < 10⁻³, opposite vertex normals or a zero normal, the triangle's own
@@ -93,4 +112,4 @@ def shading_normal(n, geometric):
 
 FORMULAS = {f.__name__: f for f in (power, ambient, f_radatten, f_angatten, diffuse,
                                       reflection_R, specular_phong, halfway_H, specular_blinn,
-                                      shading_normal)}
+                                      transmit, refraction_T, shading_normal)}
