@@ -1,0 +1,271 @@
+"""Transparency and refraction (issue 5), on EGL and OSMesa, against the oracle and exactly.
+
+    transparency  I = (1 − k_t) I_refl + k_t I_trans, the layers behind each pixel peeled on
+                  the GPU and composited back to front; in the oracle every hit along the ray
+    refraction    at the front-most transparent surface, I_trans is the procedural
+                  environment along T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V
+
+The scenes fill the frame, so few pixels touch a silhouette (the 2 % rule of the check).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lighting_demo import Features, Renderer, oracle
+from lighting_demo.apps.check import check_scene
+from lighting_demo.oracle.terms import refraction_T
+from lighting_demo.scene import SHADINGS
+
+SIZE = 64
+BACK_WALL = """
+    [material.wall]
+    ka = 0.3
+    kd = [0.9, 0.7, 0.2]
+    [[object]]                     # facing the camera, behind everything, filling the frame
+    mesh = "plane_fine"
+    material = "wall"
+    rotate = [90.0, 0.0, 0.0]
+    translate = [0.0, 0.0, -4.0]
+    scale = 8.0
+"""
+
+
+def scene_text(objects: str, size: int = SIZE, eye_z: float = 1.6) -> str:
+    return f"""
+        ambient = 0.3
+        [render]
+        width = {size}
+        height = {size}
+        [camera]
+        eye = [0.0, 0.0, {eye_z}]
+        target = [0.0, 0.0, 0.0]
+        fov_y = 40.0
+        near = 0.05
+        [[light]]
+        type = "point"
+        position = [1.0, 1.5, 2.5]
+        attenuation = [1.0, 0.1, 0.02]
+        [[light]]
+        type = "directional"
+        direction = [0.3, -0.5, -1.0]
+        intensity = 0.4
+    """ + BACK_WALL + objects
+
+
+GLASS = """
+    [material.glass]
+    ka = 0.1
+    kd = [0.2, 0.4, 0.9]
+    ks = 0.7
+    ns = 40.0
+    kt = [0.6, 0.7, 0.8]
+    eta = 1.5
+"""
+CLOSE_GLASS_SPHERE = GLASS + """
+    [[object]]
+    mesh = "sphere"
+    material = "glass"
+"""
+
+
+TRANSPARENCY = ("ambient", "diffuse", "specular", "radial", "transparency")   # no refraction
+
+
+def assert_passes(report):
+    failing = [c.summary() for c in report.comparisons if not c.passed]
+    assert not failing, "\n".join(failing + report.findings)
+
+
+# -- only when needed ----------------------------------------------------------------------
+
+def test_no_transparent_material_means_no_transparency_code_and_no_extra_pass(scene_from, backend):
+    scene = scene_from(scene_text(GLASS.replace("kt = [0.6, 0.7, 0.8]", "kt = 0.0") + """
+        [[object]]
+        mesh = "sphere"
+        material = "glass"
+    """))
+    features = Features.from_scene(scene)
+    assert not features.transparency and not features.refraction
+    assert features.defines()["STAGE_TRANSPARENCY"] == 0 == features.defines()["STAGE_REFRACTION"]
+    with Renderer(SIZE, SIZE, backend=backend) as renderer:
+        image = renderer.render(scene)
+        assert renderer._peeling is None and renderer.programs.builds == 1
+        # k_t = 0: exactly the opaque render (the transparency stage has nothing to do)
+        assert np.array_equal(image, renderer.render(scene, stages=(
+            "ambient", "diffuse", "specular", "radial", "angular")))
+
+
+def test_a_transparent_material_switches_the_stages_on(scene_from):
+    scene = scene_from(scene_text(CLOSE_GLASS_SPHERE))
+    features = Features.from_scene(scene)
+    assert features.transparency and features.refraction
+    assert Features.from_scene(scene, stages=("diffuse", "transparency")).refraction is False
+    without = Features.from_scene(scene, stages=("diffuse", "refraction"))
+    assert not without.transparency and not without.refraction   # refraction needs transparency
+
+
+# -- transparency ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_closed_glass_sphere_is_seen_through_itself(renderer_of, scene_from, shading):
+    """Filling the frame: behind every pixel its front face, its back face (lit with the
+    normal turned toward the viewer), then the wall."""
+    scene = scene_from(scene_text(CLOSE_GLASS_SPHERE))
+    report = check_scene(renderer_of(SIZE, SIZE), scene, shading=shading, stages=TRANSPARENCY)
+    assert_passes(report)
+    expected = report.comparisons[-1].expected
+    layers = [s for s in expected.surfaces if s.fragments.covered[SIZE // 2, SIZE // 2]]
+    assert [s.fragments.object[SIZE // 2, SIZE // 2] for s in layers] == [1, 1, 0]
+
+
+def test_kt_one_with_no_reflection_shows_exactly_what_lies_behind(renderer_of, scene_from):
+    pane = """
+        [material.clear]
+        ka = 0.0
+        kd = 0.0
+        ks = 0.0
+        kt = 1.0
+        [[object]]
+        mesh = "plane"
+        material = "clear"
+        rotate = [90.0, 0.0, 0.0]
+        translate = [0.0, 0.0, -1.0]
+        scale = 3.0
+    """
+    renderer = renderer_of(SIZE, SIZE)
+    behind = renderer.render(scene_from(scene_text(""), "wall.toml"))
+    through = renderer.render(scene_from(scene_text(pane), "pane.toml"), stages=TRANSPARENCY)
+    assert np.array_equal(through, behind)   # (1 − 1)·0 + 1·I_trans is I_trans exactly
+
+
+def panes(first: str, second: str) -> str:
+    return f"""
+        [material.{first}]
+        kd = [0.9, 0.1, 0.1]
+        ks = 0.5
+        kt = 0.3
+        [material.{second}]
+        kd = [0.1, 0.3, 0.9]
+        kt = [0.8, 0.6, 0.5]
+        [[object]]
+        mesh = "plane"
+        material = "{first}"
+        rotate = [80.0, 10.0, 0.0]
+        translate = [0.0, 0.0, -1.0]
+        scale = 3.0
+        [[object]]
+        mesh = "plane"
+        material = "{second}"
+        rotate = [95.0, -8.0, 0.0]
+        translate = [0.0, 0.0, -2.0]
+        scale = 4.0
+    """
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_two_overlapping_panes_give_the_same_image_in_either_order(renderer_of, scene_from,
+                                                                    shading):
+    renderer = renderer_of(SIZE, SIZE)
+    one = scene_from(scene_text(panes("red", "blue")), "one.toml")
+    objects = one.objects
+    other = type(one)(**{**vars(one), "objects": (objects[0], objects[2], objects[1])})
+    stages = TRANSPARENCY
+    assert_passes(check_scene(renderer, one, shading=shading, stages=stages))
+    assert np.array_equal(renderer.render(one, shading=shading, stages=stages),
+                          renderer.render(other, shading=shading, stages=stages))
+
+
+def test_a_glass_sphere_in_front_of_a_glass_cube(renderer_of, scene_from):
+    size = 200   # the cube's outline, seen through the sphere, is excluded: 1.5 % of 200²
+    scene = scene_from(scene_text(CLOSE_GLASS_SPHERE + """
+        [material.tinted]
+        kd = [0.2, 0.9, 0.3]
+        ks = 0.3
+        kt = 0.5
+        [[object]]
+        mesh = "cube"
+        material = "tinted"
+        translate = [0.3, 0.2, -2.5]
+        rotate = [20.0, 30.0, 0.0]
+        scale = 0.4
+    """, size=size))
+    report = check_scene(renderer_of(size, size), scene,
+                         stages=TRANSPARENCY)
+    assert_passes(report)
+    expected = report.comparisons[-1].expected
+    assert len(expected.surfaces) == 5   # sphere front, sphere back, cube front, cube back, wall
+
+
+def test_two_transparent_surfaces_at_equal_depth_keep_the_first_listed(renderer_of, scene_from):
+    """Documented: of two transparent surfaces at exactly the same depth only the first
+    listed is composited (the depth test's tie), in the oracle as on the GPU."""
+    same_place = panes("red", "blue").replace("rotate = [95.0, -8.0, 0.0]",
+                                              "rotate = [80.0, 10.0, 0.0]") \
+        .replace("translate = [0.0, 0.0, -2.0]\n        scale = 4.0",
+                 "translate = [0.0, 0.0, -1.0]\n        scale = 3.0")
+    renderer = renderer_of(SIZE, SIZE)
+    both = scene_from(scene_text(same_place), "both.toml")
+    first_only = type(both)(**{**vars(both), "objects": both.objects[:2]})
+    image = renderer.render(both, stages=TRANSPARENCY)
+    assert np.isfinite(image).all()
+    assert np.array_equal(image, renderer.render(first_only, stages=TRANSPARENCY))
+    expected = oracle.render(both, Features.from_scene(both, TRANSPARENCY), SIZE, SIZE)
+    alone = oracle.render(first_only, Features.from_scene(first_only, TRANSPARENCY), SIZE, SIZE)
+    assert np.array_equal(expected.image, alone.image)
+
+
+def test_transparency_with_msaa_is_a_clear_error(scene_from, backend):
+    from lighting_demo import UserError
+    with Renderer(16, 16, msaa=2, backend=backend) as renderer:
+        with pytest.raises(UserError, match="--msaa"):
+            renderer.render(scene_from(scene_text(CLOSE_GLASS_SPHERE, size=16)))
+
+
+# -- refraction -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("shading", SHADINGS)
+@pytest.mark.parametrize("eta", [1.5, 1.0, 0.7])
+def test_refraction_shows_the_environment_along_T(renderer_of, scene_from, shading, eta):
+    """Glass (η = 1.5), no bending (η = 1: T = −V, the environment straight through), and an
+    air bubble (η = 0.7: total internal reflection toward the frame's corners)."""
+    scene = scene_from(scene_text(CLOSE_GLASS_SPHERE.replace("eta = 1.5", f"eta = {eta}")))
+    report = check_scene(renderer_of(SIZE, SIZE), scene, shading=shading)
+    assert report.comparisons[-1].label.endswith("transparency+refraction")
+    assert_passes(report)
+    expected = report.comparisons[-1].expected
+    T, V = expected.term("T"), expected.term("V")
+    if eta == 1.0:
+        assert np.allclose(T, -V, atol=1e-12)
+    N = expected.term("N")
+    cos_i = np.sum(N * V, axis=-1)
+    internal = 1 - (1 / eta) ** 2 * (1 - cos_i**2) < 0
+    if eta == 0.7 and shading == "phong":
+        assert internal.any() and not internal.all()
+        mirror = 2 * cos_i[..., None] * N - V
+        assert np.allclose(T[internal], mirror[internal], atol=1e-12)
+
+
+@pytest.mark.parametrize("angle", np.linspace(0.0, 85.0, 20))
+@pytest.mark.parametrize("eta", [1.5, 0.7])
+def test_snells_law_holds_in_the_oracle(angle, eta):
+    theta = np.radians(angle)
+    N = np.array([0.0, 0.0, 1.0])
+    V = np.array([np.sin(theta), 0.0, np.cos(theta)])
+    T = refraction_T(N, V, 1.0, eta)
+    assert np.linalg.norm(T) == pytest.approx(1.0, abs=1e-12)
+    if np.sin(theta) / eta <= 1:
+        sin_r = np.linalg.norm(np.cross(T, -N))
+        assert sin_r == pytest.approx(np.sin(theta) / eta, abs=1e-12)
+        assert T[0] * V[0] <= 0, "the refracted ray continues to the other side of N"
+    else:   # beyond the critical angle: the mirror direction
+        assert np.allclose(T, 2 * np.cos(theta) * N - V, atol=1e-12)
+
+
+def test_explain_says_what_the_transparency_stages_do(scene_from):
+    from lighting_demo.features import decide
+    _, reasons = decide(scene_from(scene_text(CLOSE_GLASS_SPHERE)))
+    assert "transparency: on" in reasons and "refraction: on" in reasons
+    assert any("environment along the bent ray T" in r for r in reasons)
+    _, reasons = decide(scene_from(scene_text("")))
+    assert "transparency: not compiled (k_t = 0 on every object: every surface is opaque)" in reasons
