@@ -7,9 +7,14 @@ must fail, naming its function, and so must a copy with a guard (DESIGN.md §5) 
 
 The guards' hard cases are all tested: power(0, 0) = 1 (f_angatten on the cone edge at
 V_obj·V_light = cos θ_l = 0 with a_l = 0, n_s = 0), f_radatten with a0 = 0 at d = 0 (10⁶),
-L = −V exactly (H = 0), zero and cancelled normals (the triangle's normal). Near a guard's
-threshold (|L + V|² = 1e-12, |n|² = 1e-6, denominator 1e-6) either branch is allowed within
-the computed value's rounding, and no further.
+L = −V exactly (H = 0), zero and cancelled normals (the triangle's normal), k_t = 0 and 1
+(transmit exactly I_refl resp. I_trans), refraction at normal incidence, at the critical
+angle and beyond it (total internal reflection: the mirror ray, never sqrt of a negative).
+Near a guard's threshold (|L + V|² = 1e-12, |n|² = 1e-6, denominator 1e-6, cos2_r = 0)
+either branch is allowed within the computed value's rounding, and no further.
+refraction_T is also checked against GLSL's own refract() on the same inputs, and against
+closed forms (Snell's law over 20 angles, T = −V at normal incidence and for η_r = η_i),
+in NumPy and on the GPU.
 
 Inputs still left out on purpose, because GLSL does not define their result: denormal
 inputs (GLSL may flush them to 0, so "one ulp below 0" is −2^-126, the smallest normal);
@@ -28,7 +33,8 @@ import numpy as np
 import pytest
 
 from lighting_demo.gl import harness as harness_module
-from lighting_demo.gl.harness import Harness, HarnessMismatch, bound, compare, signature
+from lighting_demo.gl.harness import (Harness, HarnessMismatch, bound, compare, refraction_parts,
+                                      signature, with_functions)
 from lighting_demo.gl.programs import ShaderError, chunk
 from lighting_demo.oracle import terms
 from lighting_demo.oracle.terms import FORMULAS
@@ -224,7 +230,98 @@ def inputs_for(name: str) -> tuple[np.ndarray, ...]:
         return tuple(_specular_inputs(rng))
     if name == "shading_normal":
         return tuple(_shading_normal_inputs(rng))
+    if name == "transmit":
+        return tuple(_transmit_inputs(rng))
+    if name == "refraction_T":
+        return tuple(_refraction_inputs(rng))
     raise KeyError(name)
+
+
+def _transmit_inputs(rng):
+    """transmit: k_t in [0, 1] per channel, exactly 0 and 1 in some channels of many rows (the
+    result is then I_refl resp. I_trans exactly), intensities in [0, 4] and up to 10³."""
+    n = RANDOM
+    kt = rng.random((n, 3))
+    kt[::7] = 0.0
+    kt[::11] = 1.0
+    kt[::13, 1], kt[::13, 2] = 0.0, 1.0                    # mixed channels
+    I_refl, I_trans = rng.uniform(0, 4, (n, 3)), rng.uniform(0, 4, (n, 3))
+    I_refl[::17] *= 250.0                                  # up to 10³ (many lights summed)
+    I_trans[::19] = 0.0
+    # k_t at 0, 1, 1/2 and their float32 neighbours inside [0, 1], a grid, against intensities
+    # from 0 to 10³ (the I_refl and I_trans of a row differ)
+    kts = np.concatenate([[0.0, TINY, 1e-7, np.nextafter(F32(1), F32(0)), 1.0],
+                          _around([0.5]), np.linspace(0, 1, 21)])
+    levels = F32([0.0, 0.25, 1.0, 1.5, 3.0, 1e3])
+    k, a, b = _grid(kts, levels, levels)
+    grid = (_vec(k, k, k), _vec(a, b, a), _vec(b, a, 1.0))
+    return _rows((kt, I_refl, I_trans), grid)
+
+
+ETA_R = np.array([0.5, 2 / 3, 0.75, 1 / 1.33, 1.0, 1.33, 1.5, 2.0, 2.5])   # eta_i = 1
+
+
+def _tangent(rng, N):
+    """A random unit vector perpendicular to each row of N (float64)."""
+    t = np.cross(N, _unit(rng, len(N)))
+    return t / np.linalg.norm(t, axis=-1, keepdims=True)
+
+
+def _at_angle(rng, N, theta):
+    """Unit V at the angle theta from the unit N, in a random azimuth (float64)."""
+    theta = np.asarray(theta, np.float64)[:, None]
+    return np.cos(theta) * N + np.sin(theta) * _tangent(rng, N)
+
+
+def _critical_inputs(rng):
+    """Around the critical angle asin(eta_r / eta_i) (eta_r < eta_i = 1, ρ = 1/eta_r > 1).
+    N = ±axis, where cos_i = N·V is V's component exactly: cos_i = F32(cos θ_c) and 8 float32
+    ulps either side (cos2_r crosses 0 there; the rounding band is ~2 ulps wide); and θ =
+    F32(θ_c), ±1 float32 ulp, with V = (cos θ) N + (sin θ) t rounded, for axis and random N.
+    The band where either branch may be taken is ±7 ulps of cos_i wide at ρ = 2 (the bound
+    cannot see that a dot product with an axis is exact), so cos_i also steps out to ±64."""
+    eta_r = np.concatenate([ETA_R[ETA_R < 1], rng.uniform(0.5, 1.0, 60)]).astype(F32)
+    cos_c = np.sqrt(1.0 - eta_r.astype(np.float64) ** 2)
+    steps = np.r_[-64, -32, -16, -12, np.arange(-8, 9), 12, 16, 32, 64]
+    ei, ci = _grid(np.arange(len(eta_r)), steps + 64)
+    ei, ci = ei.astype(int), ci.astype(int)
+    cos_i = np.stack([_ulps_around(c, 64) for c in cos_c])[ei, ci].astype(np.float64)
+    axis = AXES[rng.integers(0, 6, len(ei))]
+    sin_i = np.sqrt(1 - cos_i**2)[:, None]
+    V = (cos_i[:, None] * axis + sin_i * _tangent(rng, axis)).astype(F32)
+    V[np.arange(len(V)), np.argmax(np.abs(axis), axis=-1)] = (cos_i * axis.sum(-1)).astype(F32)
+    by_cos = (axis, V, np.ones(len(V)), eta_r[ei])
+    theta = np.stack([_ulps_around(np.arcsin(e), 1) for e in eta_r.astype(np.float64)])
+    m = theta.size
+    N = np.concatenate([AXES[rng.integers(0, 6, m)], _unit(rng, m)])
+    by_angle = (N, _at_angle(rng, N, np.tile(theta.ravel(), 2)), np.ones(2 * m),
+                np.tile(np.repeat(eta_r, 3), 2))
+    return by_cos, by_angle
+
+
+def _refraction_inputs(rng):
+    """refraction_T: random unit N and V with N·V > 0 (the normal on the viewer's side, as
+    the renderer passes it) and some N·V < 0, eta_i = 1, eta_r in [0.5, 2.5] (< 1 an air
+    bubble, with total internal reflection; 1 and 1.5 exactly); a grid over the incidence
+    angle 0…90° for the lecture's η; normal incidence V = N; the critical angle."""
+    n = RANDOM
+    N, V = _unit(rng, n), _unit(rng, n)
+    NoV = np.sum(N * V, axis=-1)
+    V[(NoV < 0) & (rng.random(n) < 0.9)] *= -1            # ~5% stay on the far side
+    eta_r = rng.uniform(0.5, 2.5, n)
+    eta_r[::10] = rng.choice(ETA_R, len(eta_r[::10]))
+    random = (N, V, np.ones(n), eta_r)
+    theta, er = _grid(np.radians(np.linspace(0, 90, 91)), ETA_R)
+    Ng = _unit(rng, len(theta))
+    grid = (Ng, _at_angle(rng, Ng, theta), np.ones(len(theta)), er)
+    Na = AXES[rng.integers(0, 6, len(theta))]
+    grid_axes = (Na, _at_angle(rng, Na, theta), np.ones(len(theta)), er)
+    # normal incidence V = N exactly, random N and the axes, every η (eta_i ≠ 1 too)
+    Nn = np.concatenate([_unit(rng, 200), AXES]).astype(F32)
+    ni, ne = _grid(np.arange(len(Nn)), np.arange(len(ETA_R)))
+    ni, ne = ni.astype(int), ne.astype(int)
+    normal = (Nn[ni], Nn[ni], np.where(ni % 2, 1.0, 1.5), ETA_R[ne])
+    return _rows(random, grid, grid_axes, normal, *_critical_inputs(rng))
 
 
 AXES = np.concatenate([np.eye(3), -np.eye(3)])   # ±x, ±y, ±z
@@ -307,6 +404,8 @@ def test_the_bounds_know_the_guards_thresholds():
                                      ("n2 >= 1e-6 ?", 1e-6, "NORMAL_FLOOR")):
         assert source.count(guard) == 1
         assert getattr(harness_module, constant) == getattr(terms, constant) == literal
+    # refraction_T's guard compares with 0.0, exact in float32: no literal error
+    assert source.count("cos2_r >= 0.0 ?") == 1
 
 
 # -- the harness can fail ------------------------------------------------------------------
@@ -315,6 +414,8 @@ MUTATIONS = [   # a deliberately wrong copy of lighting.glsl: (function, text, r
     ("reflection_R", "2.0 * dot(N, L) * N - L", "dot(N, L) * N - L"),
     ("specular_phong", "power(VoR, ns)", "power(VoR, ns + 1.0)"),
     ("f_radatten", " + a.z * d * d", ""),
+    ("transmit", "(1.0 - kt) * I_refl + kt * I_trans", "kt * I_refl + (1.0 - kt) * I_trans"),
+    ("refraction_T", "- ratio * V", "- V"),
 ]
 # the guards removed; each must be caught on its own hard case: (function, text, replaced by,
 # the hard case's rows, GPU vs NumPy there). Observed on llvmpipe (DESIGN.md §4): pow(0, 0)
@@ -328,7 +429,19 @@ GUARDS = [
      lambda n, geometric: (n == 0).all(axis=-1), "GPU (nan, nan, nan) vs NumPy ("),
     ("f_radatten", "max(a.x + a.y * d + a.z * d * d, 1e-6)", "(a.x + a.y * d + a.z * d * d)",
      lambda d, a: a[:, 0] + a[:, 1] * d + a[:, 2] * d * d == 0, "GPU inf vs NumPy 1000000"),
+    # total internal reflection, out of the rounding band: sqrt of a negative cos2_r is NaN
+    ("refraction_T", "cos2_r >= 0.0 ? (ratio * cos_i - sqrt(cos2_r)) * N - ratio * V : 2.0 * cos_i * N - V",
+     "(ratio * cos_i - sqrt(cos2_r)) * N - ratio * V",
+     lambda *x: _refraction_branch(*x) == "reflected", "GPU (nan, nan, nan) vs NumPy ("),
 ]
+
+
+def _refraction_branch(N, V, eta_i, eta_r):
+    """Per row, the branch of refraction_T both sides must take ("refracted", "reflected"),
+    or "either" inside cos2_r's rounding band."""
+    p = refraction_parts(*[np.asarray(x, F32).astype(np.float64) for x in (N, V, eta_i, eta_r)])
+    return np.where(p["cos2_r"] > p["margin"], "refracted",
+                    np.where(-p["cos2_r"] > p["margin"], "reflected", "either"))
 
 
 def _mutated(old, new):
@@ -394,6 +507,9 @@ def test_compare_refuses_inputs_whose_glsl_result_is_undefined():
         compare("power", [np.zeros(1), F32([-1.0])], F32([np.inf]), [np.inf])
     with pytest.raises(ValueError, match="2\\^126"):
         compare("f_radatten", [F32([1e20]), F32([[1.0, 0.0, 1.0]])], np.zeros(1), [1e-40])
+    with pytest.raises(ValueError, match="eta_r outside"):   # 1 / 0: no 2.5-ulp rule
+        compare("refraction_T", [F32([[0, 0, 1]]), F32([[0, 0, 1]]), F32([1.0]), F32([0.0])],
+                np.zeros((1, 3)), np.zeros((1, 3)))
     with pytest.raises(ValueError, match="denormal"):
         compare("diffuse", [np.ones((1, 3)), np.ones((1, 3)), np.array([1e-40], F32)],
                 np.zeros((1, 3)), np.full((1, 3), 1e-40))
@@ -453,3 +569,184 @@ def test_the_pow_bound_grows_with_the_exponent():
         exact = 0.9999 ** y   # ≈ 0.37 at y = 10^4
         return bound("f_angatten", [0.9999, 0.0, y], exact) / exact
     assert relative(1.0) < 1e-5 and relative(1e4) > 1e-3
+
+
+# -- transparency and refraction -----------------------------------------------------------
+
+@pytest.mark.parametrize("stage", ["fragment", "vertex"])
+def test_transmit_is_exact_at_kt_0_and_1(harness, stage):
+    # k_t = 0: the surface is opaque, I = I_refl; k_t = 1: fully transparent, I = I_trans; no
+    # rounding at all (1 − k_t is 1 or 0, and 1·x, 0·x, x + 0 are exact), channel by channel
+    kt, I_refl, I_trans = inputs_for("transmit")
+    out = harness.run("transmit", [kt, I_refl, I_trans], stage)
+    opaque, clear = kt == 0, kt == 1
+    assert opaque.sum() >= 1000 and clear.sum() >= 1000
+    assert (opaque.any(axis=-1) & ~opaque.all(axis=-1)).sum() >= 500   # mixed channels
+    assert np.array_equal(out[opaque], I_refl[opaque])
+    assert np.array_equal(out[clear], I_trans[clear])
+    assert bound("transmit", [kt, I_refl, I_trans], out)[opaque | clear].max() == 0
+
+
+GLSL_REFRACT = """vec3 glsl_refract(vec3 N, vec3 V, float eta_i, float eta_r) {
+    return refract(-V, N, eta_i / eta_r);   // the built-in takes the incident ray I = -V
+}
+"""
+
+
+def _within(a, b, tolerance):
+    return (np.abs(np.asarray(a, np.float64) - b) <= tolerance).all(axis=-1)
+
+
+@pytest.mark.parametrize("stage", ["fragment", "vertex"])
+def test_refraction_T_is_tested_against_glsl_refract(harness, stage):
+    # GLSL's refract(I, N, η) is defined as k = 1 − η²(1 − (N·I)²); k < 0 ? 0 :
+    # η I − (η N·I + √k) N: with I = −V the same operations as refraction_T (N·I = −cos_i
+    # exactly, k = cos2_r), so refraction_parts' bounds hold for it too
+    inputs = inputs_for("refraction_T")
+    ours = harness.run("refraction_T", inputs, stage)
+    theirs = harness.run("glsl_refract", inputs, stage, source=with_functions(GLSL_REFRACT))
+    p = refraction_parts(*[x.astype(np.float64) for x in inputs])
+    branch = _refraction_branch(*inputs)
+    tir = (theirs == 0).all(axis=-1)
+    assert (branch == "reflected").sum() >= 1000 and (branch == "refracted").sum() >= 10_000
+    # refract returns vec3(0) exactly where the light is totally reflected (out of the band)
+    decided = branch != "either"
+    assert np.array_equal(tir[decided], branch[decided] == "reflected")
+    # where it refracts, refract's ray is NumPy's refracted ray within the bound, and so is ours:
+    # the two lie within twice the bound of each other
+    assert _within(theirs[~tir], p["refracted"][~tir], p["refracted_bound"][~tir]).all()
+    ours_refracts = _within(ours, p["refracted"], p["refracted_bound"])
+    ours_reflects = _within(ours, p["reflected"], p["reflected_bound"])
+    same = _within(ours, theirs, 2 * p["refracted_bound"])
+    assert (same | (branch == "either") & ours_reflects)[~tir].all()
+    # where refract gives 0, refraction_T gives the reflected ray 2 (N·V) N − V instead
+    assert (ours_reflects | (branch == "either") & ours_refracts)[tir].all()
+    assert np.isfinite(ours).all()
+
+
+def test_refraction_T_closed_forms_in_numpy():
+    # float64, exactly unit inputs: each result meets ≤ 20 roundings of 2^-53, amplified by
+    # ρ² ≤ 4 and through the sqrt by 1/(2 cos θ_r) ≤ 3 (cos θ_r ≥ 1/6 on these angles)
+    tolerance = 20 * 4 * 3 * 2.0**-53
+    rng = _rng("refraction_T closed forms")
+    N = _unit(rng, 400)
+    for eta_r in ETA_R:
+        # normal incidence bends nothing, for any η; nor does η_r = η_i, at any angle (up to
+        # cos θ_r = cos θ_i = 1/6 here; the GPU test goes to 89.9°)
+        assert np.abs(terms.refraction_T(N, N, 1.0, eta_r) + N).max() <= tolerance
+        V = _at_angle(rng, N, rng.uniform(0, np.arccos(1 / 6), len(N)))
+        assert np.abs(terms.refraction_T(N, V, eta_r, eta_r) + V).max() <= tolerance
+    # Snell's law over 20 angles below the critical one, for each η: sin θ_r = (η_i/η_r) sin θ_i,
+    # θ_r the angle between T and −N; T unit, coplanar with N and V, into the surface
+    critical = np.arcsin(np.minimum(ETA_R, 1.0))
+    e, j = _grid(np.arange(len(ETA_R)), np.arange(20))
+    e = e.astype(int)
+    theta_i = np.minimum(np.radians(80), 0.98 * critical[e]) * j / 19
+    N, rho = _unit(rng, len(e)), 1 / ETA_R[e]
+    V = _at_angle(rng, N, theta_i)
+    T = terms.refraction_T(N, V, 1.0, ETA_R[e])
+    theta_r = np.arctan2(np.linalg.norm(np.cross(N, T), axis=-1), -np.sum(N * T, axis=-1))
+    assert np.cos(theta_r).min() >= 1 / 6
+    assert np.abs(np.sin(theta_r) - rho * np.sin(theta_i)).max() <= tolerance
+    assert np.abs(np.linalg.norm(T, axis=-1) - 1).max() <= tolerance
+    assert np.abs(np.sum(T * np.cross(N, V), axis=-1)).max() <= tolerance
+    # beyond the critical angle (η_r < η_i): the mirror direction, N·T = N·V, finite
+    inside = ETA_R < 1
+    e, j = _grid(np.flatnonzero(inside), np.arange(20))
+    e = e.astype(int)
+    theta_i = critical[e] * 1.02 + (np.radians(89) - critical[e] * 1.02) * j / 19
+    N = _unit(rng, len(e))
+    V = _at_angle(rng, N, theta_i)
+    T = terms.refraction_T(N, V, 1.0, ETA_R[e])
+    cos_i = np.sum(N * V, axis=-1)
+    assert np.isfinite(T).all()
+    assert np.abs(T - (2 * cos_i[:, None] * N - V)).max() <= tolerance
+    assert np.abs(np.sum(N * T, axis=-1) - cos_i).max() <= tolerance
+    # at the critical angle itself: finite, the grazing refracted ray (⊥ N) or the mirror one
+    V = _at_angle(rng, N[:4], critical[inside])
+    T = terms.refraction_T(N[:4], V, 1.0, ETA_R[inside])
+    cos_i = np.sum(N[:4] * V, axis=-1)
+    grazing = np.abs(np.sum(N[:4] * T, axis=-1)) <= 1e-7   # √(float64 rounding of cos2_r)
+    mirror = np.abs(T - (2 * cos_i[:, None] * N[:4] - V)).max(axis=-1) <= tolerance
+    assert np.isfinite(T).all() and (grazing | mirror).all()
+
+
+@pytest.mark.parametrize("stage", ["fragment", "vertex"])
+def test_refraction_T_closed_forms_on_the_gpu(harness, stage):
+    rng = _rng("refraction_T closed forms on the GPU")
+    run = lambda *x: harness.run("refraction_T", list(x), stage).astype(np.float64)
+    # normal incidence on exactly unit N = V = ±axis: T = −V exactly, for every η (eta_i 1, 1.5)
+    a, e, i = (g.astype(int) for g in _grid(np.arange(6), np.arange(len(ETA_R)), np.arange(2)))
+    N, eta_i, eta_r = AXES[a], F32([1.0, 1.5])[i], ETA_R[e].astype(F32)
+    assert compare("refraction_T", [N, N, eta_i, eta_r], run(N, N, eta_i, eta_r), -N) <= 1
+    # η_r = η_i bends nothing: (ĉ − √(ĉ²)) N − V = −V for any N·V ≥ 0, unit or not
+    N = _unit(rng, 500).astype(F32)
+    V = _at_angle(rng, N.astype(np.float64), rng.uniform(0, np.radians(89.9), 500)).astype(F32)
+    eta = F32(rng.choice([0.5, 1.0, 1.33, 1.5, 2.5], 500))
+    assert (np.sum(N.astype(np.float64) * V, axis=-1) > 0).all()
+    assert compare("refraction_T", [N, V, eta, eta], run(N, V, eta, eta), -V.astype(np.float64)) <= 1
+    # Snell's law over 20 angles below the critical one, for each η, N = ±axis (|N| = 1
+    # exactly). For the exact T of the float32 inputs, N × T = −ρ N × V (exactly: T = kN − ρV)
+    # and |T|² = 1 + ρ²(|V|² − 1); the GPU's T̂ is within b (bound, per component) of it, so
+    # |N × T̂| and |T̂| are within β = ‖b‖ of ρ |N × V| and |T|, and T̂·(N × V) within Σ b |N × V|
+    critical = np.arcsin(np.minimum(ETA_R, 1.0))
+    e, j, a = (g.astype(int) for g in _grid(np.arange(len(ETA_R)), np.arange(20), np.arange(6)))
+    theta_i = np.minimum(np.radians(89), 0.98 * critical[e]) * j / 19
+    N = AXES[a].astype(F32)
+    V = _at_angle(rng, N.astype(np.float64), theta_i).astype(F32)
+    eta_r = ETA_R[e].astype(F32)
+    x = [N.astype(np.float64), V.astype(np.float64), np.ones(len(e)), eta_r.astype(np.float64)]
+    T = run(N, V, np.ones(len(e), F32), eta_r)
+    assert (_refraction_branch(N, V, np.ones(len(e)), eta_r) == "refracted").all()
+    b = bound("refraction_T", x, T)
+    beta, slack = np.linalg.norm(b, axis=-1), 1e-14   # slack: this check's own float64 rounding
+    rho = 1 / x[3]
+    NxV = np.cross(x[0], x[1])
+    length_V = np.linalg.norm(x[1], axis=-1)
+    A0, B0 = rho * np.linalg.norm(NxV, axis=-1), np.sqrt(1 + rho**2 * (length_V**2 - 1))
+    sin_r, length_T = np.linalg.norm(np.cross(x[0], T), axis=-1), np.linalg.norm(T, axis=-1)
+    assert (np.abs(np.sum(T * NxV, axis=-1)) <= np.sum(b * np.abs(NxV), axis=-1) + slack).all()
+    assert (np.sum(x[0] * T, axis=-1) < 0).all()                       # into the surface
+    assert (np.abs(length_T - B0) <= beta + slack).all() and np.abs(B0 - 1).max() < 1e-6
+    assert (np.abs(sin_r - A0) <= beta + slack).all()
+    # sin θ_r = |N × T̂| / |T̂| against (η_i/η_r) sin θ_i = ρ |N × V| / |V|
+    target = A0 / length_V
+    tolerance = np.maximum(np.abs((A0 + beta) / (B0 - beta) - target),
+                           np.abs((A0 - beta) / (B0 + beta) - target)) + slack
+    assert (np.abs(sin_r / length_T - target) <= tolerance).all()
+    assert tolerance.max() < 1e-4   # not vacuous: largest at 0.98 θ_c (cos θ_r ≈ 0.2, ρ = 2)
+    # beyond the critical angle: the mirror direction 2 (N·V) N − V, finite
+    inside = np.flatnonzero(ETA_R < 1)
+    e, j = (g.astype(int) for g in _grid(inside, np.arange(20)))
+    theta_i = critical[e] * 1.02 + (np.radians(89) - critical[e] * 1.02) * j / 19
+    N = _unit(rng, len(e)).astype(F32)
+    V = _at_angle(rng, N.astype(np.float64), theta_i).astype(F32)
+    eta_r = ETA_R[e].astype(F32)
+    assert (_refraction_branch(N, V, np.ones(len(e)), eta_r) == "reflected").all()
+    T = run(N, V, np.ones(len(e), F32), eta_r)
+    n64, v64 = N.astype(np.float64), V.astype(np.float64)
+    mirror = 2 * np.sum(n64 * v64, axis=-1)[:, None] * n64 - v64
+    assert np.isfinite(T).all()
+    assert compare("refraction_T", [N, V, np.ones(len(e)), eta_r], T, mirror) <= 1
+    # at, and ±1 ulp around, the critical angle (inputs_for's last rows): finite, no NaN
+    assert np.isfinite(run(*inputs_for("refraction_T"))).all()
+
+
+def test_at_the_critical_angle_either_branch_is_allowed_only_within_rounding():
+    # N = z, η_r = 1/2 (ρ = 2, θ_c = 30°), cos_i = F32(cos 30°) + k ulps: cos2_r moves by
+    # 2ρ² cos_i · ulp ≈ 4.1e-7 per ulp, against a rounding band (margin) of 2.9e-6
+    cos_i = _ulps_around(np.sqrt(0.75), 12).astype(np.float64)
+    V = _vec(np.sqrt(1 - cos_i**2), 0.0, cos_i).astype(F32)
+    N, eta_i, eta_r = np.broadcast_to(F32([0, 0, 1]), V.shape), np.ones(len(V)), np.full(len(V), 0.5)
+    p = refraction_parts(N.astype(np.float64), V.astype(np.float64), eta_i, eta_r)
+    allowed = {k: {branch for branch in ("refracted", "reflected")
+                   if _accepts("refraction_T", [N[k + 12:k + 13], V[k + 12:k + 13], [1.0], [0.5]],
+                               p[branch][k + 12:k + 13])}
+               for k in range(-12, 13)}
+    # F32(cos 30°) is 0.26 ulp below cos 30° (cos2_r = −1.1e-7 there): the band is off-centre
+    assert [k for k in allowed if allowed[k] == {"refracted", "reflected"}] == list(range(-6, 8))
+    assert all(allowed[k] == {"reflected"} for k in range(-12, -6))
+    assert all(allowed[k] == {"refracted"} for k in range(8, 13))
+    # just outside the band the refracted ray's bound is √-limited, not infinite: cos θ_r ≈
+    # √(8 · 4.1e-7) ≈ 1.8e-3 there, and its error ≤ √margin ≈ 1.7e-3 (plus the rest)
+    assert p["refracted_bound"][12 + 8].max() < 5e-3 and np.isfinite(p["refracted_bound"]).all()

@@ -10,7 +10,8 @@ The dEQP ShaderExecutor idea, for the per-formula tier of tests (DESIGN.md §3):
 
 The wrapper shader is generated from the function's prototype, parsed out of the very text
 the renderer compiles (`programs.expand("lighting.glsl")`); `source=` replaces that text,
-so a test can hand in a deliberately broken copy.
+so a test can hand in a deliberately broken copy, or (`with_functions`) one with an extra
+function appended, e.g. a wrapper of GLSL's refract() to run on the same inputs.
 
 `compare()` checks GPU results against the float64 NumPy twin with a per-element bound
 derived from GLSL 4.60 §4.7.1 float32 precision (see `bound()`); nothing is tuned.
@@ -53,6 +54,13 @@ class Signature:
 def lighting_source(source: str | None = None) -> str:
     """lighting.glsl as the renderer splices it (or `source` in its place), with #line 1 0."""
     return programs.expand("lighting.glsl")[0] if source is None else "#line 1 0\n" + source
+
+
+def with_functions(extra: str, source: str | None = None) -> str:
+    """lighting.glsl (or `source`) with the GLSL functions `extra` appended: a `source=` for
+    running, through the same machinery, a function that is not a lecture formula, such as a
+    wrapper of a built-in on the same inputs (`refract(-V, N, eta_i / eta_r)`)."""
+    return (programs.chunk("lighting.glsl") if source is None else source) + "\n" + extra
 
 
 def signature(name: str, source: str | None = None) -> Signature:
@@ -451,9 +459,98 @@ def _shading_normal(out, n, geometric):
                              np.asarray(geometric, np.float64))
 
 
+def _transmit(out, kt, I_refl, I_trans):
+    # (1 − kt) I_refl + kt I_trans per channel: the I_refl term meets 3 roundings (1 − kt,
+    # the product, the sum), the I_trans term 2 (the product, the sum), in any order (an
+    # fma has fewer), so |err| ≤ γ(3) (|(1 − kt) I_refl| + |kt I_trans|); flushes: 1 − kt is
+    # never a denormal for kt in [0, 1], the two products and the sum each lose < TINY.
+    # kt = 0 or 1 exactly (±0 included): 1 − kt is 1 or 0 exactly, and so are 1·x = x,
+    # 0·x = ±0 and x ± 0 = x: I_refl resp. I_trans exactly, bound 0.
+    kt = np.asarray(kt, np.float64)
+    terms = np.abs((1 - kt) * I_refl) + np.abs(kt * I_trans)
+    return np.where((kt == 0) | (kt == 1), 0.0, _gamma(3) * terms + 3 * TINY)
+
+
+def refraction_parts(N, V, eta_i, eta_r) -> dict[str, np.ndarray]:
+    """refraction_T's two branches and their bounds, for harness.bound() and the tests.
+
+    The float64 values (from the float32 inputs) of cos2_r, of the refracted ray
+    (ρ cos_i − sqrt(max(cos2_r, 0))) N − ρ V and the reflected ray 2 cos_i N − V, with ρ =
+    eta_i / eta_r; `margin`, the most the GPU's cos2_r can differ from NumPy's (so the GPU's
+    branch `cos2_r >= 0.0` is NumPy's wherever |cos2_r| > margin, and either elsewhere); and
+    per component the bounds `refracted_bound`, `reflected_bound` of |GPU − NumPy| when both
+    take that branch. GLSL's own refract(−V, N, ρ) computes the same quantities (dot(N, −V)
+    is −cos_i exactly; k is cos2_r), so the same bounds hold for it.
+
+    The derivation, with ĉ etc. the GPU's values (u = U: each rounding of float32 plus the
+    float64 twin's own, see above):
+      ρ̂ = ρ (1 + e0), e0 the division's 2.5 ulp (and NumPy's rounding).
+      ĉ = dot(N, V): |ĉ − c| ≤ dc = γ(3) Σ|N_i V_i| + 5 TINY (3 products, 2 sums, flushes).
+      ŝ = 1 − ĉ ĉ: the 1 meets 1 rounding, ĉ² 2, so |ŝ − s| ≤ ds = γ(2) (1 + ĉ²) + |ĉ² − c²|,
+        |ĉ² − c²| ≤ (2|c| + dc) dc, plus 2 TINY (a flushed c²).
+      cos2_r = 1 − ρ̂ ρ̂ ŝ: ρ̂² ŝ meets 3 roundings, the 1 one: γ(3) (1 + ρ̂² |ŝ|); and the
+        inputs' errors |ρ̂² ŝ − ρ² s| ≤ ρ² ((1 + e0)² − 1) |ŝ| + ρ² ds: the sum is `margin`
+        (+ 3 TINY of flushes, so a denormal cos2_r flushed to 0 is inside it too).
+      sqrt(cos2_r): where both are ≥ 0, |√â − √a| ≤ min(|â − a| / √a, √|â − a|): the first
+        is the derivative's bound, which blows up as cos θ_r = √a → 0 near the critical
+        angle; the second is the worst case of any change of size |â − a| (√ is
+        subadditive), so the error of cos θ_r there is √margin, ~10⁻³, not ∞. Then GLSL's
+        sqrt, inherited from 1 / inversesqrt: relative (1 + 2.5 ulp) / (1 − 2 ulp) − 1.
+      k = ρ̂ ĉ − sqrt(cos2_r): ρ̂ĉ errs by ρ e0 |ĉ| + ρ dc + u |ρ̂ ĉ|, the difference by u |k̂|.
+      T_j = k̂ N_j − ρ̂ V_j: |k̂ − k| |N_j| and ρ e0 |V_j|, then 2 products and a difference,
+        each with relative error u on its magnitude; flushes 3 TINY.
+      The reflected ray 2 ĉ N − V: reflection_R's bound (same operations, L = V).
+    """
+    N, V = np.asarray(N, np.float64), np.asarray(V, np.float64)
+    rho = np.asarray(eta_i, np.float64) / np.asarray(eta_r, np.float64)
+    e0 = (1 + _ulps(2.5)) * (1 + U64) - 1
+    rho_hi = rho * (1 + e0)
+    c = np.sum(N * V, axis=-1)
+    dc = _gamma(3) * np.sum(np.abs(N * V), axis=-1) + 5 * TINY
+    c_hi = np.abs(c) + dc
+    s = 1 - c * c
+    ds = _gamma(2) * (1 + c_hi**2) + (2 * np.abs(c) + dc) * dc + 2 * TINY
+    s_hi = np.abs(s) + ds
+    cos2_r = 1 - rho * rho * s
+    margin = (_gamma(3) * (1 + rho_hi**2 * s_hi) + rho**2 * ((1 + e0) ** 2 - 1) * s_hi
+              + rho**2 * ds + 3 * TINY)
+    r = np.sqrt(np.maximum(cos2_r, 0.0))
+    with np.errstate(divide="ignore"):
+        dr_in = np.minimum(np.where(r > 0, margin / r, np.inf), np.sqrt(margin))
+    e_sqrt = (1 + _ulps(2.5)) / (1 - _ulps(2)) * (1 + U64) - 1
+    dr = dr_in + e_sqrt * (r + dr_in)
+    a_hi = rho_hi * c_hi
+    da = rho * e0 * c_hi + rho * dc + U * a_hi
+    k = rho * c - r
+    dk = da + dr + U * (a_hi + da + r + dr)
+    k_hi = (np.abs(k) + dk)[..., None]
+    dk, rho, e0, rho_hi = dk[..., None], rho[..., None], e0, rho_hi[..., None]
+    products = k_hi * np.abs(N) + rho_hi * np.abs(V)
+    refracted_bound = (dk * np.abs(N) + rho * e0 * np.abs(V) + U * products
+                       + U * (1 + U) * products + 3 * TINY)
+    return {"cos2_r": cos2_r, "margin": margin,
+            "refracted": k[..., None] * N - rho * V,
+            "reflected": 2 * c[..., None] * N - V,
+            "refracted_bound": refracted_bound,
+            "reflected_bound": _reflection_R(None, N, V)}
+
+
+def _refraction_T(out, N, V, eta_i, eta_r):
+    # cos2_r >= 0.0 ? refracted : reflected (see refraction_parts): where |cos2_r| > margin
+    # both sides take the same branch and its bound applies; inside the band either side may
+    # take either (refraction or total internal reflection), so the bound there is the gap
+    # between the two rays plus both branches' bounds.
+    p = refraction_parts(N, V, eta_i, eta_r)
+    cos2_r, margin = p["cos2_r"][..., None], p["margin"][..., None]
+    either = np.abs(p["refracted"] - p["reflected"]) + p["refracted_bound"] + p["reflected_bound"]
+    return np.where(cos2_r > margin, p["refracted_bound"],
+                    np.where(-cos2_r > margin, p["reflected_bound"], either))
+
+
 _BOUNDS = {"power": _power, "ambient": _ambient, "f_radatten": _f_radatten,
            "f_angatten": _f_angatten, "diffuse": _diffuse, "reflection_R": _reflection_R,
            "halfway_H": _halfway_H, "specular_phong": _specular, "specular_blinn": _specular,
+           "transmit": _transmit, "refraction_T": _refraction_T,
            "shading_normal": _shading_normal}
 
 
@@ -462,7 +559,8 @@ def _undefined(name: str, x: list[np.ndarray], rows: tuple[int, ...]) -> tuple[n
 
     Not among them since the guards: pow(0, 0) (power's n == 0 branch gives 1 without
     calling pow), a denominator of f_radatten below 2^-126 (the floor 1e-6 replaces it),
-    L = −V and |n| → 0 (halfway_H and shading_normal never normalise a vector that short).
+    L = −V and |n| → 0 (halfway_H and shading_normal never normalise a vector that short),
+    total internal reflection (refraction_T never takes sqrt of cos2_r < 0).
     """
     denormal = np.zeros(rows, bool)
     for a in x:
@@ -482,6 +580,13 @@ def _undefined(name: str, x: list[np.ndarray], rows: tuple[int, ...]) -> tuple[n
         large = np.maximum(np.maximum(terms, d * d), np.abs(a[..., 2] * d)) > BIG
         return large, ("has a denominator or a product above 2^126 (float32 overflow, or "
                        "a divisor outside the 2.5-ulp rule)")
+    if name == "refraction_T":
+        eta_i, eta_r = np.abs(x[2]), np.abs(x[3])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rho = eta_i / eta_r
+        large = (eta_r < TINY) | (eta_r > BIG) | ~(rho * rho <= BIG)
+        return large, ("has eta_r outside [2^-126, 2^126] (a divisor outside the 2.5-ulp "
+                       "rule) or (eta_i / eta_r)² above 2^126 (float32 overflow)")
     return denormal, ""
 
 
