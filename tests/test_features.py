@@ -110,8 +110,9 @@ def test_an_unknown_define_is_an_error():
 
 def test_includes_are_spliced_once_with_line_directives():
     source, names = expand("gouraud.vert")
+    # (chunks behind an #if are spliced too: the GLSL preprocessor drops what a variant skips)
     assert names == ["gouraud.vert", "transform_pars.glsl", "illuminate.glsl", "lighting.glsl",
-                     "illumination_pars.glsl"]
+                     "illumination_pars.glsl", "transparency_pars.glsl", "environment.glsl"]
     assert "#include" not in source
     assert source.count("vec3 f_radatten") == 0 and source.count("float f_radatten(") == 1
     assert files("lighting_demo.shaders").joinpath("lighting.glsl").is_file()

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from lighting_demo import Features, oracle
 from lighting_demo.compare import compare
 from lighting_demo.gl.harness import Harness, bound
-from lighting_demo.oracle.error import U, pow_relative_error
+from lighting_demo.oracle.error import INTERPOLATE, U, pow_relative_error
 from lighting_demo.scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS, parse_scene
 
 F32 = np.float32
@@ -158,8 +158,12 @@ def test_random_scenes_are_finite_bounded_and_agree_with_the_oracle(renderer_of,
     renderer = renderer_of(SIZE, SIZE)
     gpu = renderer.render_features(scene, features)
     assert np.isfinite(gpu).all()
-    assert (gpu >= 0).all()
-    assert (gpu <= largest_value(scene)).all()
+    # every term is ≥ 0; Gouraud's interpolation of them may round a zero to a few ulp of the
+    # largest vertex value below or above it (oracle/error.py: 32u of the largest value)
+    largest = largest_value(scene)
+    slack = INTERPOLATE * largest if shading == "gouraud" else 0.0
+    assert (gpu >= -slack).all()
+    assert (gpu <= largest + slack).all()
     expected = oracle.render(scene, features, SIZE, SIZE, renderer.ctx.info["GL_SUBPIXEL_BITS"])
     assert np.isfinite(expected.image).all()
     comparison = compare(gpu, renderer.read_depth(), expected)
