@@ -28,6 +28,7 @@ class Features:
     num_spot_lights: int
     transparency: bool = False  # some object has k_t > 0: layers behind it show through
     refraction: bool = False    # and its front-most surface bends the view ray (needs transparency)
+    environment: str | None = None  # what the bent ray sees: procedural | scene (with refraction)
 
     @classmethod
     def from_scene(cls, scene: Scene, stages=None, shading=None, specular=None,
@@ -75,6 +76,7 @@ _DEFINES = {
     # set only in the transparent objects' pass (gl/renderer.py), never in the opaque one
     "STAGE_TRANSPARENCY": lambda f: int(f.transparency),
     "STAGE_REFRACTION": lambda f: int(f.refraction),
+    "ENVIRONMENT_SCENE": lambda f: int(f.environment == "scene"),
 }
 DEFINE_NAMES = frozenset(_DEFINES)  # the program builder rejects any other name
 
@@ -140,7 +142,11 @@ def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
                          "k_t = 0 on every object: every surface is opaque")
     refraction = stage("refraction", transparency,
                        "nothing is transparent (transparency is off or k_t = 0 everywhere)")
-    if refraction:
+    environment = settings.environment if refraction else None
+    if environment == "scene":
+        why.append("the front-most transparent surface shows the opaque scene, captured in a "
+                   "cube map around it, along the bent ray T")
+    elif refraction:
         why.append("the front-most transparent surface shows the procedural environment "
                    "along the bent ray T")
     elif transparency:
@@ -161,5 +167,6 @@ def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
                f"{count['spot']} spot")
     features = Features(shading, ambient, diffuse, model if has_specular else None,
                         viewer if uses_V else None, radial, count["point"],
-                        count["directional"], count["spot"], transparency, refraction)
+                        count["directional"], count["spot"], transparency, refraction,
+                        environment)
     return features, why

@@ -26,6 +26,8 @@ SHADINGS = ("flat", "gouraud", "phong")
 SPECULAR_MODELS = ("phong", "blinn")
 VIEWERS = ("local", "infinite")
 LIGHT_TYPES = ("point", "directional", "spot")
+ENVIRONMENTS = ("procedural", "scene")   # what a refracted ray sees
+ENVIRONMENT_MAP_SIZE = 128   # environment = "scene": texels along a side of each cube face
 
 
 @dataclass(frozen=True)
@@ -36,6 +38,7 @@ class RenderSettings:
     specular: str = "phong"
     viewer: str = "local"
     background: Vec3 = (0.0, 0.0, 0.0)
+    environment: str = "procedural"   # what refraction sees: procedural | scene (a cube map)
     stages: tuple[str, ...] | None = None  # None: every stage the scene calls for
 
 
@@ -316,6 +319,7 @@ _RENDER = {
     "specular": _choice(SPECULAR_MODELS),
     "viewer": _choice(VIEWERS),
     "background": _rgb(NON_NEGATIVE),
+    "environment": _choice(ENVIRONMENTS),
     "stages": _stages,
 }
 

@@ -72,7 +72,14 @@ vec3 illuminate(vec3 P, vec3 N) {
 }
 
 #if STAGE_REFRACTION
+#if ENVIRONMENT_SCENE
+uniform samplerCube u_environment_map;   // the opaque scene around this object (nearest texel)
+vec3 environment(vec3 d) {
+    return texture(u_environment_map, d).rgb;
+}
+#else
 #include "environment.glsl"
+#endif
 // The front-most transparent surface: I = (1 − k_t) I_refl + k_t I_trans, where I_trans is
 // the procedural environment along the bent ray T (one interface, no path shift: the
 // lecture's own simplification). η_i = 1 outside, η_r = the material's eta.

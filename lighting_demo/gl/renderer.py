@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import UserError
 from ..features import Features
 from ..models import load_mesh
-from ..scene import Scene
+from ..scene import ENVIRONMENT_MAP_SIZE, Scene
 from .context import create_context
 from .programs import ProgramCache, build
 from .transparency import DepthPeeling
@@ -47,6 +47,7 @@ class Renderer:
         self._vertex_arrays: dict[tuple[object, Path], moderngl.VertexArray] = {}
         self._passthrough: moderngl.Program | None = None
         self._peeling: DepthPeeling | None = None   # made by the first transparent render
+        self._cube_target: moderngl.Framebuffer | None = None   # and by the first cube map
         size = (width, height)
         self._resolved = ctx.framebuffer(ctx.renderbuffer(size, 4, dtype="f4"),
                                          ctx.depth_renderbuffer(size))
@@ -88,11 +89,22 @@ class Renderer:
         if features.refraction:
             # the front-most transparent surface in front of the opaque scene overwrites it
             # (the depth test keeps the nearest) with its blend of I_refl and the environment
+            maps = {id(o): self._capture(scene, o, opaque, opaque_features) for o in clear} \
+                if features.environment == "scene" else {}
+            self._target.use()
             self._begin(scene)
             self._draw_objects(scene, self._lit_program(scene, opaque_features, view),
                                opaque_features, view, opaque, per_object=_set_material)
-            self._draw_objects(scene, program, features, view, clear,
-                               per_object=_set_transparent_material, cull=False)
+            program = self._lit_program(scene, features, view)
+            _set_matrix(program, "u_eye_to_world", view[:3, :3].T)
+            for obj in clear:
+                if maps:
+                    maps[id(obj)].use(location=0)
+                    program["u_environment_map"] = 0
+                self._draw_objects(scene, program, features, view, [obj],
+                                   per_object=_set_transparent_material, cull=False)
+            for cube in maps.values():
+                cube.release()
             return self._read()
         if self._peeling is None:
             self._peeling = DepthPeeling(self.ctx, (self.width, self.height))
@@ -107,6 +119,34 @@ class Renderer:
             peeling.composite()
         peeling.present(self._resolved)
         return self._read()
+
+    def _capture(self, scene: Scene, obj, opaque, features: Features) -> moderngl.TextureCube:
+        """The opaque scene seen from the centre of `obj`'s bounding box, in a cube map of
+        ENVIRONMENT_MAP_SIZE² texels a face (GL's faces +x, −x, +y, −y, +z, −z; nearest
+        texel), lit as the opaque objects are lit from there."""
+        ctx, size = self.ctx, ENVIRONMENT_MAP_SIZE
+        if self._cube_target is None:
+            self._cube_target = ctx.framebuffer(ctx.renderbuffer((size, size), 4, dtype="f4"),
+                                                ctx.depth_renderbuffer((size, size)))
+        centre = object_centre(obj)
+        faces = []
+        for axis, up in CUBE_FACES:
+            camera = replace(scene.camera, eye=tuple(centre), target=tuple(centre + axis),
+                             up=up, fov_y=90.0)
+            face = replace(scene, camera=camera)
+            view = look_at(camera.eye, camera.target, camera.up)
+            self._cube_target.use()
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.clear(*scene.render.background, 1.0, depth=1.0)
+            self._draw_objects(face, self._lit_program(face, features, view), features, view,
+                               opaque, per_object=_set_material, aspect=1.0)
+            # GL's bottom row first: the cube map's t = 0 row, as the face's up vector makes it
+            faces.append(self._cube_target.read(components=4, dtype="f4"))
+        cube = ctx.texture_cube((size, size), 4, dtype="f4")
+        for i, data in enumerate(faces):
+            cube.write(i, data)
+        cube.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        return cube
 
     def _lit_program(self, scene: Scene, features: Features, view) -> moderngl.Program:
         """The variant for `features`, with the scene's light and ambient uniforms set."""
@@ -136,10 +176,11 @@ class Renderer:
         self.ctx.clear(*scene.render.background, 1.0, depth=1.0)
 
     def _draw_objects(self, scene: Scene, program, key, view, objects, per_object,
-                      cull: bool = True) -> None:
+                      cull: bool = True, aspect: float | None = None) -> None:
         """Draw `objects` into the framebuffer in use, with `program`."""
         camera = scene.camera
-        projection = perspective(camera.fov_y, self.width / self.height, camera.near, camera.far)
+        aspect = aspect or self.width / self.height
+        projection = perspective(camera.fov_y, aspect, camera.near, camera.far)
         _set_matrix(program, "u_projection", projection)
         for obj in objects:
             model = model_matrix(obj.translate, obj.rotate, obj.scale)
@@ -148,7 +189,7 @@ class Renderer:
             _set_matrix(program, "u_normal_matrix", normal_matrix(modelview))
             per_object(program, scene.materials[obj.material])
             if cull and self.cull and back_faces_hidden(load_mesh(obj.mesh_path), model, camera,
-                                                        self.width / self.height):
+                                                        aspect):
                 self.ctx.enable(moderngl.CULL_FACE)   # half the fragments, the same image
             self._vertex_array(program, key, obj.mesh_path).render(moderngl.TRIANGLES)
             self.ctx.disable(moderngl.CULL_FACE)
@@ -205,6 +246,24 @@ class Renderer:
 
     def __exit__(self, *exc) -> None:
         self.release()
+
+
+# GL's cube map faces in order (+x, −x, +y, −y, +z, −z), each as the camera that renders it:
+# the direction it looks and its up vector, so that the rendered rows and columns are the
+# face's t and s coordinates (the GL specification's table of cube map face selection)
+CUBE_FACES = tuple((np.array(axis, dtype=np.float64), up) for axis, up in (
+    ((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)), ((0, 1, 0), (0, 0, 1)),
+    ((0, -1, 0), (0, 0, -1)), ((0, 0, 1), (0, -1, 0)), ((0, 0, -1), (0, -1, 0))))
+
+
+def object_centre(obj) -> np.ndarray:
+    """The centre of an object's bounding box in world space."""
+    mesh = load_mesh(obj.mesh_path)
+    low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
+    model = model_matrix(obj.translate, obj.rotate, obj.scale)
+    corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
+                        for z in (low[2], high[2])], dtype=np.float64) @ model[:3, :3].T + model[:3, 3]
+    return (corners.min(axis=0) + corners.max(axis=0)) / 2
 
 
 def back_faces_hidden(mesh, model: np.ndarray, camera, aspect: float) -> bool:
