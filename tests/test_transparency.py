@@ -269,3 +269,55 @@ def test_explain_says_what_the_transparency_stages_do(scene_from):
     assert any("environment along the bent ray T" in r for r in reasons)
     _, reasons = decide(scene_from(scene_text("")))
     assert "transparency: not compiled (k_t = 0 on every object: every surface is opaque)" in reasons
+
+
+# -- environment = "scene": the opaque scene captured in a cube map ------------------------
+
+ROOM = """
+    [material.floor]
+    kd = [0.3, 0.8, 0.3]
+    [[object]]                     # a floor under the sphere, seen in it upside down
+    mesh = "plane_fine"
+    material = "floor"
+    translate = [0.0, -1.5, 0.0]
+    scale = 8.0
+"""
+
+
+@pytest.mark.parametrize("shading", ["phong", "gouraud"])
+def test_refraction_through_the_captured_scene(renderer_of, scene_from, shading):
+    """The cube map is captured from the sphere's centre on the GPU and rendered by the oracle
+    face by face; the two agree texel for texel, so the refracted image does too."""
+    scene = scene_from(scene_text(CLOSE_GLASS_SPHERE + ROOM).replace(
+        f"height = {SIZE}", f'height = {SIZE}\n        environment = "scene"'))
+    assert scene.render.environment == "scene"
+    features = Features.from_scene(scene, shading=shading)
+    assert features.environment == "scene" and features.defines()["ENVIRONMENT_SCENE"] == 1
+    renderer = renderer_of(SIZE, SIZE)
+    gpu = renderer.render_features(scene, features)
+    from lighting_demo.compare import compare
+    expected = oracle.render(scene, features, SIZE, SIZE, renderer.ctx.info["GL_SUBPIXEL_BITS"])
+    comparison = compare(gpu, renderer.read_depth(), expected)
+    assert comparison.passed, comparison.summary()
+    procedural = renderer.render(type(scene)(**{**vars(scene), "render": type(scene.render)(
+        **{**vars(scene.render), "environment": "procedural"})}), shading=shading)
+    assert np.abs(procedural - gpu).max() > 0.1, "the captured scene is not the checker"
+
+
+def test_the_oracle_renders_each_cube_face_along_the_specifications_directions():
+    """The oracle's face cameras (90°, up along increasing t), rows turned to t order, look
+    through the texel centres of the GL specification's face selection table."""
+    from lighting_demo.oracle.environment import FACE_COORDINATES, face_directions
+    from lighting_demo.oracle.raster import View, view_matrix
+    from lighting_demo.scene import Camera
+    size = 8
+    expected = face_directions(size)
+    for f, (_, (t_axis, t_sign)) in enumerate(FACE_COORDINATES):
+        axis, up = np.zeros(3), np.zeros(3)
+        axis[f // 2], up[t_axis] = (1.0 if f % 2 == 0 else -1.0), t_sign
+        camera = Camera(eye=(0.0, 0.0, 0.0), target=tuple(axis), up=tuple(up), fov_y=90.0)
+        view = View.of(camera, size, size)
+        rays = np.stack(np.broadcast_arrays(view.x[None, :], view.y[:, None], -1.0), axis=-1)
+        world = rays @ view_matrix(camera)[:3, :3]    # eye → world: the transpose
+        world /= np.linalg.norm(world, axis=-1, keepdims=True)
+        assert np.allclose(world[::-1], expected[f], atol=1e-12)

@@ -16,7 +16,11 @@ from ..features import Features
 from ..scene import Scene
 from . import error
 from .error import DEPTH_PRECISION, INTERPOLATE, TINY, TRANSFORM, U
-from .raster import EyeMesh, Fragments, Hits, View, cast, edges, eye_meshes, fragments, view_matrix
+from ..models import load_mesh
+from ..scene import ENVIRONMENT_MAP_SIZE
+from .environment import FACE_COORDINATES, CubeMap
+from .raster import (EyeMesh, Fragments, Hits, View, cast, edges, eye_meshes, fragments,
+                     object_matrix, view_matrix)
 from .shade import Evaluation, Points, eye_lights, illuminate, refracted
 from .terms import NORMAL_FLOOR, shading_normal, transmit
 
@@ -102,10 +106,13 @@ def render(scene: Scene, features: Features, width: int, height: int,
     hits = cast(meshes, view)
     shift = 2.0**-subpixel_bits
 
+    maps = _environment_maps(scene, features, subpixel_bits) \
+        if features.environment == "scene" else None
+
     def shade(chosen, with_features) -> Surface:
         method = {"phong": _phong, "gouraud": _gouraud, "flat": _flat}[features.shading]
         these = fragments(hits, chosen)
-        return Surface(these, *method(scene, with_features, meshes, these, shift))
+        return Surface(these, *method(scene, with_features, meshes, these, shift, maps))
 
     background = np.asarray(scene.render.background, dtype=np.float64)
     image = np.broadcast_to(background, (height * width, 3)).copy()
@@ -194,16 +201,53 @@ def _materials(scene: Scene, owner: np.ndarray):
     materials = [scene.materials[obj.material] for obj in scene.objects]
     table = {name: np.array([getattr(m, name) for m in materials], dtype=np.float64)
              for name in ("ka", "kd", "ks", "ns", "kt", "eta")}
-    return {name: values[owner] for name, values in table.items()}
+    return {"owner": owner} | {name: values[owner] for name, values in table.items()}
 
 
-def _evaluate(scene: Scene, features: Features, points: Points) -> Evaluation:
+def _evaluate(scene: Scene, features: Features, points: Points, maps=None) -> Evaluation:
     """The lecture's sum at the points, and for the refraction stage the blend with the
-    environment along the bent ray."""
+    environment along the bent ray (`maps`: each transparent object's CubeMap, for
+    environment = "scene")."""
     evaluation = illuminate(points, eye_lights(scene, features), scene.ambient, features)
     if features.refraction:
-        evaluation = refracted(points, evaluation, features, view_matrix(scene.camera)[:3, :3].T)
+        evaluation = refracted(points, evaluation, features,
+                               view_matrix(scene.camera)[:3, :3].T, maps)
     return evaluation
+
+
+def _environment_maps(scene: Scene, features: Features, subpixel_bits: int) -> dict:
+    """Each transparent object's CubeMap: the opaque objects rendered by the oracle from the
+    centre of its bounding box, one 90° square view per face, its up vector the face's
+    direction of increasing t (FACE_COORDINATES), rows turned to t order."""
+    opaque = tuple(o for o in scene.objects if max(scene.materials[o.material].kt) == 0)
+    lit = replace(features, transparency=False, refraction=False, environment=None)
+    size = ENVIRONMENT_MAP_SIZE
+    maps = {}
+    for k, obj in enumerate(scene.objects):
+        if max(scene.materials[obj.material].kt) == 0:
+            continue
+        mesh = load_mesh(obj.mesh_path)
+        box = np.array([mesh.positions.min(axis=0), mesh.positions.max(axis=0)], dtype=np.float64)
+        corners = np.array([[box[i, 0], box[j, 1], box[l, 2]] for i in (0, 1) for j in (0, 1)
+                            for l in (0, 1)])
+        model = object_matrix(obj.translate, obj.rotate, obj.scale)
+        world = corners @ model[:3, :3].T + model[:3, 3]
+        centre = (world.min(axis=0) + world.max(axis=0)) / 2
+        faces = []
+        for f, (_, (t_axis, t_sign)) in enumerate(FACE_COORDINATES):
+            axis, up = np.zeros(3), np.zeros(3)
+            axis[f // 2], up[t_axis] = (1.0 if f % 2 == 0 else -1.0), t_sign
+            camera = replace(scene.camera, eye=tuple(centre), target=tuple(centre + axis),
+                             up=tuple(up), fov_y=90.0)
+            faces.append(render(replace(scene, camera=camera, objects=opaque), lit, size, size,
+                                subpixel_bits))
+        flip = lambda a: a[::-1]
+        maps[k] = CubeMap(np.stack([flip(f.image) for f in faces]),
+                          np.stack([flip(f.lo) for f in faces]),
+                          np.stack([flip(f.hi) for f in faces]),
+                          np.stack([flip(f.ambiguous | f.edges | edges(f.fragments))
+                                    for f in faces]))
+    return maps
 
 
 def _back_facing(corners: np.ndarray) -> np.ndarray:
@@ -251,7 +295,7 @@ def _seam_ambiguity(meshes, fragments: Fragments, shift: float) -> np.ndarray:
     return np.any(near & seam, axis=1)
 
 
-def _phong(scene, features, meshes, fragments, shift):
+def _phong(scene, features, meshes, fragments, shift, maps=None):
     P_corner = _pixel_corners(meshes, fragments, "positions")
     scale = _pixel_corners(meshes, fragments, "position_scale")
     n_corner = _pixel_corners(meshes, fragments, "normals")
@@ -279,12 +323,12 @@ def _phong(scene, features, meshes, fragments, shift):
     undecided = np.abs(length**2 - NORMAL_FLOOR) <= 2 * length * n_radius + n_radius**2
     points = Points(P, P_radius, N, N_radius,
                     **_materials(scene, fragments.object[fragments.covered]))
-    evaluation = _evaluate(scene, features, points)
+    evaluation = _evaluate(scene, features, points, maps)
     return (evaluation, lambda values: values, evaluation.lo, evaluation.hi,
             _seam_ambiguity(meshes, fragments, shift) | undecided)
 
 
-def _gouraud(scene, features, meshes, fragments, shift):
+def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     # every vertex of every object is lit once (the vertex stage does the same)
     P = np.concatenate([m.positions for m in meshes])
     n = np.concatenate([m.normals for m in meshes])
@@ -298,7 +342,7 @@ def _gouraud(scene, features, meshes, fragments, shift):
     if features.transparency:   # each vertex also lit with its normal turned, for back faces
         points = Points(*[np.concatenate([v, -v if name == "N" else v])
                           for name, v in vars(points).items()])
-    evaluation = _evaluate(scene, features, points)
+    evaluation = _evaluate(scene, features, points, maps)
 
     offsets = np.cumsum([0] + [len(m.positions) for m in meshes])
     obj = fragments.object[fragments.covered]
@@ -363,7 +407,7 @@ def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray) -
     return s / s.sum(axis=1, keepdims=True)
 
 
-def _flat(scene, features, meshes, fragments, shift):
+def _flat(scene, features, meshes, fragments, shift, maps=None):
     # every triangle of every object is lit once, at its centroid with its face normal
     corners = np.concatenate([m.positions[m.faces] for m in meshes])          # (T, 3, 3)
     scale = np.concatenate([m.position_scale[m.faces] for m in meshes])        # (T, 3)
@@ -382,7 +426,7 @@ def _flat(scene, features, meshes, fragments, shift):
         N = np.where((_dot(N, P) > 0)[:, None], -N, N)
     N_radius = error.unit_radius(l1 * r2 + l2 * r1 + 3 * U * l1 * l2, length)
     points = Points(P, P_radius, N, N_radius, **_materials(scene, owner))
-    evaluation = _evaluate(scene, features, points)
+    evaluation = _evaluate(scene, features, points, maps)
 
     offsets = np.cumsum([0] + [len(m.faces) for m in meshes])
     obj = fragments.object[fragments.covered]

@@ -64,6 +64,7 @@ class Points:
     ns: np.ndarray         # (n,)
     kt: np.ndarray | None = None    # (n, 3), for the transparency stage
     eta: np.ndarray | None = None   # (n,)
+    owner: np.ndarray | None = None   # (n,) the object of each point
 
 
 @dataclass
@@ -98,9 +99,10 @@ def illuminate(points: Points, lights: list[EyeLight], Ia, features: Features) -
 
 
 def refracted(points: Points, lit: Evaluation, features: Features,
-              eye_to_world: np.ndarray) -> Evaluation:
-    """The front-most transparent surface: I = (1 − k_t) I_refl + k_t I_trans, I_trans the
-    procedural environment along T (η_i = 1 outside, η_r = the material's eta)."""
+              eye_to_world: np.ndarray, maps=None) -> Evaluation:
+    """The front-most transparent surface: I = (1 − k_t) I_refl + k_t I_trans, I_trans what
+    the environment shows along T (η_i = 1 outside, η_r = the material's eta): the procedural
+    one, or (`maps`) the point's object's cube map of the opaque scene."""
     N, N_radius = points.N, points.N_radius
     V, V_radius = _viewer(points, features)
     T = refraction_T(N, V, 1.0, points.eta)
@@ -118,11 +120,17 @@ def refracted(points: Points, lit: Evaluation, features: Features,
                         2 * cos_radius + 2 * N_radius + V_radius) + 8 * U
     T_radius = np.where(np.abs(cos2_r) <= spread, 2.0, np.minimum(T_radius, 2.0))
     world = T @ eye_to_world.T
-    seen = environment(world)
-    # an edge of a cell or an axis mark within reach: the GPU may see either side
-    unsure = near_an_edge(world / np.linalg.norm(world, axis=1, keepdims=True), T_radius)
-    seen_lo = np.where(unsure[:, None], LOWEST, seen)
-    seen_hi = np.where(unsure[:, None], HIGHEST, seen)
+    if maps:
+        seen, seen_lo, seen_hi = np.zeros_like(T), np.zeros_like(T), np.zeros_like(T)
+        for k, cube in maps.items():
+            mine = points.owner == k
+            seen[mine], seen_lo[mine], seen_hi[mine] = cube.lookup(world[mine], T_radius[mine])
+    else:
+        seen = environment(world)
+        # an edge of a cell or an axis mark within reach: the GPU may see either side
+        unsure = near_an_edge(world / np.linalg.norm(world, axis=1, keepdims=True), T_radius)
+        seen_lo = np.where(unsure[:, None], LOWEST, seen)
+        seen_hi = np.where(unsure[:, None], HIGHEST, seen)
     kt = points.kt
     out = Evaluation(transmit(kt, lit.value, seen), *error.widen(
         transmit(kt, lit.lo, seen_lo), transmit(kt, lit.hi, seen_hi), 5 * U), dict(lit.terms))
