@@ -109,9 +109,8 @@ def render(scene: Scene, features: Features, width: int, height: int,
     maps = _environment_maps(scene, features, subpixel_bits) \
         if features.environment == "scene" else None
 
-    def shade(chosen, with_features) -> Surface:
+    def shade(these: Fragments, with_features) -> Surface:
         method = {"phong": _phong, "gouraud": _gouraud, "flat": _flat}[features.shading]
-        these = fragments(hits, chosen)
         return Surface(these, *method(scene, with_features, meshes, these, shift, maps))
 
     background = np.asarray(scene.render.background, dtype=np.float64)
@@ -120,7 +119,7 @@ def render(scene: Scene, features: Features, width: int, height: int,
     flags = np.zeros(height * width, dtype=bool)
     front = fragments(hits, hits.nearest())
     if not features.transparency:
-        surfaces = [shade(hits.nearest(), features)]
+        surfaces = [shade(front, features)]
     else:
         clear = np.array([max(scene.materials[o.material].kt) > 0 for o in scene.objects])
         is_clear = clear[hits.owner[hits.triangle]]
@@ -130,9 +129,9 @@ def render(scene: Scene, features: Features, width: int, height: int,
         flags |= ties
         if features.refraction:
             layers = layers[:1]   # only the front-most transparent surface bends the ray
-        surfaces = [shade(layer, features) for layer in layers]
-        surfaces.append(shade(opaque_hit, replace(features, transparency=False,
-                                                  refraction=False)))
+        surfaces = [shade(fragments(hits, layer), features) for layer in layers]
+        surfaces.append(shade(fragments(hits, opaque_hit),
+                              replace(features, transparency=False, refraction=False)))
     # back to front: the opaque surface, then each transparent layer over what lies behind
     for k, surface in enumerate(reversed(surfaces)):
         i = surface.index
