@@ -49,6 +49,13 @@ def _check(args) -> int:
     return 0 if passed else 1
 
 
+def _explain(args) -> None:
+    from .apps.explain import explain
+    column, row = args.pixel
+    explain(_scene(args.scene), column, row, size=args.size, shading=args.shading,
+            specular=args.specular, viewer=args.viewer, stages=args.stages)
+
+
 def _info(args) -> None:
     from .apps.info import info
     info()
@@ -81,6 +88,14 @@ def build_parser() -> argparse.ArgumentParser:
     _choices(check)
     check.add_argument("--diff", metavar="OUT.png", help="write a heat map of error/bound")
     check.set_defaults(run=_check)
+
+    explain = commands.add_parser("explain", help=(
+        "every quantity of the lecture at one pixel, from the oracle, beside the GPU's value"))
+    explain.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
+    explain.add_argument("--pixel", type=int, nargs=2, required=True, metavar=("X", "Y"),
+                         help="column and row (row 0 is the top)")
+    _choices(explain)
+    explain.set_defaults(run=_explain)
     return parser
 
 

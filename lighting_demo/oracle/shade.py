@@ -212,6 +212,7 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
                                   features.specular, name, terms)
         bracket, b_lo, b_hi = bracket + S, b_lo + S_lo, b_hi + S_hi
     value = f[:, None] * bracket
+    terms[f"{name}.I"] = value   # this light's share of the sum: f_radatten f_angatten [...]
     # the sum in the bracket and the product with f: three roundings
     lo, hi = error.widen(f_lo[:, None] * b_lo, f_hi[:, None] * b_hi, 3 * U)
     return value, lo, hi

@@ -1,0 +1,110 @@
+"""`lighting-demo explain --pixel X Y`: every quantity of the lecture at one pixel.
+
+The oracle's terms at the pixel, in the order the lecture forms them (N, V, and per light L,
+d, f_radatten, V_obj·V_light, f_angatten, N·L, diffuse, R or H, V·R or N·H, specular), the sum,
+the transparency blend and the bent ray, and the GPU's value beside the oracle's.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import oracle
+from ..compare import compare
+from ..errors import UserError
+from ..features import Features
+from ..gl.renderer import Renderer
+from ..scene import Scene
+
+# (term, how the lecture writes it), per light, in the order they are formed
+LIGHT_LINES = (
+    ("L", "L"), ("d", "d = ‖P_source − P‖"),
+    ("f_radatten", "f_radatten = 1/(a0 + a1 d + a2 d²)"),
+    ("VobjoVlight", "V_obj·V_light"), ("f_angatten", "f_angatten = (V_obj·V_light)^a_l"),
+    ("NoL", "N·L"), ("diffuse", "diffuse = k_d I_l (N·L)"),
+    ("R", "R = (2 N·L) N − L"), ("VoR", "V·R"), ("H", "H = (L + V)/‖L + V‖"), ("NoH", "N·H"),
+    ("specular", "specular = k_s I_l S_l"),
+    ("I", "f_radatten f_angatten [diffuse + specular]"),
+)
+
+
+def _show(value) -> str:
+    value = np.asarray(value, dtype=np.float64)
+    if value.ndim == 0:
+        return f"{float(value):.7g}"
+    return "(" + ", ".join(f"{float(v):.7g}" for v in value) + ")"
+
+
+def explain_lines(scene: Scene, features: Features, expected, gpu: np.ndarray, comparison,
+                  column: int, row: int) -> list[str]:
+    """The explanation of one pixel as lines of text."""
+    lines = [f"pixel ({column}, {row}) of {gpu.shape[1]}x{gpu.shape[0]}, {features.shading} "
+             f"shading, stages: {', '.join(features.stages) or 'none'}"]
+    surfaces = [s for s in expected.surfaces
+                if s.fragments.covered.reshape(-1)[row * gpu.shape[1] + column]]
+    if not surfaces:
+        lines.append(f"  nothing is hit: the background {_show(scene.render.background)}")
+    for depth, surface in enumerate(surfaces):
+        k = int(surface.fragments.object[row, column])
+        obj = scene.objects[k]
+        material = scene.materials[obj.material]
+        where = "the front-most surface" if depth == 0 else f"layer {depth + 1} behind it"
+        terms = surface_terms(surface, row * gpu.shape[1] + column)
+        lines.append(f"{where}: object[{k}] ({obj.mesh}), material {obj.material}"
+                     + (f", k_t = {_show(material.kt)}" if max(material.kt) > 0 else ""))
+        for name, label in (("P", "P (eye space)"), ("N", "N"), ("V", "V")):
+            if name in terms:
+                lines.append(f"  {label:<48} {_show(terms[name])}")
+        if "ambient" in terms:
+            lines.append(f"  {'ambient = k_a I_a':<48} {_show(terms['ambient'])}")
+        for i, light in enumerate(scene.lights):
+            prefix = f"light[{i}] ({light.type})."
+            shown = [(label, terms[prefix + name]) for name, label in LIGHT_LINES
+                     if prefix + name in terms]
+            if shown:
+                lines.append(f"  light[{i}] ({light.type})")
+                lines += [f"    {label:<46} {_show(value)}" for label, value in shown]
+        lit = terms.get("I_refl", surface_value(surface, row * gpu.shape[1] + column))
+        lines.append(f"  {'sum I = k_a I_a + Σ_l f_radatten f_angatten [..]':<48} {_show(lit)}")
+        if "T" in terms:
+            lines.append(f"  {'T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V':<48} "
+                         f"{_show(terms['T'])}  (η_r = {material.eta:g})")
+            lines.append(f"  {'I_trans, the environment along T':<48} {_show(terms['I_trans'])}")
+            lines.append(f"  {'I = (1 − k_t) I_refl + k_t I_trans':<48} "
+                         f"{_show(surface_value(surface, row * gpu.shape[1] + column))}")
+    if features.transparency and not features.refraction and len(surfaces) > 1:
+        lines.append(f"  {'composited back to front, I = (1 − k_t) I_refl + k_t I_trans':<48} "
+                     f"{_show(expected.image[row, column])}")
+    error = np.abs(gpu[row, column] - expected.image[row, column])
+    verdict = ("excluded from the comparison (a silhouette, a depth step or an edge is within "
+               "a pixel)" if comparison.excluded[row, column] else
+               "outside the bound" if comparison.outside[row, column] else "within the bound")
+    lines.append(f"GPU {_show(gpu[row, column])}   oracle {_show(expected.image[row, column])}")
+    lines.append(f"|GPU − oracle| {_show(error)}   bound {_show(comparison.bound[row, column])}: "
+                 f"{verdict}")
+    return lines
+
+
+def surface_terms(surface, pixel: int) -> dict:
+    k = int(np.searchsorted(surface.index, pixel))
+    return {name: surface.to_pixels(values)[k] for name, values in surface.evaluation.terms.items()}
+
+
+def surface_value(surface, pixel: int) -> np.ndarray:
+    return surface.value[int(np.searchsorted(surface.index, pixel))]
+
+
+def explain(scene: Scene, column: int, row: int, *, size=None, shading=None, specular=None,
+            viewer=None, stages=None, backend=None, say=print) -> None:
+    width, height = size or (scene.render.width, scene.render.height)
+    if not (0 <= column < width and 0 <= row < height):
+        raise UserError(f"--pixel {column} {row}: the column must be in [0, {width - 1}] and the "
+                        f"row in [0, {height - 1}] (row 0 is the top)")
+    features = Features.from_scene(scene, stages, shading, specular, viewer)
+    with Renderer(width, height, backend=backend) as renderer:
+        gpu = renderer.render_features(scene, features)
+        depth = renderer.read_depth()
+        bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]
+    expected = oracle.render(scene, features, width, height, bits)
+    for line in explain_lines(scene, features, expected, gpu, compare(gpu, depth, expected),
+                              column, row):
+        say(line)

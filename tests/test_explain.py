@@ -1,0 +1,78 @@
+"""`lighting-demo explain --pixel X Y` (issue 6): the printed quantities add up to the oracle's
+pixel, and the GPU's value beside it is within the bound."""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from lighting_demo import Features, default_scene, oracle
+from lighting_demo.cli import main
+
+NUMBER = r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
+
+
+def vectors(line: str) -> list[np.ndarray]:
+    return [np.array([float(x) for x in re.findall(NUMBER, group)])
+            for group in re.findall(r"\(([^()]*)\)", line)]
+
+
+def run(capsys, *args) -> tuple[int, str, str]:
+    status = main(["explain", *args])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+@pytest.mark.parametrize("column, row", [(200, 300), (300, 420), (420, 260)])
+def test_the_printed_terms_add_up_to_the_oracles_pixel(capsys, monkeypatch, backend, column, row):
+    monkeypatch.setenv("LIGHTING_DEMO_BACKEND", backend)
+    status, out, _ = run(capsys, "--pixel", str(column), str(row))
+    assert status == 0
+    lines = out.splitlines()
+    scene = default_scene()
+    expected = oracle.render(scene, Features.from_scene(scene), 512, 512).image[row, column]
+    total = vectors(next(line for line in lines if line.lstrip().startswith("sum I")))[-1]
+    assert np.allclose(total, expected, rtol=1e-6, atol=1e-7)   # printed to 7 digits
+    # the sum is the ambient term plus each light's share, as printed
+    shares = [vectors(line)[-1] for line in lines if "f_angatten [diffuse + specular]" in line]
+    ambient = [vectors(line)[-1] for line in lines if line.lstrip().startswith("ambient")]
+    assert np.allclose(sum(ambient + shares), total, rtol=1e-6, atol=1e-7)
+    assert "GPU (" in out and "within the bound" in out
+
+
+def test_a_pixel_outside_the_image_is_a_clear_error(capsys):
+    status, _, err = run(capsys, "--pixel", "512", "0")
+    assert status == 2
+    assert "--pixel 512 0: the column must be in [0, 511]" in err
+
+
+def test_transparency_and_refraction_are_explained(capsys, tmp_path, monkeypatch):
+    path = tmp_path / "glass.toml"
+    path.write_text("""
+        ambient = 0.3
+        [render]
+        width = 32
+        height = 32
+        [camera]
+        eye = [0.0, 0.0, 1.6]
+        fov_y = 40.0
+        near = 0.05
+        [material.glass]
+        kd = [0.2, 0.4, 0.9]
+        kt = 0.6
+        eta = 1.5
+        [[object]]
+        mesh = "sphere"
+        material = "glass"
+        [[light]]
+        type = "directional"
+        direction = [0.0, 0.0, -1.0]
+    """, encoding="utf-8")
+    status, out, _ = run(capsys, str(path), "--pixel", "16", "16")
+    assert status == 0 and "T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V" in out
+    assert "I_trans, the environment along T" in out
+    status, out, _ = run(capsys, str(path), "--pixel", "16", "16", "--stages",
+                         "ambient,diffuse,transparency")
+    assert status == 0 and "layer 2 behind it: object[0] (sphere)" in out
+    assert "composited back to front" in out
