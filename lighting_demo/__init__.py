@@ -4,11 +4,23 @@
     scene = lighting_demo.default_scene()           # or lighting_demo.load_scene("my.toml")
     with lighting_demo.Renderer(512, 512) as r:
         image = r.render(scene, shading="phong", stages=("ambient", "diffuse"))
+    lighting_demo.Image(image)                      # shows itself in a notebook
+    for step in lighting_demo.steps(scene):         # the stages one at a time
+        step.image, step.formula, step.parameters
 """
 from .errors import ContextError, SceneError, UserError
 from .features import Features
 from .gl.renderer import Renderer
+from .images import Image
 from .scene import STAGES, Scene, default_scene, load_scene
 
-__all__ = ["ContextError", "Features", "Renderer", "STAGES", "Scene", "SceneError", "UserError",
-           "default_scene", "load_scene"]
+
+def steps(scene: Scene, **choices):
+    """The lecture's stages one at a time (see apps/step.py): a list of Step, each with its
+    `.image` (shown inline in a notebook), `.difference`, `.formula` and `.parameters`."""
+    from .apps.step import steps as make
+    return make(scene, **choices)
+
+
+__all__ = ["ContextError", "Features", "Image", "Renderer", "STAGES", "Scene", "SceneError",
+           "UserError", "default_scene", "load_scene", "steps"]

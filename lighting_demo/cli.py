@@ -56,6 +56,12 @@ def _explain(args) -> None:
             specular=args.specular, viewer=args.viewer, stages=args.stages)
 
 
+def _step(args) -> None:
+    from .apps.step import step
+    step(_scene(args.scene), args.output, lang=args.lang, size=args.size, shading=args.shading,
+         specular=args.specular, viewer=args.viewer)
+
+
 def _info(args) -> None:
     from .apps.info import info
     info()
@@ -96,6 +102,18 @@ def build_parser() -> argparse.ArgumentParser:
                          help="column and row (row 0 is the top)")
     _choices(explain)
     explain.set_defaults(run=_explain)
+
+    step = commands.add_parser("step", help=(
+        "the stages one at a time in lecture order: an HTML page of slides and a contact sheet"))
+    step.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
+    step.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder to write")
+    step.add_argument("--lang", choices=("zh", "en"), default="zh",
+                      help="captions in the lecture's Chinese terms or in English")
+    step.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
+    step.add_argument("--shading", choices=SHADINGS)
+    step.add_argument("--specular", choices=SPECULAR_MODELS, help="phong (V·R) or blinn (N·H)")
+    step.add_argument("--viewer", choices=VIEWERS, help="local V, or the fixed V = (0, 0, 1)")
+    step.set_defaults(run=_step)
     return parser
 
 

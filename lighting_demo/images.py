@@ -11,7 +11,24 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from PIL import Image
+import PIL.Image
+
+
+class Image:
+    """A float32 (H, W, 3) render that shows itself in a notebook (as its 8-bit PNG)."""
+
+    def __init__(self, array: np.ndarray):
+        self.array = np.asarray(array, dtype=np.float32)
+
+    def _repr_png_(self) -> bytes:
+        return png_bytes(self.array)
+
+    def __array__(self, dtype=None, copy=None):
+        return self.array if dtype is None else self.array.astype(dtype)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return self.array.shape
 
 
 def to_8bit(image: np.ndarray) -> np.ndarray:
@@ -21,7 +38,7 @@ def to_8bit(image: np.ndarray) -> np.ndarray:
 
 def png_bytes(image: np.ndarray) -> bytes:
     buffer = io.BytesIO()
-    Image.fromarray(to_8bit(image), mode="RGB").save(buffer, format="PNG")
+    PIL.Image.fromarray(to_8bit(image), mode="RGB").save(buffer, format="PNG")
     return buffer.getvalue()
 
 

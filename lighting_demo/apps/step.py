@@ -1,0 +1,253 @@
+"""`lighting-demo step`: the lecture's stages one at a time, as slides for the classroom.
+
+The stages the scene calls for are switched on in lecture order (ambient → diffuse →
+specular → radial → angular → transparency → refraction), accumulating. Each step has its
+render, the difference from the step before (what this formula added, in false colour with
+its scale), the formula in the lecture's notation and the parameter values it used. The
+steps are written as one self-contained HTML page (images embedded, arrow keys and buttons,
+nothing fetched: it works offline on a projector) and a PNG contact sheet.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UserError
+from ..features import Features
+from ..gl.renderer import Renderer
+from ..images import Image, png_bytes, write_atomically
+from ..scene import Scene
+
+LANGUAGES = ("zh", "en")
+# per stage: (the lecture's name in Chinese, in English, the formula)
+CAPTIONS = {
+    "ambient": ("环境光", "Ambient light", "I = k_a I_a"),
+    "diffuse": ("漫反射", "Diffuse reflection (Lambert)", "I = k_d I_l (N·L)"),
+    "specular": ("镜面反射", "Specular reflection", None),   # Phong or Blinn: see formula()
+    "radial": ("辐射强度衰减", "Radial attenuation", "f_radatten(d) = 1 / (a0 + a1 d + a2 d²)"),
+    "angular": ("角强度衰减", "Angular attenuation",
+                "f_angatten = (V_obj·V_light)^a_l if V_obj·V_light ≥ cos θ_l, else 0"),
+    "transparency": ("透射", "Transparency", "I = (1 − k_t) I_refl + k_t I_trans"),
+    "refraction": ("折射", "Refraction",
+                   "T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V,  sin θ_r = (η_i/η_r) sin θ_i"),
+}
+TEXT = {  # the page's own words
+    "zh": {"title": "光照模型：逐步加入每一项", "step": "第 {k} 步，共 {n} 步", "added": "本项增加的光强",
+           "parameters": "参数", "previous": "上一步", "next": "下一步", "sum": "总光强"},
+    "en": {"title": "The lighting model, one term at a time", "step": "step {k} of {n}",
+           "added": "what this term added", "parameters": "parameters", "previous": "previous",
+           "next": "next", "sum": "the sum so far"},
+}
+
+
+@dataclass
+class Step:
+    stage: str                 # the stage this step adds
+    stages: tuple[str, ...]    # every stage on in this step
+    image: Image               # the render (float32, unclamped)
+    difference: np.ndarray     # (H, W, 3) this render minus the step before's (step 1: minus
+                               # the render with no stage, the objects black)
+    formula: str
+    parameters: list[str]
+
+    def caption(self, lang: str) -> str:
+        zh, en, _ = CAPTIONS[self.stage]
+        return zh if lang == "zh" else en
+
+
+def formula(stage: str, features: Features) -> str:
+    if stage == "specular":
+        shape = "(N·H)^n_s, H = (L + V)/‖L + V‖" if features.specular == "blinn" \
+            else "(V·R)^n_s, R = (2 N·L) N − L"
+        viewer = "V = (0, 0, 1)" if features.viewer == "infinite" else "V toward the eye"
+        return f"I = k_s I_l {shape};  {viewer}"
+    return CAPTIONS[stage][2]
+
+
+def parameters(stage: str, scene: Scene, features: Features) -> list[str]:
+    """The values this stage uses, one line each, in the lecture's symbols."""
+    materials = [scene.materials[name] for name in dict.fromkeys(o.material for o in scene.objects)]
+    lights = list(enumerate(scene.lights))
+    v = lambda x: "[" + ", ".join(f"{c:g}" for c in x) + "]" if len(set(x)) > 1 else f"{x[0]:g}"
+    if stage == "ambient":
+        return [f"I_a = {v(scene.ambient)}"] + [f"{m.name}: k_a = {v(m.ka)}" for m in materials]
+    if stage == "diffuse":
+        return ([f"light[{i}] ({l.type}): I_l = {v(l.intensity)}" for i, l in lights]
+                + [f"{m.name}: k_d = {v(m.kd)}" for m in materials])
+    if stage == "specular":
+        return [f"{m.name}: k_s = {v(m.ks)}, n_s = {m.ns:g}" for m in materials]
+    if stage == "radial":
+        return [f"light[{i}]: a = {v(l.attenuation)}" for i, l in lights if l.type != "directional"]
+    if stage == "angular":
+        return [f"light[{i}]: θ_l = {l.cutoff:g}°, a_l = {l.exponent:g}" for i, l in lights
+                if l.type == "spot"]
+    if stage == "transparency":
+        return [f"{m.name}: k_t = {v(m.kt)}" for m in materials if max(m.kt) > 0]
+    if stage == "refraction":
+        return ([f"{m.name}: η_r = {m.eta:g} (η_i = 1)" for m in materials if max(m.kt) > 0]
+                + [f"environment: {features.environment}"])
+    return []
+
+
+def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
+          backend=None, renderer: Renderer | None = None) -> list[Step]:
+    """The accumulating steps, for the command line and for notebooks alike."""
+    full = Features.from_scene(scene, None, shading, specular, viewer)
+    if not full.stages:
+        raise UserError(f"{scene.source}: the scene calls for no stage (nothing is lit)")
+    width, height = size or (scene.render.width, scene.render.height)
+    own = renderer is None
+    renderer = renderer or Renderer(width, height, backend=backend)
+    try:
+        # step 0: no stage at all, the objects black on the background
+        previous = renderer.render_features(scene, Features.from_scene(scene, (), shading,
+                                                                       specular, viewer))
+        out = []
+        for k, stage in enumerate(full.stages, start=1):
+            on = full.stages[:k]
+            features = Features.from_scene(scene, on, shading, specular, viewer)
+            image = renderer.render_features(scene, features)
+            difference = image - previous
+            out.append(Step(stage, on, Image(image), difference, formula(stage, features),
+                            parameters(stage, scene, features)))
+            previous = image
+        return out
+    finally:
+        if own:
+            renderer.release()
+
+
+# -- the figures ------------------------------------------------------------------------------
+
+def _figure_png(figure) -> bytes:
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=100)
+    return buffer.getvalue()
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib import pyplot
+    # a CJK font where one is installed (Debian fonts-wqy-microhei), for the Chinese captions
+    pyplot.rcParams["font.sans-serif"] = ["WenQuanYi Micro Hei", "Noto Sans CJK SC",
+                                          "DejaVu Sans"]
+    pyplot.rcParams["axes.unicode_minus"] = False
+    return pyplot
+
+
+def difference_png(step: Step, lang: str) -> bytes:
+    """The difference in false colour (magnitude summed over r, g, b), with its scale."""
+    pyplot = _pyplot()
+    magnitude = np.abs(step.difference).sum(axis=2)
+    figure, axes = pyplot.subplots(figsize=(4.2, 3.6))
+    shown = axes.imshow(magnitude, cmap="magma", vmin=0.0, vmax=max(float(magnitude.max()), 1e-6))
+    axes.set_axis_off()
+    axes.set_title(TEXT[lang]["added"] + "  |ΔI_r| + |ΔI_g| + |ΔI_b|", fontsize=9)
+    figure.colorbar(shown, ax=axes, fraction=0.046, pad=0.04)
+    figure.tight_layout()
+    data = _figure_png(figure)
+    pyplot.close(figure)
+    return data
+
+
+def contact_sheet_png(all_steps: list[Step], lang: str) -> bytes:
+    pyplot = _pyplot()
+    n = len(all_steps)
+    figure, axes = pyplot.subplots(n, 2, figsize=(7.5, 3.4 * n), squeeze=False)
+    for row, step in enumerate(all_steps):
+        axes[row, 0].imshow(np.clip(step.image.array, 0, 1))
+        axes[row, 0].set_title(f"{row + 1}. {step.caption(lang)}\n{step.formula}", fontsize=8)
+        magnitude = np.abs(step.difference).sum(axis=2)
+        shown = axes[row, 1].imshow(magnitude, cmap="magma", vmin=0,
+                                    vmax=max(float(magnitude.max()), 1e-6))
+        axes[row, 1].set_title(TEXT[lang]["added"], fontsize=8)
+        figure.colorbar(shown, ax=axes[row, 1], fraction=0.046, pad=0.04)
+        for axis in axes[row]:
+            axis.set_axis_off()
+    figure.tight_layout()
+    data = _figure_png(figure)
+    pyplot.close(figure)
+    return data
+
+
+def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
+    words = TEXT[lang]
+    data_uri = lambda png: "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+    slides = []
+    for k, step in enumerate(all_steps, start=1):
+        rows = "".join(f"<li>{html.escape(p)}</li>" for p in step.parameters)
+        slides.append(f"""
+<section class="slide" id="step{k}" data-step="{k}"{' hidden' if k > 1 else ''}>
+  <h2>{words['step'].format(k=k, n=len(all_steps))}: {html.escape(step.caption(lang))}</h2>
+  <p class="formula">{html.escape(step.formula)}</p>
+  <div class="images">
+    <figure><img src="{data_uri(png_bytes(step.image.array))}" alt="{html.escape(step.stage)}">
+      <figcaption>{words['sum']}: {html.escape(' + '.join(step.stages))}</figcaption></figure>
+    <figure><img src="{data_uri(difference_png(step, lang))}" alt="difference">
+      <figcaption>{words['added']}</figcaption></figure>
+  </div>
+  <h3>{words['parameters']}</h3><ul>{rows}</ul>
+</section>""")
+    return f"""<!DOCTYPE html>
+<html lang="{lang}"><head><meta charset="utf-8">
+<title>{html.escape(words['title'])}</title>
+<style>
+  body {{ font-family: sans-serif; background: #111; color: #eee; margin: 1em 2em; }}
+  .formula {{ font-size: 1.6em; font-family: serif; }}
+  .images {{ display: flex; gap: 2em; align-items: flex-start; }}
+  .images img {{ max-height: 60vh; image-rendering: pixelated; }}
+  nav {{ margin: 1em 0; }} button {{ font-size: 1.2em; }}
+</style></head>
+<body>
+<h1>{html.escape(words['title'])}</h1>
+<p>{html.escape(scene.source)}</p>
+<nav><button id="previous">← {words['previous']}</button>
+<button id="next">{words['next']} →</button> <span id="counter"></span></nav>
+{''.join(slides)}
+<script>
+  const slides = Array.from(document.querySelectorAll(".slide"));
+  let current = 0;
+  function show(k) {{
+    current = Math.max(0, Math.min(slides.length - 1, k));
+    slides.forEach((s, i) => s.hidden = i !== current);
+    document.getElementById("counter").textContent = (current + 1) + " / " + slides.length;
+    document.body.dataset.step = current + 1;
+  }}
+  document.getElementById("previous").onclick = () => show(current - 1);
+  document.getElementById("next").onclick = () => show(current + 1);
+  document.addEventListener("keydown", (e) => {{
+    if (e.key === "ArrowRight" || e.key === "PageDown" || e.key === " ") show(current + 1);
+    if (e.key === "ArrowLeft" || e.key === "PageUp") show(current - 1);
+  }});
+  show(0);
+</script>
+</body></html>
+"""
+
+
+def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, specular=None,
+         viewer=None, say=print) -> list[Step]:
+    """Write DIR/steps.html, DIR/contact_sheet.png and DIR/step_K.png (each render)."""
+    if lang not in LANGUAGES:
+        raise UserError(f"--lang {lang}: allowed {', '.join(LANGUAGES)}")
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise UserError(f"-o {folder}: exists and is not a folder")
+    all_steps = steps(scene, shading=shading, specular=specular, viewer=viewer, size=size)
+    # everything encoded before anything is written: a failure leaves the folder as it was
+    outputs = {f"step_{k}_{s.stage}.png": png_bytes(s.image.array)
+               for k, s in enumerate(all_steps, start=1)}
+    outputs["contact_sheet.png"] = contact_sheet_png(all_steps, lang)
+    outputs["steps.html"] = page_html(all_steps, scene, lang).encode("utf-8")
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in outputs.items():
+        write_atomically(folder / name, data)
+    say(f"wrote {folder / 'steps.html'} and {folder / 'contact_sheet.png'}: {len(all_steps)} "
+        f"steps ({', '.join(s.stage for s in all_steps)})")
+    return all_steps
