@@ -1,0 +1,155 @@
+"""`lighting-demo step` (issue 6): the stages one at a time, as an HTML page and a contact sheet.
+
+The page is driven in headless Chromium (Debian `chromium`) through the DevTools protocol:
+after each arrow-key press the screenshot changes and the next step is the one shown.
+"""
+from __future__ import annotations
+
+import base64
+import json
+import re
+import shutil
+import subprocess
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from lighting_demo import Features, Renderer, default_scene
+from lighting_demo.apps.step import steps
+from lighting_demo.cli import main
+
+SIZE = 96
+
+
+def test_one_step_per_stage_and_each_difference_is_the_two_renders_apart(backend):
+    scene = default_scene()
+    with Renderer(SIZE, SIZE, backend=backend) as renderer:
+        result = steps(scene, renderer=renderer)
+        stages = Features.from_scene(scene).stages
+        assert [s.stage for s in result] == list(stages)
+        previous = renderer.render(scene, stages=())
+        for k, step in enumerate(result, start=1):
+            assert step.stages == stages[:k]
+            image = renderer.render(scene, stages=stages[:k])
+            assert np.array_equal(step.image.array, image)
+            assert np.array_equal(step.difference, image - previous)
+            previous = image
+    assert step.image._repr_png_().startswith(b"\x89PNG"), "shown inline in a notebook"
+    specular = next(s for s in result if s.stage == "specular")
+    assert "(V·R)^n_s" in specular.formula and any("n_s = 32" in p for p in specular.parameters)
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("steps")
+    assert main(["step", "-o", str(folder), "--size", f"{SIZE}x{SIZE}"]) == 0
+    return folder
+
+
+def test_the_page_is_self_contained_with_every_step(written):
+    page = (written / "steps.html").read_text(encoding="utf-8")
+    n = len(Features.from_scene(default_scene()).stages)
+    assert page.count('class="slide"') == n
+    assert page.count("data:image/png;base64,") == 2 * n   # each render and its difference
+    assert not re.search(r'(src|href)="(https?:)?//', page), "nothing is fetched"
+    for caption in ("环境光", "漫反射", "镜面反射", "辐射强度衰减", "角强度衰减"):
+        assert caption in page
+    assert "I = k_a I_a" in page and "f_radatten(d) = 1 / (a0 + a1 d + a2 d²)" in page
+    sheet = Image.open(written / "contact_sheet.png")
+    assert sheet.size[1] > sheet.size[0] and len(list(written.glob("step_*.png"))) == n
+
+
+def test_english_captions(tmp_path):
+    assert main(["step", "-o", str(tmp_path), "--size", "32x32", "--lang", "en"]) == 0
+    page = (tmp_path / "steps.html").read_text(encoding="utf-8")
+    assert "Diffuse reflection (Lambert)" in page and 'lang="en"' in page
+
+
+def test_step_into_a_file_is_a_clear_error(tmp_path, capsys):
+    target = tmp_path / "taken"
+    target.write_text("keep")
+    assert main(["step", "-o", str(target)]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+    assert target.read_text() == "keep"
+
+
+# -- the page in a browser ------------------------------------------------------------------
+
+class Browser:
+    """Headless Chromium with its DevTools protocol over a websocket."""
+
+    def __init__(self, url: str, profile):
+        import websocket
+        self.process = subprocess.Popen(
+            [shutil.which("chromium") or "chromium", "--headless=new", "--no-sandbox",
+             "--disable-gpu", "--remote-debugging-port=0", f"--user-data-dir={profile}",
+             "--window-size=1000,800", url],
+            stderr=subprocess.PIPE, text=True)
+        endpoint = None
+        while endpoint is None:
+            line = self.process.stderr.readline()
+            assert line, "chromium exited before its DevTools endpoint was up"
+            found = re.search(r"ws://127\.0\.0\.1:(\d+)/", line)
+            endpoint = found and found.group(1)
+        pages = []
+        for _ in range(100):
+            pages = [p for p in json.load(urllib.request.urlopen(
+                f"http://127.0.0.1:{endpoint}/json/list")) if p["type"] == "page"]
+            if pages:
+                break
+            time.sleep(0.05)
+        self.socket = websocket.create_connection(pages[0]["webSocketDebuggerUrl"], timeout=30)
+        self.counter = 0
+
+    def call(self, method: str, **params):
+        self.counter += 1
+        self.socket.send(json.dumps({"id": self.counter, "method": method, "params": params}))
+        while True:
+            reply = json.loads(self.socket.recv())
+            if reply.get("id") == self.counter:
+                return reply.get("result", {})
+
+    def evaluate(self, expression: str):
+        return self.call("Runtime.evaluate", expression=expression,
+                         returnByValue=True)["result"].get("value")
+
+    def press(self, key: str, code: int) -> None:
+        for kind in ("keyDown", "keyUp"):
+            self.call("Input.dispatchKeyEvent", type=kind, key=key, code=key,
+                      windowsVirtualKeyCode=code)
+
+    def screenshot(self) -> bytes:
+        return base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
+
+    def close(self) -> None:
+        self.socket.close()
+        self.process.terminate()
+        self.process.wait(timeout=10)
+
+
+def test_arrow_keys_step_through_the_page_in_headless_chromium(written, tmp_path):
+    assert shutil.which("chromium"), "CI installs Debian's chromium (.ci/run)"
+    browser = Browser((written / "steps.html").as_uri(), tmp_path / "profile")
+    try:
+        for _ in range(100):   # until the page has run its script
+            if browser.evaluate("document.body && document.body.dataset.step") == "1":
+                break
+            time.sleep(0.05)
+        n = len(Features.from_scene(default_scene()).stages)
+        shots = [browser.screenshot()]
+        for k in range(2, n + 1):
+            browser.press("ArrowRight", 39)
+            assert browser.evaluate("document.body.dataset.step") == str(k)
+            assert browser.evaluate("document.querySelector('.slide:not([hidden])').id") == f"step{k}"
+            shots.append(browser.screenshot())
+            assert shots[-1] != shots[-2], "the screenshot shows the next step"
+        browser.press("ArrowRight", 39)
+        assert browser.evaluate("document.body.dataset.step") == str(n), "the last step stays"
+        browser.press("ArrowLeft", 37)
+        assert browser.evaluate("document.body.dataset.step") == str(n - 1)
+        assert browser.screenshot() == shots[n - 2], "back to the step before, pixel for pixel"
+    finally:
+        browser.close()
