@@ -62,6 +62,12 @@ def _step(args) -> None:
          specular=args.specular, viewer=args.viewer)
 
 
+def _view(args) -> None:
+    from .apps.view import view
+    view(_scene(args.scene), size=args.size, shading=args.shading, specular=args.specular,
+         viewer=args.viewer, stages=args.stages)
+
+
 def _info(args) -> None:
     from .apps.info import info
     info()
@@ -114,6 +120,13 @@ def build_parser() -> argparse.ArgumentParser:
     step.add_argument("--specular", choices=SPECULAR_MODELS, help="phong (V·R) or blinn (N·H)")
     step.add_argument("--viewer", choices=VIEWERS, help="local V, or the fixed V = (0, 0, 1)")
     step.set_defaults(run=_step)
+
+    view = commands.add_parser("view", help=(
+        "a live window: keys 1-7 toggle the stages, F/G/P the shading, B Phong/Blinn, I the "
+        "viewer; the mouse orbits"))
+    view.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
+    _choices(view)
+    view.set_defaults(run=_view)
     return parser
 
 

@@ -15,7 +15,7 @@ from ..errors import UserError
 from ..features import Features
 from ..models import load_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE, Scene
-from .context import create_context
+from .context import GLContext, create_context
 from .programs import ProgramCache, build
 from .transparency import DepthPeeling
 from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspective
@@ -27,8 +27,8 @@ class Renderer:
     """`with Renderer(512, 512) as r: image = r.render(scene, shading="phong")`."""
 
     def __init__(self, width: int = 512, height: int = 512, *, msaa: int = 0,
-                 backend: str | None = None):
-        self.gl = create_context(backend)
+                 backend: str | None = None, context: GLContext | None = None):
+        self.gl = context or create_context(backend)   # a window's context, for `view`
         self.ctx = ctx = self.gl.ctx
         limit = min(ctx.info["GL_MAX_RENDERBUFFER_SIZE"], ctx.info["GL_MAX_VIEWPORT_DIMS"][0],
                     ctx.info["GL_MAX_VIEWPORT_DIMS"][1])
@@ -69,15 +69,21 @@ class Renderer:
 
     def render_features(self, scene: Scene, features: Features) -> np.ndarray:
         with self.ctx:  # current on this thread, even when other contexts exist
-            return self._render_features(scene, features)
+            self._render_features(scene, features, self._target)
+            return self._read()
 
-    def _render_features(self, scene: Scene, features: Features) -> np.ndarray:
+    def draw(self, scene: Scene, features: Features, target: moderngl.Framebuffer) -> None:
+        """Render into `target` (a window's screen) without reading anything back."""
+        with self.ctx:
+            self._render_features(scene, features, target)
+
+    def _render_features(self, scene: Scene, features: Features, target) -> None:
         view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
         if not features.transparency:
-            self._begin(scene)
+            self._begin(scene, target)
             self._draw_objects(scene, self._lit_program(scene, features, view), features, view,
                                scene.objects, per_object=_set_material)
-            return self._read()
+            return
         if self.msaa:
             raise UserError("--msaa with a transparent object (k_t > 0) is not supported; "
                             "render without --msaa")
@@ -91,8 +97,7 @@ class Renderer:
             # (the depth test keeps the nearest) with its blend of I_refl and the environment
             maps = {id(o): self._capture(scene, o, opaque, opaque_features) for o in clear} \
                 if features.environment == "scene" else {}
-            self._target.use()
-            self._begin(scene)
+            self._begin(scene, target)
             self._draw_objects(scene, self._lit_program(scene, opaque_features, view),
                                opaque_features, view, opaque, per_object=_set_material)
             program = self._lit_program(scene, features, view)
@@ -105,7 +110,7 @@ class Renderer:
                                    per_object=_set_transparent_material, cull=False)
             for cube in maps.values():
                 cube.release()
-            return self._read()
+            return
         if self._peeling is None:
             self._peeling = DepthPeeling(self.ctx, (self.width, self.height))
         peeling = self._peeling
@@ -117,8 +122,7 @@ class Renderer:
                 self._draw_objects(scene, program, features, view, clear,
                                    per_object=_set_transparent_material, cull=False)
             peeling.composite()
-        peeling.present(self._resolved)
-        return self._read()
+        peeling.present(target)
 
     def _capture(self, scene: Scene, obj, opaque, features: Features) -> moderngl.TextureCube:
         """The opaque scene seen from the centre of `obj`'s bounding box, in a cube map of
@@ -163,15 +167,15 @@ class Renderer:
             if self._passthrough is None:
                 self._passthrough = build(self.ctx, "passthrough", {})
             view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
-            self._begin(scene)
+            self._begin(scene, self._target)
             self._draw_objects(scene, self._passthrough, "passthrough", view, scene.objects,
                                per_object=lambda program, material: None)
             return self._read()
 
     # -- drawing --------------------------------------------------------------------------
 
-    def _begin(self, scene: Scene) -> None:
-        self._target.use()
+    def _begin(self, scene: Scene, target) -> None:
+        target.use()
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.clear(*scene.render.background, 1.0, depth=1.0)
 
