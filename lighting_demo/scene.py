@@ -432,6 +432,8 @@ _TOP = {
     "light": _array_of(_light),
     "material": _materials,
     "object": _array_of(_section(_OBJECT, required=("mesh", "material"))),
+    # a figure's panels (lighting-demo figures reads them; a render ignores them)
+    "figure": _as_table,
 }
 
 
@@ -485,6 +487,11 @@ _TOML_POSITION = re.compile(r"^(?P<what>.*) \(at line (?P<line>\d+), column (?P<
 def load_scene(path) -> Scene:
     """Read and validate a scene file; every mistake is one SceneError naming file and field."""
     path = Path(path)
+    return parse_scene(read_toml(path), str(path), path.parent)
+
+
+def read_toml(path: Path) -> dict:
+    """A scene file's TOML as a dict; an unreadable file or invalid TOML is a SceneError."""
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
@@ -504,7 +511,7 @@ def load_scene(path) -> Scene:
         where = f" at line {m['line']}, column {m['col']}" if m else ""
         what = m["what"] if m else str(e)
         raise SceneError(path, "<toml>", f"invalid TOML{where}: {what}") from None
-    return parse_scene(data, str(path), path.parent)
+    return data
 
 
 def default_scene() -> Scene:

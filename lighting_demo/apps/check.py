@@ -54,7 +54,7 @@ def check_scene(renderer: Renderer, scene: Scene, *, shading=None, specular=None
     report = CheckReport([])
     for subset in stage_sets(full) or [()]:
         features = Features.from_scene(scene, subset, shading, specular, viewer)
-        comparison = _compare(renderer, scene, features, "+".join(subset) or "(no stage)")
+        comparison = compare_render(renderer, scene, features, "+".join(subset) or "(no stage)")
         report.comparisons.append(comparison)
         if not comparison.passed and not report.findings:
             report.findings = _explain(renderer, scene, features, subset, comparison,
@@ -62,7 +62,9 @@ def check_scene(renderer: Renderer, scene: Scene, *, shading=None, specular=None
     return report
 
 
-def _compare(renderer: Renderer, scene: Scene, features: Features, label: str) -> Comparison:
+def compare_render(renderer: Renderer, scene: Scene, features: Features,
+                   label: str = "") -> Comparison:
+    """One render on the GPU against the oracle's."""
     gpu = renderer.render_features(scene, features)
     depth = renderer.read_depth()
     bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]
@@ -84,7 +86,7 @@ def _explain(renderer, scene, features, subset, comparison, choices) -> list[str
             single = Features.from_scene(alone, subset, *choices)
             if stage not in single.stages:
                 continue   # this light gives the stage nothing to do
-            c = _compare(renderer, alone, single, f"light[{i}] alone")
+            c = compare_render(renderer, alone, single, f"light[{i}] alone")
             if not c.passed:
                 column, row = c.worst
                 lines.append(f"light[{i}] ({light.type}) alone fails: term "
