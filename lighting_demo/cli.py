@@ -68,6 +68,11 @@ def _view(args) -> None:
          viewer=args.viewer, stages=args.stages)
 
 
+def _figures(args) -> None:
+    from .apps.figures import figures
+    figures(args.output, check=args.check)
+
+
 def _info(args) -> None:
     from .apps.info import info
     info()
@@ -127,6 +132,13 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
     _choices(view)
     view.set_defaults(run=_view)
+
+    figures = commands.add_parser("figures", help=(
+        "the lecture's twelve figures from the shipped scene files, with an index"))
+    figures.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder to write")
+    figures.add_argument("--check", action="store_true",
+                         help="first check every panel against the oracle (slower)")
+    figures.set_defaults(run=_figures)
     return parser
 
 

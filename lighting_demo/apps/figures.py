@@ -1,0 +1,292 @@
+"""`lighting-demo figures -o DIR`: the lecture's classic figures, from shipped scene files.
+
+Each figure is a scene file in lighting_demo/figures/ (a teacher can copy one, change it and
+render it with `lighting-demo render` too) with a [figure] table: its title, caption and
+formula, the stages and shading it uses, and its panels. A panel changes the scene through
+`set = { "material.m.kd" = 0.5, "light[0].cutoff" = 30.0, ... }` (the change is validated
+like the file itself), or shows the `difference` of two other panels, or a `plot` of
+f_radatten(d). Panels are rendered supersampled (SUPERSAMPLE² samples a pixel, averaged in
+float) so edges are antialiased, and the same bytes come out on every run.
+"""
+from __future__ import annotations
+
+import copy
+import html
+import io
+import re
+from dataclasses import dataclass, field
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import SceneError, UserError
+from ..features import Features
+from ..gl.renderer import Renderer
+from ..images import write_atomically
+from ..scene import SHADINGS, STAGES, Scene, parse_scene, read_toml
+
+SUPERSAMPLE = 4
+_PANEL_KEYS = {"label", "set", "stages", "shading", "specular", "viewer", "difference", "plot"}
+_FIGURE_KEYS = {"title", "caption", "formula", "columns", "panel_size", "stages", "shading",
+                "specular", "viewer", "panel"}
+
+
+@dataclass
+class Panel:
+    label: str
+    scene: Scene | None = None         # a render panel
+    features: Features | None = None
+    settings: dict = field(default_factory=dict)   # the values it sets, for the index
+    difference: tuple[int, int] | None = None     # 0-based panels
+    plot: str | None = None
+    image: np.ndarray | None = None
+
+
+@dataclass
+class Figure:
+    number: int
+    name: str
+    source: Path
+    title: str
+    caption: str
+    formula: str
+    columns: int
+    size: tuple[int, int]
+    panels: list[Panel]
+
+    @property
+    def file_name(self) -> str:
+        return f"{self.name}.png"
+
+
+def shipped() -> list[Path]:
+    """The figure scene files, in their order (their names start with the number)."""
+    return sorted(Path(str(p)) for p in files("lighting_demo.figures").iterdir()
+                  if p.name.endswith(".toml"))
+
+
+def _apply(data: dict, path: str, value, source: str) -> None:
+    """Set one dotted key ("light[0].cutoff", "material.m.kd", "ambient") in the raw TOML."""
+    node = data
+    parts = path.split(".")
+    for k, part in enumerate(parts):
+        found = re.fullmatch(r"([a-z_]+)\[(\d+)\]", part)
+        last = k == len(parts) - 1
+        try:
+            if found:
+                key, index = found.group(1), int(found.group(2))
+                if last:
+                    node[key][index] = value
+                else:
+                    node = node[key][index]
+            elif last:
+                node[part] = value
+            else:
+                node = node.setdefault(part, {})
+        except (KeyError, IndexError, TypeError):
+            raise SceneError(source, f"figure.panel.set.{path}",
+                             "names nothing in this scene") from None
+
+
+def load_figure(path: Path, number: int) -> Figure:
+    raw = read_toml(path)
+    source = str(path)
+    spec = raw.pop("figure", None)
+    if not isinstance(spec, dict):
+        raise SceneError(source, "figure", "a figure file needs a [figure] table")
+    for key in spec:
+        if key not in _FIGURE_KEYS:
+            raise SceneError(source, f"figure.{key}", f"unknown key; allowed: {', '.join(sorted(_FIGURE_KEYS))}")
+    defaults = {k: spec[k] for k in ("stages", "shading", "specular", "viewer") if k in spec}
+    panels = []
+    for i, entry in enumerate(spec.get("panel", [])):
+        where = f"figure.panel[{i}]"
+        unknown = set(entry) - _PANEL_KEYS
+        if unknown:
+            raise SceneError(source, f"{where}.{sorted(unknown)[0]}",
+                             f"unknown key; allowed: {', '.join(sorted(_PANEL_KEYS))}")
+        label = str(entry.get("label", f"{i + 1}"))
+        if "difference" in entry:
+            a, b = entry["difference"]
+            panels.append(Panel(label, difference=(int(a) - 1, int(b) - 1)))
+            continue
+        if "plot" in entry:
+            panels.append(Panel(label, plot=str(entry["plot"])))
+            continue
+        data = copy.deepcopy(raw)
+        for key, value in entry.get("set", {}).items():
+            _apply(data, key, value, source)
+        scene = parse_scene(data, f"{source} ({where})", path.parent)
+        choices = {**defaults, **{k: entry[k] for k in defaults.keys() | {"stages", "shading",
+                                                                         "specular", "viewer"}
+                                  if k in entry}}
+        stages = choices.get("stages")
+        features = Features.from_scene(scene, tuple(stages) if stages is not None else None,
+                                       choices.get("shading"), choices.get("specular"),
+                                       choices.get("viewer"))
+        panels.append(Panel(label, scene, features, dict(entry.get("set", {}))))
+    if not panels:
+        raise SceneError(source, "figure.panel", "a figure needs at least one [[figure.panel]]")
+    width, height = spec.get("panel_size", [raw.get("render", {}).get("width", 256),
+                                            raw.get("render", {}).get("height", 256)])
+    name = path.stem
+    return Figure(number, name, path, str(spec.get("title", name)), str(spec.get("caption", "")),
+                  str(spec.get("formula", "")), int(spec.get("columns", len(panels))),
+                  (int(width), int(height)), panels)
+
+
+def render_panels(figure: Figure, renderer: Renderer) -> None:
+    """Render every render panel supersampled and average it down; then the differences."""
+    s = SUPERSAMPLE
+    for panel in figure.panels:
+        if panel.scene is not None:
+            big = renderer.render_features(panel.scene, panel.features).astype(np.float64)
+            h, w = figure.size[1], figure.size[0]
+            panel.image = big.reshape(h, s, w, s, 3).mean(axis=(1, 3))
+    for panel in figure.panels:
+        if panel.difference is not None:
+            a, b = (figure.panels[i].image for i in panel.difference)
+            panel.image = np.abs(a - b)
+
+
+def check_panels(figure: Figure, renderer: Renderer) -> list[str]:
+    """Every render panel checked by the oracle, as rendered (at its supersampled size):
+    the failures, one line each."""
+    from .check import compare_render
+    failures = []
+    for panel in figure.panels:
+        if panel.scene is not None:
+            comparison = compare_render(renderer, panel.scene, panel.features, panel.label)
+            if not comparison.passed:
+                failures.append(f"{figure.name}: {comparison.summary()}")
+    return failures
+
+
+def figure_png(figure: Figure) -> bytes:
+    from .step import _pyplot
+    pyplot = _pyplot()
+    n = len(figure.panels)
+    columns = min(figure.columns, n)
+    rows = -(-n // columns)
+    width, height = figure.size
+    scale = 2.6 / max(width, height) * 100
+    fig, axes = pyplot.subplots(rows, columns, squeeze=False,
+                                figsize=(columns * width / 100 * scale / 1.0 + 0.4,
+                                         rows * (height / 100 * scale + 0.45) + 0.9))
+    for axis in axes.ravel():
+        axis.set_axis_off()
+    for k, panel in enumerate(figure.panels):
+        axis = axes[k // columns, k % columns]
+        if panel.plot == "f_radatten":
+            _plot_radatten(axis, figure)
+        elif panel.difference is not None:
+            magnitude = panel.image.sum(axis=2)
+            shown = axis.imshow(magnitude, cmap="magma", vmin=0,
+                                vmax=max(float(magnitude.max()), 1e-6), interpolation="nearest")
+            fig.colorbar(shown, ax=axis, fraction=0.046, pad=0.04)
+        else:
+            axis.imshow(np.clip(panel.image, 0, 1), interpolation="nearest")
+        axis.set_title(panel.label, fontsize=8)
+    fig.suptitle(f"{figure.number}. {figure.title}\n{figure.formula}", fontsize=10)
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
+    pyplot.close(fig)
+    return buffer.getvalue()
+
+
+def _plot_radatten(axis, figure: Figure) -> None:
+    """f_radatten(d) = 1/(a0 + a1 d + a2 d²) for the first light of each render panel."""
+    from ..oracle.terms import f_radatten
+    axis.set_axis_on()
+    d = np.linspace(0.0, 10.0, 401)
+    for panel in figure.panels:
+        if panel.scene is not None and panel.scene.lights:
+            a = panel.scene.lights[0].attenuation
+            axis.plot(d, f_radatten(d, np.array(a)), label=f"a = {list(a)}")
+    axis.set_xlabel("d", fontsize=8)
+    axis.set_ylabel("f_radatten(d)", fontsize=8)
+    axis.tick_params(labelsize=7)
+    axis.legend(fontsize=6)
+
+
+def _parameters(panel: Panel) -> str:
+    if panel.difference is not None:
+        return f"|panel {panel.difference[0] + 1} − panel {panel.difference[1] + 1}|"
+    if panel.plot:
+        return f"a plot of {panel.plot}(d)"
+    settings = ", ".join(f"{k} = {v}" for k, v in panel.settings.items())
+    return (f"{settings}; " if settings else "") + \
+        f"stages {'+'.join(panel.features.stages) or 'none'}, {panel.features.shading} shading"
+
+
+def index_markdown(figures: list[Figure]) -> str:
+    lines = ["# The lecture's figures", "",
+             "Rendered by `lighting-demo figures` from the scene files in `lighting_demo/figures/`.",
+             ""]
+    for f in figures:
+        lines += [f"## {f.number}. {f.title}", "", f"![{f.title}]({f.file_name})", "",
+                  f.caption, "", f"Formula: `{f.formula}`", "",
+                  f"Scene file: `{f.source.name}`", "", "| panel | parameters |", "|---|---|"]
+        lines += [f"| {p.label} | {_parameters(p)} |" for p in f.panels]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def index_html(figures: list[Figure]) -> str:
+    parts = []
+    for f in figures:
+        rows = "".join(f"<tr><td>{html.escape(p.label)}</td><td>{html.escape(_parameters(p))}</td></tr>"
+                       for p in f.panels)
+        parts.append(f"""<section id="figure{f.number}"><h2>{f.number}. {html.escape(f.title)}</h2>
+<img src="{html.escape(f.file_name)}" alt="{html.escape(f.title)}">
+<p>{html.escape(f.caption)}</p><p class="formula">{html.escape(f.formula)}</p>
+<p>scene file: <code>{html.escape(f.source.name)}</code></p>
+<table><tr><th>panel</th><th>parameters</th></tr>{rows}</table></section>""")
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>The lecture's figures</title>
+<style>body {{ font-family: sans-serif; margin: 2em; }} img {{ max-width: 100%; }}
+.formula {{ font-family: serif; font-size: 1.3em; }} td, th {{ padding: 0 1em; text-align: left; }}</style>
+</head><body><h1>The lecture's figures</h1>
+{''.join(parts)}
+</body></html>
+"""
+
+
+def figures(folder, *, check: bool = False, only=None, say=print, progress: bool = True) -> list[Figure]:
+    """Render every shipped figure (or those numbered in `only`) into `folder`."""
+    from tqdm import tqdm
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise UserError(f"-o {folder}: exists and is not a folder")
+    paths = shipped()
+    all_figures = [load_figure(p, k) for k, p in enumerate(paths, start=1)
+                   if only is None or k in only]
+    outputs = {}
+    renderers: dict[tuple[int, int], Renderer] = {}
+    try:
+        bar = tqdm(all_figures, desc="figures", unit="figure", disable=not progress)
+        for figure in bar:
+            bar.set_postfix_str(figure.name)
+            w, h = figure.size
+            key = (w * SUPERSAMPLE, h * SUPERSAMPLE)
+            if key not in renderers:
+                renderers[key] = Renderer(*key)
+            if check:
+                failures = check_panels(figure, renderers[key])
+                if failures:
+                    raise UserError("the oracle does not confirm every panel:\n  "
+                                    + "\n  ".join(failures))
+            render_panels(figure, renderers[key])
+            outputs[figure.file_name] = figure_png(figure)
+    finally:
+        for renderer in renderers.values():
+            renderer.release()
+    outputs["index.md"] = index_markdown(all_figures).encode("utf-8")
+    outputs["index.html"] = index_html(all_figures).encode("utf-8")
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in outputs.items():
+        write_atomically(folder / name, data)
+    say(f"wrote {len(all_figures)} figures and {folder / 'index.html'}, {folder / 'index.md'}")
+    return all_figures
