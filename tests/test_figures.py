@@ -1,0 +1,146 @@
+"""`lighting-demo figures` (issue 7): the twelve figures exist, show what their captions say,
+are byte-identical over two runs, are listed in the index, and pass the oracle's check."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from lighting_demo.apps.figures import figures, shipped
+
+
+@pytest.fixture(scope="module")
+def checked(tmp_path_factory):
+    """One run with --check (the oracle confirms every panel first), kept for the tests."""
+    folder = tmp_path_factory.mktemp("checked")
+    return folder, {f.number: f for f in figures(folder, check=True, progress=False)}
+
+
+@pytest.fixture(scope="module")
+def panels(checked):
+    """{figure number: [panel images]} (float, averaged from the supersampled render)."""
+    return {n: [p.image for p in f.panels] for n, f in checked[1].items()}
+
+
+def test_twelve_figures_not_blank_and_byte_identical_over_two_runs(checked, tmp_path):
+    folder, made = checked
+    assert len(shipped()) == 12 == len(made)
+    figures(tmp_path, progress=False)
+    for figure in made.values():
+        first = (folder / figure.file_name).read_bytes()
+        assert first == (tmp_path / figure.file_name).read_bytes(), figure.name
+        pixels = np.asarray(Image.open(folder / figure.file_name).convert("L"), dtype=float)
+        assert pixels.std() > 10, f"{figure.name} looks blank"
+    assert (folder / "index.md").read_bytes() == (tmp_path / "index.md").read_bytes()
+
+
+def test_the_index_lists_every_figure_with_caption_formula_and_parameters(checked):
+    folder, made = checked
+    markdown = (folder / "index.md").read_text(encoding="utf-8")
+    page = (folder / "index.html").read_text(encoding="utf-8")
+    for figure in made.values():
+        assert f"## {figure.number}. {figure.title}" in markdown
+        assert figure.caption in markdown and f"`{figure.formula}`" in markdown
+        assert f"![{figure.title}]({figure.file_name})" in markdown
+        assert f'src="{figure.file_name}"' in page
+        for panel in figure.panels:
+            assert f"| {panel.label} |" in markdown
+        render = next(p for p in figure.panels if p.scene is not None)
+        assert f"{render.features.shading} shading" in markdown
+
+
+def lit(image, threshold=0.05):
+    return image.max(axis=2) > threshold
+
+
+def test_1_a_distant_light_lights_a_flat_floor_evenly(panels):
+    point, distant = panels[1]
+    floor = distant.max(axis=2) > 0.2
+    inner = floor & np.roll(floor, 3, 0) & np.roll(floor, -3, 0) & np.roll(floor, 3, 1) & np.roll(floor, -3, 1)
+    assert np.ptp(distant[inner]) < 1e-5               # the same L everywhere
+    assert np.ptp(point[inner][:, 0]) > 0.3            # L changes across the floor
+
+
+def test_2_radial_attenuation_dims_and_is_plotted(checked, panels):
+    none, linear, quadratic, plot = panels[2]
+    assert none.mean() > linear.mean() and none.mean() > quadratic.mean()
+    assert checked[1][2].panels[3].plot == "f_radatten"
+
+
+def test_3_the_cone_grows_with_its_cutoff_and_darkens_toward_its_rim_with_a_l(panels):
+    images = panels[3]
+    areas = [lit(image).sum() for image in images[:3]]
+    assert areas[0] < areas[1] < areas[2]
+    centre = images[3].shape[0] // 2
+    rims = [image[centre, centre + 20, 0] / image[centre, centre, 0] for image in images[3:]]
+    assert rims[0] > rims[1] > rims[2]
+
+
+def test_4_ambient_alone_is_flat_and_rises_with_ka(panels):
+    means = []
+    for image in panels[4]:
+        disc = lit(image, 0.01)
+        core = disc & np.roll(disc, 3, 0) & np.roll(disc, -3, 0) & np.roll(disc, 3, 1) & np.roll(disc, -3, 1)
+        assert np.ptp(image[core], axis=0).max() < 1e-6   # no shape at all
+        means.append(image[core].mean())
+    assert means == sorted(means) and len(set(means)) == 4
+
+
+def test_5_the_brightest_pixel_rises_with_kd(panels):
+    peaks = [image.max() for image in panels[5]]
+    assert peaks[0] == 0 and all(a < b for a, b in zip(peaks, peaks[1:]))
+
+
+def test_6_the_grid_brightens_along_both_ka_and_kd(panels):
+    means = np.array([image.mean() for image in panels[6]]).reshape(3, 3)   # rows k_a, columns k_d
+    assert (np.diff(means, axis=0) > 0).all() and (np.diff(means, axis=1) > 0).all()
+
+
+def test_7_ks_brightens_the_highlight_and_ns_shrinks_it(panels):
+    images = np.array(panels[7]).reshape(3, 3, *panels[7][0].shape)       # rows n_s, columns k_s
+    peaks = images.max(axis=(2, 3, 4))
+    assert (np.diff(peaks, axis=1) > 0).all()
+    spots = [(images[row, 2].max(axis=2) > 0.8 * peaks[row, 2]).sum() for row in range(3)]
+    assert spots[0] > spots[1] > spots[2]
+
+
+def test_8_blinns_highlight_is_wider_with_the_same_ns(panels):
+    phong, blinn, blinn_4, difference = panels[8]
+    width = lambda image: (image.max(axis=2) > 0.9 * image.max()).sum()
+    assert width(blinn) > width(phong)
+    assert abs(width(blinn_4) - width(phong)) < abs(width(blinn) - width(phong))
+    assert difference.max() > 0.05
+
+
+def test_9_the_fixed_viewer_moves_the_highlight(panels):
+    local, fixed, difference = panels[9]
+    assert difference.max() > 0.05
+    where = lambda image: np.unravel_index(np.argmax(image.sum(axis=2)), image.shape[:2])
+    assert where(local) != where(fixed)
+
+
+def test_10_each_coloured_light_lights_in_its_colour_and_they_add(panels):
+    red, green, blue, every = panels[10]
+    for image, channel in ((red, 0), (green, 1), (blue, 2)):
+        totals = image.sum(axis=(0, 1))
+        assert np.argmax(totals) == channel
+    # the sum over the lights: the three panels add up to the fourth, except that each of
+    # them has the ambient term k_a I_a = 0.05 (on the sphere, in proportion to its coverage)
+    extra = red + green + blue - every
+    sphere = every.min(axis=2) > 0.05
+    assert np.allclose(extra[sphere], 0.1, atol=1e-5)
+
+
+def test_11_phong_keeps_the_highlight_that_gouraud_loses(panels):
+    flat, gouraud, phong = panels[11]
+    assert phong.max() > gouraud.max()
+
+
+def test_12_more_kt_shows_more_of_the_wall_and_eta_bends_the_ray(panels):
+    images = panels[12]
+    wall = images[0][5, 5]                                   # a corner shows only the wall
+    centre = images[0].shape[0] // 2
+    distances = [np.abs(image[centre, centre] - wall).sum() for image in images[:4]]
+    assert all(a > b for a, b in zip(distances, distances[1:]))
+    refracted = images[4:8]
+    assert all(np.abs(a - b).max() > 0.1 for a, b in zip(refracted, refracted[1:]))
