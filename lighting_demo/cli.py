@@ -73,6 +73,11 @@ def _figures(args) -> None:
     figures(args.output, check=args.check)
 
 
+def _bench(args) -> None:
+    from .apps.bench import bench
+    bench(args.output, quick=args.quick)
+
+
 def _info(args) -> None:
     from .apps.info import info
     info()
@@ -139,6 +144,13 @@ def build_parser() -> argparse.ArgumentParser:
     figures.add_argument("--check", action="store_true",
                          help="first check every panel against the oracle (slower)")
     figures.set_defaults(run=_figures)
+
+    bench = commands.add_parser("bench", help=(
+        "what accuracy costs in time: frame times and errors of each trade-off, a table and plots"))
+    bench.add_argument("-o", "--output", default="bench", metavar="DIR",
+                       help="the folder to write (default: bench)")
+    bench.add_argument("--quick", action="store_true", help="a small grid, in under a minute")
+    bench.set_defaults(run=_bench)
     return parser
 
 

@@ -1,0 +1,242 @@
+"""`lighting-demo bench`: what accuracy costs in time, on the same scenes, side by side.
+
+Every configuration is timed on the GPU (the median of FRAMES frames after a warm-up, each
+bracketed by ctx.finish(): timer queries mean nothing on llvmpipe) and compared with the
+oracle twice: against its own oracle render (the error `check` reports: max, mean and the
+99th percentile over the compared pixels) and against a reference, the oracle's Phong render
+of the finest sphere with the local viewer and Phong's specular, which is what each
+trade-off (Gouraud for Phong, N·H for V·R, a fixed V, fewer triangles) gives up.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import os
+import platform
+import statistics
+import tempfile
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from .. import oracle
+from ..errors import UserError
+from ..features import Features
+from ..gl.renderer import Renderer
+from ..images import write_atomically
+from ..models import bundled_path
+from ..scene import Camera, Light, Material, Scene, SceneObject
+from .check import compare_render
+
+FRAMES = 20
+COLUMNS = ("group", "configuration", "shading", "triangles", "lights", "width", "height",
+           "specular", "ns", "viewer", "frame_ms", "error_max", "error_mean", "error_p99",
+           "vs_reference_max", "vs_reference_mean")
+
+
+@dataclass
+class Configuration:
+    group: str
+    label: str
+    scene: Scene
+    features: Features
+    size: tuple[int, int]
+    triangles: int
+
+
+def fine_sphere(folder: Path) -> Path:
+    """An 81,920-triangle icosphere (trimesh), made once into `folder`."""
+    import trimesh
+    path = folder / "sphere_81920.ply"
+    if not path.exists():
+        trimesh.creation.icosphere(subdivisions=6).export(path)
+    return path
+
+
+def bench_scene(mesh: Path, lights: int = 4, ns: float = 32.0) -> Scene:
+    """A red plastic sphere seen from 3 units with `lights` point lights round it."""
+    angles = np.linspace(0.0, 2 * np.pi, lights, endpoint=False) + 0.4
+    return Scene(
+        ambient=(0.1, 0.1, 0.1),
+        camera=Camera(eye=(0.0, 0.0, 3.0)),
+        lights=tuple(Light("point", position=(3.0 * np.cos(a), 2.0 * np.sin(2 * a), 3.0 + np.sin(a)),
+                           intensity=(0.8 / lights ** 0.5,) * 3, attenuation=(1.0, 0.05, 0.01))
+                     for a in angles),
+        materials={"m": Material("m", kd=(0.8, 0.2, 0.2), ks=(0.5, 0.5, 0.5), ns=ns)},
+        objects=(SceneObject(mesh.stem, mesh, "m"),),
+    )
+
+
+def configurations(folder: Path, quick: bool) -> list[Configuration]:
+    from ..models import load_mesh
+    meshes = [bundled_path("sphere_lowpoly"), bundled_path("sphere")] + \
+        ([] if quick else [fine_sphere(folder)])
+    count = {m: len(load_mesh(m).faces) for m in meshes}
+    size = (96, 96) if quick else (512, 512)
+    standard = bundled_path("sphere")
+    out = []
+
+    def add(group, label, scene, size, shading="phong", specular="phong", viewer="local"):
+        mesh = scene.objects[0].mesh_path
+        out.append(Configuration(group, label, scene,
+                                 Features.from_scene(scene, None, shading, specular, viewer),
+                                 size, count[mesh]))
+
+    for mesh in meshes:
+        for shading in ("flat", "gouraud", "phong"):
+            add("shading × mesh", f"{shading}, {count[mesh]} triangles", bench_scene(mesh), size,
+                shading)
+    add("specular", "Phong (V·R)^32", bench_scene(standard), size)
+    add("specular", "Blinn (N·H)^32", bench_scene(standard), size, specular="blinn")
+    add("specular", "Blinn (N·H)^128 (≈ Phong's width)", bench_scene(standard, ns=128.0), size,
+        specular="blinn")
+    add("viewer", "local V", bench_scene(standard), size)
+    add("viewer", "fixed V = (0, 0, 1)", bench_scene(standard), size, viewer="infinite")
+    for n in (1, 2, 4) if quick else (1, 2, 4, 8, 16):
+        add("lights", f"{n} point lights", bench_scene(standard, lights=n), size)
+    for side in (64, 96) if quick else (256, 512, 1024):
+        add("resolution", f"{side}²", bench_scene(standard), (side, side))
+    return out
+
+
+def frame_time(renderer: Renderer, scene: Scene, features: Features, frames: int) -> float:
+    def one() -> float:
+        renderer.ctx.finish()
+        start = time.perf_counter()
+        renderer.render_features(scene, features)   # ends with the float readback
+        renderer.ctx.finish()
+        return time.perf_counter() - start
+    for _ in range(3):
+        one()
+    return statistics.median(one() for _ in range(frames))
+
+
+def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dict], dict]:
+    """Every configuration's row, and the header (machine, GL renderer, backend)."""
+    from tqdm import tqdm
+    rows = []
+    renderers: dict[tuple[int, int], Renderer] = {}
+    references: dict[tuple, np.ndarray] = {}
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        reference_mesh = bundled_path("sphere") if quick else fine_sphere(folder)
+        all_configurations = configurations(folder, quick)
+        try:
+            for c in tqdm(all_configurations, desc="bench", unit="configuration",
+                          disable=not progress):
+                if c.size not in renderers:
+                    renderers[c.size] = Renderer(*c.size)
+                renderer = renderers[c.size]
+                seconds = frame_time(renderer, c.scene, c.features, FRAMES)
+                comparison = compare_render(renderer, c.scene, c.features, c.label)
+                errors = comparison.error[comparison.compared & comparison.expected.covered]
+                key = (c.size, len(c.scene.lights), c.scene.materials["m"].ns)
+                if key not in references:
+                    exact = replace(c.scene, objects=(replace(c.scene.objects[0],
+                                                              mesh_path=reference_mesh),))
+                    references[key] = oracle.render(
+                        exact, Features.from_scene(exact, None, "phong", "phong", "local"),
+                        *c.size).image
+                versus = np.abs(comparison.gpu - references[key])[comparison.expected.covered]
+                rows.append({
+                    "group": c.group, "configuration": c.label, "shading": c.features.shading,
+                    "triangles": c.triangles, "lights": len(c.scene.lights),
+                    "width": c.size[0], "height": c.size[1],
+                    "specular": c.features.specular, "ns": c.scene.materials["m"].ns,
+                    "viewer": c.features.viewer, "frame_ms": seconds * 1e3,
+                    "error_max": comparison.max_error, "error_mean": comparison.mean_error,
+                    "error_p99": float(np.percentile(errors, 99)) if errors.size else 0.0,
+                    "vs_reference_max": float(versus.max()) if versus.size else 0.0,
+                    "vs_reference_mean": float(versus.mean()) if versus.size else 0.0})
+            # the oracle's own time, float64 on the CPU, for the Phong 20k configuration
+            standard = next(c for c in all_configurations if c.group == "specular")
+            start = time.perf_counter()
+            oracle.render(standard.scene, standard.features, *standard.size)
+            oracle_seconds = time.perf_counter() - start
+            gl = next(iter(renderers.values())).gl
+            header = {"machine": f"{platform.platform()}, {os.cpu_count()} CPUs",
+                      "renderer": gl.renderer, "backend": gl.backend,
+                      "oracle_ms": oracle_seconds * 1e3,
+                      "oracle_configuration": f"{standard.label}, {standard.size[0]}²"}
+        finally:
+            for renderer in renderers.values():
+                renderer.release()
+    return rows, header
+
+
+def table_markdown(rows: list[dict], header: dict) -> str:
+    lines = [f"Machine: {header['machine']}; GL renderer: {header['renderer']}; backend: "
+             f"{header['backend']}.", "",
+             "| group | configuration | size | frame (ms) | error max | error mean | error p99 | vs reference max | vs reference mean |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['group']} | {r['configuration']} | {r['width']}×{r['height']} | {r['frame_ms']:.2f} | "
+                     f"{r['error_max']:.1e} | {r['error_mean']:.1e} | {r['error_p99']:.1e} | "
+                     f"{r['vs_reference_max']:.1e} | {r['vs_reference_mean']:.1e} |")
+    lines += ["", f"The oracle itself (float64 NumPy on the CPU), {header['oracle_configuration']}: "
+                  f"{header['oracle_ms']:.0f} ms.", ""]
+    return "\n".join(lines)
+
+
+def table_csv(rows: list[dict]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    return buffer.getvalue()
+
+
+def plots(rows: list[dict]) -> dict[str, bytes]:
+    from .step import _pyplot
+    pyplot = _pyplot()
+    out = {}
+    figure, axes = pyplot.subplots(figsize=(8, 6))
+    for r in rows:
+        axes.scatter(r["frame_ms"], r["vs_reference_mean"], s=18)
+        axes.annotate(r["configuration"], (r["frame_ms"], r["vs_reference_mean"]), fontsize=6,
+                      xytext=(3, 3), textcoords="offset points")
+    axes.set_xlabel("frame time (ms)")
+    axes.set_ylabel("mean |GPU − reference| (Phong, finest sphere)")
+    axes.set_yscale("symlog", linthresh=1e-6)
+    axes.set_title("What accuracy costs in time")
+    out["pareto.png"] = _png(figure, pyplot)
+
+    figure, axes = pyplot.subplots(1, 3, figsize=(12, 3.8))
+    for axis, group, x, label in ((axes[0], "resolution", lambda r: r["width"] * r["height"], "pixels"),
+                                  (axes[1], "shading × mesh", lambda r: r["triangles"], "triangles"),
+                                  (axes[2], "lights", lambda r: r["lights"], "point lights")):
+        chosen = [r for r in rows if r["group"] == group and (group != "shading × mesh"
+                                                              or r["shading"] == "phong")]
+        axis.plot([x(r) for r in chosen], [r["frame_ms"] for r in chosen], "o-")
+        axis.set_xlabel(label)
+        axis.set_ylabel("frame time (ms)")
+        axis.set_xscale("log")
+    figure.suptitle("Scaling (Phong)")
+    out["scaling.png"] = _png(figure, pyplot)
+    return out
+
+
+def _png(figure, pyplot) -> bytes:
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
+    pyplot.close(figure)
+    return buffer.getvalue()
+
+
+def bench(folder="bench", *, quick: bool = False, say=print, progress: bool = True) -> list[dict]:
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise UserError(f"-o {folder}: exists and is not a folder")
+    rows, header = run(quick, progress)
+    outputs = {"bench.md": table_markdown(rows, header).encode("utf-8"),
+               "bench.csv": table_csv(rows).encode("utf-8"), **plots(rows)}
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in outputs.items():
+        write_atomically(folder / name, data)
+    say(f"wrote {folder / 'bench.md'}, bench.csv, pareto.png and scaling.png "
+        f"({len(rows)} configurations on {header['renderer']})")
+    return rows

@@ -1,0 +1,45 @@
+"""`lighting-demo bench --quick` (issue 8): the table, the CSV and the plots, with the columns
+named in the issue; the errors are those `check` reports for the same configuration. No
+timing is asserted (speed is measured in benchmarks, not in tests)."""
+from __future__ import annotations
+
+import csv
+
+import pytest
+from PIL import Image
+
+from lighting_demo import Features, Renderer
+from lighting_demo.apps.bench import COLUMNS, bench, bench_scene
+from lighting_demo.apps.check import compare_render
+from lighting_demo.models import bundled_path
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("bench")
+    bench(folder, quick=True, progress=False)
+    return folder
+
+
+def test_the_report_has_the_table_the_csv_and_the_plots(report):
+    rows = list(csv.DictReader((report / "bench.csv").open(encoding="utf-8")))
+    assert tuple(rows[0]) == COLUMNS
+    assert {r["group"] for r in rows} == {"shading × mesh", "specular", "viewer", "lights",
+                                          "resolution"}
+    assert all(float(r["frame_ms"]) > 0 for r in rows)
+    table = (report / "bench.md").read_text(encoding="utf-8")
+    assert "GL renderer:" in table and "backend:" in table and "The oracle itself" in table
+    assert table.count("\n| ") == len(rows) + 1   # a row per configuration, and the header
+    for plot in ("pareto.png", "scaling.png"):
+        assert Image.open(report / plot).size[0] > 400
+
+
+def test_the_errors_are_what_check_reports(report):
+    rows = {r["configuration"]: r for r in csv.DictReader((report / "bench.csv").open(encoding="utf-8"))}
+    row = rows["phong, 20480 triangles"]
+    scene = bench_scene(bundled_path("sphere"))
+    features = Features.from_scene(scene, None, "phong", "phong", "local")
+    with Renderer(int(row["width"]), int(row["height"])) as renderer:
+        comparison = compare_render(renderer, scene, features)
+    assert float(row["error_max"]) == pytest.approx(comparison.max_error, rel=1e-5)
+    assert float(row["error_mean"]) == pytest.approx(comparison.mean_error, rel=1e-5)
