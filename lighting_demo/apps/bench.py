@@ -150,8 +150,9 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                     "error_p99": float(np.percentile(errors, 99)) if errors.size else 0.0,
                     "vs_reference_max": float(versus.max()) if versus.size else 0.0,
                     "vs_reference_mean": float(versus.mean()) if versus.size else 0.0})
-            # the oracle's own time, float64 on the CPU, for the Phong 20k configuration
             standard = next(c for c in all_configurations if c.group == "specular")
+            rows += baselines(renderers, standard, quick)
+            # the oracle's own time, float64 on the CPU, for the Phong 20k configuration
             start = time.perf_counter()
             oracle.render(standard.scene, standard.features, *standard.size)
             oracle_seconds = time.perf_counter() - start
@@ -166,17 +167,65 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
     return rows, header
 
 
+def baselines(renderers, standard: Configuration, quick: bool) -> list[dict]:
+    """The same mesh and readback through a pass-through shader, and pyrender's
+    OffscreenRenderer on the same mesh, lights and size (time only: it shades with PBR)."""
+    import subprocess
+    import sys
+    renderer = renderers[standard.size]
+    row = lambda label, ms: {
+        "group": "baseline", "configuration": label, "shading": "", "triangles":
+        standard.triangles, "lights": len(standard.scene.lights), "width": standard.size[0],
+        "height": standard.size[1], "specular": "", "ns": "", "viewer": "", "frame_ms": ms,
+        "error_max": "", "error_mean": "", "error_p99": "", "vs_reference_max": "",
+        "vs_reference_mean": ""}
+
+    def passthrough() -> float:
+        renderer.ctx.finish()
+        start = time.perf_counter()
+        renderer.render_passthrough(standard.scene)
+        renderer.ctx.finish()
+        return time.perf_counter() - start
+    for _ in range(3):
+        passthrough()
+    out = [row("pass-through shader", statistics.median(passthrough() for _ in range(FRAMES)) * 1e3)]
+    result = subprocess.run([sys.executable, "-m", "lighting_demo.apps.pyrender_speed",
+                             str(standard.scene.objects[0].mesh_path), str(standard.size[0]),
+                             str(standard.size[1]), str(len(standard.scene.lights)), str(FRAMES)],
+                            capture_output=True, text=True)
+    if result.returncode == 0:
+        out.append(row("pyrender OffscreenRenderer (PBR)", float(result.stdout.split()[-1])))
+    return out
+
+
+def targets(rows: list[dict]) -> list[str]:
+    """The issue's targets, read off the rows."""
+    ms = {r["configuration"]: r["frame_ms"] for r in rows}
+    phong = ms["Phong (V·R)^32"]
+    lines = [f"Phong, 4 point lights, 20k triangles / pass-through: "
+             f"{phong / ms['pass-through shader']:.2f} (target ≤ 1.5)"]
+    if "pyrender OffscreenRenderer (PBR)" in ms:
+        lines.append(f"pyrender / Phong: {ms['pyrender OffscreenRenderer (PBR)'] / phong:.1f}× "
+                     "(target ≥ 4)")
+    else:
+        lines.append("pyrender: not installed (pip install pyrender), not measured")
+    return lines
+
+
 def table_markdown(rows: list[dict], header: dict) -> str:
     lines = [f"Machine: {header['machine']}; GL renderer: {header['renderer']}; backend: "
              f"{header['backend']}.", "",
              "| group | configuration | size | frame (ms) | error max | error mean | error p99 | vs reference max | vs reference mean |",
              "|---|---|---|---|---|---|---|---|---|"]
+    number = lambda v: f"{v:.1e}" if isinstance(v, float) else "–"
     for r in rows:
-        lines.append(f"| {r['group']} | {r['configuration']} | {r['width']}×{r['height']} | {r['frame_ms']:.2f} | "
-                     f"{r['error_max']:.1e} | {r['error_mean']:.1e} | {r['error_p99']:.1e} | "
-                     f"{r['vs_reference_max']:.1e} | {r['vs_reference_mean']:.1e} |")
+        lines.append(f"| {r['group']} | {r['configuration']} | {r['width']}×{r['height']} | "
+                     f"{r['frame_ms']:.2f} | " + " | ".join(number(r[k]) for k in (
+                         "error_max", "error_mean", "error_p99", "vs_reference_max",
+                         "vs_reference_mean")) + " |")
     lines += ["", f"The oracle itself (float64 NumPy on the CPU), {header['oracle_configuration']}: "
                   f"{header['oracle_ms']:.0f} ms.", ""]
+    lines += [f"- {line}" for line in targets(rows)] + [""]
     return "\n".join(lines)
 
 
@@ -194,7 +243,7 @@ def plots(rows: list[dict]) -> dict[str, bytes]:
     pyplot = _pyplot()
     out = {}
     figure, axes = pyplot.subplots(figsize=(8, 6))
-    for r in rows:
+    for r in (r for r in rows if r["group"] != "baseline"):
         axes.scatter(r["frame_ms"], r["vs_reference_mean"], s=18)
         axes.annotate(r["configuration"], (r["frame_ms"], r["vs_reference_mean"]), fontsize=6,
                       xytext=(3, 3), textcoords="offset points")
