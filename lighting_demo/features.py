@@ -29,15 +29,23 @@ class Features:
     transparency: bool = False  # some object has k_t > 0: layers behind it show through
     refraction: bool = False    # and its front-most surface bends the view ray (needs transparency)
     environment: str | None = None  # what the bent ray sees: procedural | scene (with refraction)
+    uber: bool = False          # the benchmark's uber-shader: the switches and counts uniforms
 
     @classmethod
     def from_scene(cls, scene: Scene, stages=None, shading=None, specular=None,
                    viewer=None) -> "Features":
         return decide(scene, stages, shading, specular, viewer)[0]
 
-    def defines(self) -> dict[str, int]:
-        """Every name the shaders test, always present: 0/1 or a count (a 0 is never dropped)."""
-        return {name: rule(self) for name, rule in _DEFINES.items()}
+    def defines(self) -> dict[str, int | str]:
+        """Every name the shaders test, always present: 0/1 or a count (a 0 is never dropped).
+        In the uber-shader the runtime switches name uniforms instead (programs.preamble
+        declares them) and the light arrays take UBER_MAX_LIGHTS each."""
+        values = {name: rule(self) for name, rule in _DEFINES.items()}
+        if self.uber:
+            values |= {name: f"u_{name.lower()}" for name in RUNTIME_SWITCHES}
+            values |= {f"MAX_{kind}_LIGHTS": UBER_MAX_LIGHTS
+                       for kind in ("POINT", "DIRECTIONAL", "SPOT")}
+        return values
 
     @property
     def stages(self) -> tuple[str, ...]:
@@ -73,12 +81,20 @@ _DEFINES = {
     "NUM_POINT_LIGHTS": lambda f: f.num_point_lights,
     "NUM_DIRECTIONAL_LIGHTS": lambda f: f.num_directional_lights,
     "NUM_SPOT_LIGHTS": lambda f: f.num_spot_lights,
+    "MAX_POINT_LIGHTS": lambda f: f.num_point_lights,       # the uniform arrays' sizes
+    "MAX_DIRECTIONAL_LIGHTS": lambda f: f.num_directional_lights,
+    "MAX_SPOT_LIGHTS": lambda f: f.num_spot_lights,
     # set only in the transparent objects' pass (gl/renderer.py), never in the opaque one
     "STAGE_TRANSPARENCY": lambda f: int(f.transparency),
     "STAGE_REFRACTION": lambda f: int(f.refraction),
     "ENVIRONMENT_SCENE": lambda f: int(f.environment == "scene"),
 }
 DEFINE_NAMES = frozenset(_DEFINES)  # the program builder rejects any other name
+# what the uber-shader decides at run time (the rest, transparency included, stays compiled in)
+RUNTIME_SWITCHES = ("STAGE_AMBIENT", "STAGE_DIFFUSE", "STAGE_SPECULAR", "SPECULAR_BLINN",
+                    "VIEWER_INFINITE", "STAGE_RADIAL", "NUM_POINT_LIGHTS",
+                    "NUM_DIRECTIONAL_LIGHTS", "NUM_SPOT_LIGHTS")
+UBER_MAX_LIGHTS = 16
 
 
 def parse_stages(text: str) -> tuple[str, ...]:

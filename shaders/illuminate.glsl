@@ -1,5 +1,8 @@
 // The lecture's sum over the lights, shared by the flat, Gouraud and Phong programs:
 //   I = k_a I_a + Σ_l f_radatten f_angatten [k_d I_l (N·L) + k_s I_l S_l]
+// The stage switches (STAGE_*, SPECULAR_BLINN, VIEWER_INFINITE) and the light counts are
+// constants in a variant, so the compiler drops what is off and unrolls the loops; only the
+// benchmark's uber-shader makes them uniforms (Features.uber), to measure what that saves.
 #include "lighting.glsl"
 #include "illumination_pars.glsl"
 
@@ -7,14 +10,14 @@
 vec3 light_term(vec3 L, float f, vec3 Il, vec3 N, vec3 V) {
     float NoL = dot(N, L);
     vec3 I = vec3(0.0);
-#if STAGE_DIFFUSE
-    I += diffuse(u_kd, Il, NoL);
-#endif
-#if STAGE_SPECULAR && SPECULAR_BLINN
-    I += specular_blinn(u_ks, Il, NoL, dot(N, halfway_H(L, V)), u_ns);
-#elif STAGE_SPECULAR
-    I += specular_phong(u_ks, Il, NoL, dot(V, reflection_R(N, L)), u_ns);
-#endif
+    if (STAGE_DIFFUSE != 0) {
+        I += diffuse(u_kd, Il, NoL);
+    }
+    if (STAGE_SPECULAR != 0 && SPECULAR_BLINN != 0) {
+        I += specular_blinn(u_ks, Il, NoL, dot(N, halfway_H(L, V)), u_ns);
+    } else if (STAGE_SPECULAR != 0) {
+        I += specular_phong(u_ks, Il, NoL, dot(V, reflection_R(N, L)), u_ns);
+    }
     return f * I;
 }
 
@@ -24,43 +27,36 @@ float toward(vec3 position, vec3 attenuation, vec3 P, out vec3 L) {
     float d = length(to_light);
     // guard: a light at the surface point has no direction: L = 0 (it lights nothing there)
     L = d > 1e-15 ? to_light / d : vec3(0.0);
-#if STAGE_RADIAL
-    return f_radatten(d, attenuation);
-#else
-    return 1.0;
-#endif
+    return STAGE_RADIAL != 0 ? f_radatten(d, attenuation) : 1.0;
 }
 
 // V, the unit vector from eye-space point P toward the viewer
 vec3 viewer(vec3 P) {
-#if VIEWER_INFINITE
-    return vec3(0.0, 0.0, 1.0);   // the lecture's fixed viewer
-#else
-    return normalize(-P);         // local viewer: toward the eye at the origin
-#endif
+    // the lecture's fixed viewer, or the local one: toward the eye at the origin
+    return VIEWER_INFINITE != 0 ? vec3(0.0, 0.0, 1.0) : normalize(-P);
 }
 
 // The intensity at eye-space point P with unit normal N.
 vec3 illuminate(vec3 P, vec3 N) {
     vec3 I = vec3(0.0);
-#if STAGE_AMBIENT
-    I += ambient(u_ka, u_Ia);
-#endif
+    if (STAGE_AMBIENT != 0) {
+        I += ambient(u_ka, u_Ia);
+    }
     vec3 V = viewer(P);
     vec3 L;
-#if NUM_POINT_LIGHTS > 0
+#if MAX_POINT_LIGHTS > 0
     for (int i = 0; i < NUM_POINT_LIGHTS; ++i) {
         float f = toward(u_point_position[i], u_point_attenuation[i], P, L);
         I += light_term(L, f, u_point_intensity[i], N, V);
     }
 #endif
-#if NUM_DIRECTIONAL_LIGHTS > 0
+#if MAX_DIRECTIONAL_LIGHTS > 0
     for (int i = 0; i < NUM_DIRECTIONAL_LIGHTS; ++i) {
         L = -u_directional_direction[i];   // infinitely distant: f_radatten = 1
         I += light_term(L, 1.0, u_directional_intensity[i], N, V);
     }
 #endif
-#if NUM_SPOT_LIGHTS > 0
+#if MAX_SPOT_LIGHTS > 0
     for (int i = 0; i < NUM_SPOT_LIGHTS; ++i) {
         float f = toward(u_spot_position[i], u_spot_attenuation[i], P, L);
         // V_obj = −L runs from the light to the surface point

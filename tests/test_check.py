@@ -290,3 +290,19 @@ def test_an_image_shifted_by_one_pixel_fails(renderer_of, scene_from):
     expected = oracle.render(scene, features, SIZE, SIZE)
     shifted = compare(np.roll(gpu, 1, axis=1), depth, expected)
     assert np.count_nonzero(shifted.outside) > SIZE * SIZE // 4
+
+
+@pytest.mark.parametrize("stages", [("ambient", "diffuse"), None])
+def test_the_uber_shader_renders_what_the_variant_does(renderer_of, scene_from, stages):
+    """The benchmark's uber-shader (switches and light counts as uniforms) passes the same
+    check as the specialised variant."""
+    from dataclasses import replace
+    from lighting_demo.apps.check import compare_render
+    scene = scene_from(CLOSE_SPHERE + "".join(LIGHTS.values()))
+    renderer = renderer_of(SIZE, SIZE)
+    features = Features.from_scene(scene, stages)
+    uber = replace(features, uber=True)
+    comparison = compare_render(renderer, scene, uber)
+    assert comparison.passed, comparison.summary()
+    with renderer.ctx:
+        assert renderer.programs.get(uber)[0] is not renderer.programs.get(features)[0]

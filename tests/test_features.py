@@ -94,13 +94,27 @@ def test_stage_list_parsing():
 
 
 def test_defines_are_exactly_the_names_the_shaders_test():
-    used = set()
+    """Every name in an #if is a define, and every define is used: in an #if, or (the switches
+    the uber-shader makes uniforms) in a run-time test, a loop bound or an array size."""
+    in_if, anywhere = set(), set()
     for program in PROGRAMS.values():
         for name in filter(None, program):
             source, _ = expand(name)
             for line in re.findall(r"^\s*#(?:el)?if\b(.*)$", source, re.MULTILINE):
-                used |= set(re.findall(r"[A-Z_][A-Z0-9_]+", line))
-    assert used == DEFINE_NAMES
+                in_if |= set(re.findall(r"[A-Z_][A-Z0-9_]+", line))
+            anywhere |= set(re.findall(r"\b[A-Z][A-Z0-9_]+\b", source))
+    assert in_if <= DEFINE_NAMES
+    assert DEFINE_NAMES <= anywhere | in_if
+
+
+def test_the_uber_shader_makes_the_switches_uniforms():
+    from lighting_demo.features import RUNTIME_SWITCHES, UBER_MAX_LIGHTS
+    features = replace(Features.from_scene(default_scene()), uber=True)
+    defines = features.defines()
+    assert all(defines[name] == f"u_{name.lower()}" for name in RUNTIME_SWITCHES)
+    assert defines["MAX_POINT_LIGHTS"] == UBER_MAX_LIGHTS
+    text = preamble(defines)
+    assert "uniform int u_stage_diffuse;\n#define STAGE_DIFFUSE u_stage_diffuse" in text
 
 
 def test_an_unknown_define_is_an_error():

@@ -60,11 +60,18 @@ def expand(name: str) -> tuple[str, list[str]]:
     return splice(name), names
 
 
-def preamble(defines: dict[str, int]) -> str:
+def preamble(defines: dict[str, int | str]) -> str:
+    """`#version`, then one `#define` per name; a name whose value is a uniform's name (the
+    uber-shader) gets that uniform declared first."""
     unknown = sorted(set(defines) - DEFINE_NAMES)
     if unknown:  # a misspelt name would silently select the wrong code
         raise ValueError(f"unknown shader defines: {', '.join(unknown)}")
-    return "\n".join([VERSION] + [f"#define {name} {value}" for name, value in defines.items()])
+    lines = [VERSION]
+    for name, value in defines.items():
+        if isinstance(value, str):
+            lines.append(f"uniform int {value};")
+        lines.append(f"#define {name} {value}")
+    return "\n".join(lines)
 
 
 def program_source(program: str, defines: dict[str, int]) -> dict[str, tuple[str, list[str]]]:

@@ -12,7 +12,7 @@ import moderngl
 import numpy as np
 
 from ..errors import UserError
-from ..features import Features
+from ..features import _DEFINES as _DEFINE_VALUES, UBER_MAX_LIGHTS, Features
 from ..models import load_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE, Scene
 from .context import GLContext, create_context
@@ -158,7 +158,12 @@ class Renderer:
         if evicted is not None:
             self._forget_vertex_arrays(evicted)
         _set(program, "u_Ia", scene.ambient)
-        _set_lights(program, features.light_groups(scene), view)
+        _set_lights(program, features.light_groups(scene), view,
+                    UBER_MAX_LIGHTS if features.uber else None)
+        if features.uber:   # the switches a variant compiles in, as uniforms
+            for name, value in features.defines().items():
+                if isinstance(value, str) and value in program:
+                    program[value].value = int(_DEFINE_VALUES[name](features))
         return program
 
     def render_passthrough(self, scene: Scene) -> np.ndarray:
@@ -309,8 +314,9 @@ def _set_transparent_material(program: moderngl.Program, material) -> None:
     _set(program, "u_eta", material.eta)
 
 
-def _set_lights(program: moderngl.Program, groups, view: np.ndarray) -> None:
-    """Each group's uniform arrays, positions and directions turned into eye space."""
+def _set_lights(program: moderngl.Program, groups, view: np.ndarray, size=None) -> None:
+    """Each group's uniform arrays, positions and directions turned into eye space (padded
+    with zeros to `size` for the uber-shader's fixed arrays)."""
     rotation = view[:3, :3]
 
     def eye_point(p):
@@ -330,7 +336,13 @@ def _set_lights(program: moderngl.Program, groups, view: np.ndarray) -> None:
     }
     for kind, lights in groups.items():
         if lights:
+            if size is not None and len(lights) > size:
+                raise UserError(f"the uber-shader holds at most {size} {kind} lights")
             for column, value in columns.items():
                 name = f"u_{kind}_{column}"
                 if name in program:  # a point light has no direction, etc.
-                    _set(program, name, [value(light) for light in lights])
+                    values = np.array([value(light) for light in lights], dtype=np.float64)
+                    if size is not None:
+                        values = np.concatenate([values, np.zeros((size - len(lights),)
+                                                                  + values.shape[1:])])
+                    _set(program, name, values)
