@@ -25,13 +25,14 @@ def test_the_report_has_the_table_the_csv_and_the_plots(report):
     rows = list(csv.DictReader((report / "bench.csv").open(encoding="utf-8")))
     assert tuple(rows[0]) == COLUMNS
     assert {r["group"] for r in rows} == {"shading × mesh", "specular", "viewer", "lights",
-                                          "resolution", "baseline"}
+                                          "resolution", "baseline", "uber-shader"}
     baselines = {r["configuration"] for r in rows if r["group"] == "baseline"}
     assert baselines == {"pass-through shader", "pyrender OffscreenRenderer (PBR)"}
     assert all(float(r["frame_ms"]) > 0 for r in rows)
     table = (report / "bench.md").read_text(encoding="utf-8")
     assert "GL renderer:" in table and "backend:" in table and "The oracle itself" in table
     assert "pyrender / Phong:" in table and "/ pass-through:" in table
+    assert "uber-shader / specialised variant, ambient + diffuse:" in table
     assert table.count("\n| ") == len(rows) + 1   # a row per configuration, and the header
     for plot in ("pareto.png", "scaling.png"):
         assert Image.open(report / plot).size[0] > 400

@@ -78,11 +78,12 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
     standard = bundled_path("sphere")
     out = []
 
-    def add(group, label, scene, size, shading="phong", specular="phong", viewer="local"):
+    def add(group, label, scene, size, shading="phong", specular="phong", viewer="local",
+            stages=None, uber=False):
         mesh = scene.objects[0].mesh_path
-        out.append(Configuration(group, label, scene,
-                                 Features.from_scene(scene, None, shading, specular, viewer),
-                                 size, count[mesh]))
+        features = Features.from_scene(scene, stages, shading, specular, viewer)
+        out.append(Configuration(group, label, scene, replace(features, uber=uber), size,
+                                 count[mesh]))
 
     for mesh in meshes:
         for shading in ("flat", "gouraud", "phong"):
@@ -98,6 +99,14 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
         add("lights", f"{n} point lights", bench_scene(standard, lights=n), size)
     for side in (64, 96) if quick else (256, 512, 1024):
         add("resolution", f"{side}²", bench_scene(standard), (side, side))
+    # what "simulate only what the scene calls for" saves: the same stages, decided at run
+    # time by uniforms in one uber-shader with arrays for UBER_MAX_LIGHTS lights of each type
+    for stages in (("ambient", "diffuse"), ("ambient", "diffuse", "specular"),
+                   ("ambient", "diffuse", "specular", "radial")):
+        name = "+".join(stages)
+        add("uber-shader", f"specialised: {name}", bench_scene(standard), size, stages=stages)
+        add("uber-shader", f"uber-shader: {name}", bench_scene(standard), size, stages=stages,
+            uber=True)
     return out
 
 
@@ -204,6 +213,9 @@ def targets(rows: list[dict]) -> list[str]:
     phong = ms["Phong (V·R)^32"]
     lines = [f"Phong, 4 point lights, 20k triangles / pass-through: "
              f"{phong / ms['pass-through shader']:.2f} (target ≤ 1.5)"]
+    lines.append(f"uber-shader / specialised variant, ambient + diffuse: "
+                 f"{ms['uber-shader: ambient+diffuse'] / ms['specialised: ambient+diffuse']:.1f}× "
+                 "(target ≥ 3)")
     if "pyrender OffscreenRenderer (PBR)" in ms:
         lines.append(f"pyrender / Phong: {ms['pyrender OffscreenRenderer (PBR)'] / phong:.1f}× "
                      "(target ≥ 4)")
