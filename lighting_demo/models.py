@@ -35,19 +35,32 @@ def bundled_models() -> dict[str, Path]:
     return {name: bundled_path(name) for name in BUNDLED}
 
 
-def load_mesh(path: Path) -> MeshData:
-    """Load a mesh, once per (file, modification time): the file's vertex normals where it has
-    them, otherwise (and for a zero normal) trimesh's smooth (area-weighted) vertex normals."""
+def load_mesh(path: Path, smooth: bool = True, fit: bool = False) -> MeshData:
+    """Load a mesh, once per (file, modification time, options): every part of the file with
+    its own transform, triangulated. Normals: the file's where it has them; otherwise (and for
+    a zero normal) trimesh's smooth, angle-weighted ones, after merging the duplicate
+    vertices that would split the smoothing. `smooth=False`: faceted, each face its own
+    vertices with its face normal. `fit=True`: centred, its largest side scaled to 2."""
     path = Path(path).resolve()
     try:
         mtime = path.stat().st_mtime_ns
     except OSError as exc:
         raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
-    return _load(path, mtime)
+    return _load(path, mtime, smooth, fit)
+
+
+def object_mesh(obj) -> MeshData:
+    """The mesh of a scene object, with its options."""
+    return load_mesh(obj.mesh_path, smooth=obj.smooth, fit=obj.fit)
+
+
+def mesh_key(obj) -> tuple:
+    """What decides an object's mesh data: its file and options."""
+    return (obj.mesh_path, obj.smooth, obj.fit)
 
 
 @functools.lru_cache(maxsize=64)
-def _load(path: Path, mtime: int) -> MeshData:
+def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> MeshData:
     try:
         scene = trimesh.load_scene(path, process=False)
     except Exception as exc:
@@ -60,10 +73,25 @@ def _load(path: Path, mtime: int) -> MeshData:
         transform, name = scene.graph[node]
         geometry = scene.geometry[name]
         if isinstance(geometry, trimesh.Trimesh) and len(geometry.faces):
-            parts.append(geometry.copy(include_cache=True).apply_transform(transform))
+            part = geometry.copy(include_cache=True)
+            if "vertex_normals" not in part._cache:
+                # no normals in the file: weld what would split the smoothing (an STL has
+                # every triangle on its own vertices); the normals are then computed
+                part.merge_vertices()
+            parts.append(part.apply_transform(transform))
     if not parts:
         raise SceneError(str(path), "mesh", "the file has no triangles")
     mesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)
+    if not smooth:
+        mesh = trimesh.Trimesh(mesh.vertices[mesh.faces].reshape(-1, 3),
+                               np.arange(3 * len(mesh.faces)).reshape(-1, 3),
+                               vertex_normals=np.repeat(mesh.face_normals, 3, axis=0),
+                               process=False)
+    if fit:
+        low, high = mesh.bounds
+        mesh = mesh.copy(include_cache=True)
+        mesh.apply_translation(-(low + high) / 2)
+        mesh.apply_scale(2.0 / max(float(np.max(high - low)), 1e-300))
 
     normals = np.array(mesh.vertex_normals, dtype=np.float64)   # a copy: trimesh's is read-only
     length = np.linalg.norm(normals, axis=1, keepdims=True)

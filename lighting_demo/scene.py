@@ -83,6 +83,8 @@ class SceneObject:
     translate: Vec3 = (0.0, 0.0, 0.0)
     rotate: Vec3 = (0.0, 0.0, 0.0)   # degrees about x, then y, then z: M = T · Rz · Ry · Rx · S
     scale: Vec3 = (1.0, 1.0, 1.0)
+    smooth: bool = True        # false: faceted, each face its own normal
+    fit: bool = False          # true: centred, its largest side scaled to 2 (as the bundled ones)
 
 
 @dataclass(frozen=True)
@@ -203,6 +205,12 @@ def _integer(allowed: _Range) -> Reader:
             raise _Invalid(field, f"must be an integer {allowed}, got {_show(value)}")
         return value
     return read
+
+
+def _boolean(value, field) -> bool:
+    if not isinstance(value, bool):
+        raise _Invalid(field, f"must be true or false, got {_show(value)}")
+    return value
 
 
 def _triple(shape: str = "[x, y, z]", allowed: _Range = ANY, *, scalar: bool = False,
@@ -368,6 +376,8 @@ _OBJECT = {
     "translate": _triple(),
     "rotate": _triple("[rx, ry, rz]"),
     "scale": _triple("[sx, sy, sz]", POSITIVE, scalar=True),
+    "smooth": _boolean,
+    "fit": _boolean,
 }
 
 

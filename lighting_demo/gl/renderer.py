@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..features import _DEFINES as _DEFINE_VALUES, UBER_MAX_LIGHTS, Features
-from ..models import load_mesh
+from ..models import mesh_key, object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE, Scene
 from .context import GLContext, create_context
 from .programs import ProgramCache, build
@@ -43,8 +43,8 @@ class Renderer:
         self.width, self.height, self.msaa = width, height, msaa
         self.cull = True   # skip the back faces of closed meshes seen from outside (exact)
         self.programs = ProgramCache(ctx)
-        self._meshes: dict[Path, tuple[moderngl.Buffer, moderngl.Buffer]] = {}
-        self._vertex_arrays: dict[tuple[object, Path], moderngl.VertexArray] = {}
+        self._meshes: dict[tuple, tuple[moderngl.Buffer, moderngl.Buffer]] = {}
+        self._vertex_arrays: dict[tuple[object, tuple], moderngl.VertexArray] = {}
         self._passthrough: moderngl.Program | None = None
         self._peeling: DepthPeeling | None = None   # made by the first transparent render
         self._cube_target: moderngl.Framebuffer | None = None   # and by the first cube map
@@ -197,10 +197,9 @@ class Renderer:
             _set_matrix(program, "u_modelview", modelview)
             _set_matrix(program, "u_normal_matrix", normal_matrix(modelview))
             per_object(program, scene.materials[obj.material])
-            if cull and self.cull and back_faces_hidden(load_mesh(obj.mesh_path), model, camera,
-                                                        aspect):
+            if cull and self.cull and back_faces_hidden(object_mesh(obj), model, camera, aspect):
                 self.ctx.enable(moderngl.CULL_FACE)   # half the fragments, the same image
-            self._vertex_array(program, key, obj.mesh_path).render(moderngl.TRIANGLES)
+            self._vertex_array(program, key, obj).render(moderngl.TRIANGLES)
             self.ctx.disable(moderngl.CULL_FACE)
 
     def _read(self) -> np.ndarray:
@@ -221,23 +220,25 @@ class Renderer:
         depth = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width)
         return np.ascontiguousarray(depth[::-1])
 
-    def _vertex_array(self, program, key, path: Path) -> moderngl.VertexArray:
-        if (key, path) not in self._vertex_arrays:
-            vertices, indices = self._mesh_buffers(path)
+    def _vertex_array(self, program, key, obj) -> moderngl.VertexArray:
+        mesh = mesh_key(obj)
+        if (key, mesh) not in self._vertex_arrays:
+            vertices, indices = self._mesh_buffers(obj)
             # attributes a program does not read are optimised out: skip them as padding
             layout = " ".join("3f" if name in program else "3x4" for name in _ATTRIBUTES)
             used = [name for name in _ATTRIBUTES if name in program]
-            self._vertex_arrays[key, path] = self.ctx.vertex_array(
+            self._vertex_arrays[key, mesh] = self.ctx.vertex_array(
                 program, [(vertices, layout, *used)], indices)
-        return self._vertex_arrays[key, path]
+        return self._vertex_arrays[key, mesh]
 
-    def _mesh_buffers(self, path: Path):
-        if path not in self._meshes:
-            mesh = load_mesh(path)
+    def _mesh_buffers(self, obj):
+        key = mesh_key(obj)
+        if key not in self._meshes:
+            mesh = object_mesh(obj)
             interleaved = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
-            self._meshes[path] = (self.ctx.buffer(interleaved.tobytes()),
-                                  self.ctx.buffer(mesh.faces.astype(np.uint32).tobytes()))
-        return self._meshes[path]
+            self._meshes[key] = (self.ctx.buffer(interleaved.tobytes()),
+                                 self.ctx.buffer(mesh.faces.astype(np.uint32).tobytes()))
+        return self._meshes[key]
 
     def _forget_vertex_arrays(self, key) -> None:
         for cached in [k for k in self._vertex_arrays if k[0] == key]:
@@ -267,7 +268,7 @@ CUBE_FACES = tuple((np.array(axis, dtype=np.float64), up) for axis, up in (
 
 def object_centre(obj) -> np.ndarray:
     """The centre of an object's bounding box in world space."""
-    mesh = load_mesh(obj.mesh_path)
+    mesh = object_mesh(obj)
     low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
     model = model_matrix(obj.translate, obj.rotate, obj.scale)
     corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])

@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..models import load_mesh
+from ..models import load_mesh, object_mesh
 from .error import DEPTH_PRECISION
 from ..scene import Camera, Scene
 
@@ -103,7 +103,7 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
     view = view_matrix(scene.camera)
     meshes = []
     for obj in scene.objects:
-        mesh = load_mesh(obj.mesh_path)
+        mesh = object_mesh(obj)
         modelview = view @ object_matrix(obj.translate, obj.rotate, obj.scale)
         linear, translation = modelview[:3, :3], modelview[:3, 3]
         normal_matrix = np.linalg.inv(linear).T
@@ -114,13 +114,13 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
             p @ linear.T + translation, n @ normal_matrix.T, faces,
             np.linalg.norm(linear) * np.linalg.norm(p, axis=1) + np.linalg.norm(translation),
             np.linalg.norm(normal_matrix) * np.linalg.norm(n, axis=1),
-            *_topology(obj.mesh_path, obj.mesh_path.stat().st_mtime_ns)))
+            *_topology(obj.mesh_path, obj.mesh_path.stat().st_mtime_ns, obj.smooth, obj.fit)))
     return meshes
 
 
 @lru_cache(maxsize=32)
-def _topology(path, mtime):
-    mesh = load_mesh(path)
+def _topology(path, mtime, smooth, fit):
+    mesh = load_mesh(path, smooth=smooth, fit=fit)
     return _neighbours(mesh.positions, mesh.faces.astype(np.int64))
 
 

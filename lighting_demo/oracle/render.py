@@ -16,7 +16,7 @@ from ..features import Features
 from ..scene import Scene
 from . import error
 from .error import DEPTH_PRECISION, INTERPOLATE, TINY, TRANSFORM, U
-from ..models import load_mesh
+from ..models import object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE
 from .environment import FACE_COORDINATES, CubeMap
 from .raster import (EyeMesh, Fragments, Hits, View, cast, edges, eye_meshes, fragments,
@@ -225,7 +225,7 @@ def _environment_maps(scene: Scene, features: Features, subpixel_bits: int) -> d
     for k, obj in enumerate(scene.objects):
         if max(scene.materials[obj.material].kt) == 0:
             continue
-        mesh = load_mesh(obj.mesh_path)
+        mesh = object_mesh(obj)
         box = np.array([mesh.positions.min(axis=0), mesh.positions.max(axis=0)], dtype=np.float64)
         corners = np.array([[box[i, 0], box[j, 1], box[l, 2]] for i in (0, 1) for j in (0, 1)
                             for l in (0, 1)])
