@@ -22,5 +22,11 @@ def steps(scene: Scene, **choices):
     return make(scene, **choices)
 
 
+def from_pyrender(scene, width: int = 512, height: int = 512) -> Scene:
+    """A pyrender.Scene as a lighting_demo Scene (the mapping: pyrender_bridge.py)."""
+    from .pyrender_bridge import from_pyrender as convert
+    return convert(scene, width, height)
+
+
 __all__ = ["ContextError", "Features", "Image", "Renderer", "STAGES", "Scene", "SceneError",
-           "UserError", "default_scene", "load_scene", "steps"]
+           "UserError", "default_scene", "from_pyrender", "load_scene", "steps"]

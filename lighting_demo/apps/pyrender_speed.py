@@ -5,19 +5,17 @@ PyOpenGL must be told its platform, EGL, before it is first imported).
 """
 from __future__ import annotations
 
-import os
 import statistics
 import sys
 import time
 
 
 def main() -> None:
-    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
     import numpy as np
-    if not hasattr(np, "infty"):
-        np.infty = np.inf   # pyrender 0.1.45 still uses the name NumPy 2 removed
-    import pyrender
     import trimesh
+
+    from ..pyrender_bridge import import_pyrender
+    pyrender = import_pyrender()
 
     mesh_path, width, height, lights, frames = sys.argv[1], *map(int, sys.argv[2:6])
     mesh = trimesh.load(mesh_path, force="mesh")
