@@ -78,6 +78,11 @@ def _bench(args) -> None:
     bench(args.output, quick=args.quick)
 
 
+def _compare(args) -> None:
+    from .apps.compare import compare
+    compare(_scene(args.scene), args.output, size=args.size)
+
+
 def _info(args) -> None:
     from .apps.info import info
     info()
@@ -151,6 +156,13 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the folder to write (default: bench)")
     bench.add_argument("--quick", action="store_true", help="a small grid, in under a minute")
     bench.set_defaults(run=_bench)
+
+    compare = commands.add_parser("compare", help=(
+        "the scene by lighting_demo and by pyrender (PBR), side by side with frame times"))
+    compare.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
+    compare.add_argument("-o", "--output", required=True, metavar="OUT.png")
+    compare.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
+    compare.set_defaults(run=_compare)
     return parser
 
 

@@ -1,0 +1,67 @@
+"""`lighting-demo compare [SCENE] -o OUT.png`: the lecture's model beside pyrender's PBR.
+
+The same scene (pyrender_bridge.to_pyrender: what is lost in the mapping is listed there)
+rendered by lighting_demo and by pyrender's OffscreenRenderer, side by side with labels and
+the median frame time of each, so students see what the local illumination model does and
+does not do compared with physically based shading.
+"""
+from __future__ import annotations
+
+import io
+import statistics
+import time
+
+import numpy as np
+
+from ..features import Features
+from ..gl.renderer import Renderer
+from ..images import write_atomically
+from ..scene import Scene
+
+FRAMES = 10
+
+
+def _median_ms(work) -> float:
+    work()
+    times = []
+    for _ in range(FRAMES):
+        start = time.perf_counter()
+        work()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times) * 1e3
+
+
+def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, np.ndarray]:
+    from ..pyrender_bridge import import_pyrender, to_pyrender
+    pyrender = import_pyrender()   # before anything else imports OpenGL: it picks EGL
+    width, height = size or (scene.render.width, scene.render.height)
+    features = Features.from_scene(scene)
+    with Renderer(width, height) as renderer:
+        ours = renderer.render_features(scene, features)
+        ours_ms = _median_ms(lambda: (renderer.render_features(scene, features),
+                                      renderer.ctx.finish()))
+    theirs_scene = to_pyrender(scene)
+    offscreen = pyrender.OffscreenRenderer(width, height)
+    try:
+        theirs = offscreen.render(theirs_scene)[0].astype(np.float64) / 255.0
+        theirs_ms = _median_ms(lambda: offscreen.render(theirs_scene))
+    finally:
+        offscreen.delete()
+    from .step import _pyplot
+    pyplot = _pyplot()
+    figure, axes = pyplot.subplots(1, 2, figsize=(2 * width / 100 + 0.6, height / 100 + 0.9))
+    for axis, image, title in ((axes[0], np.clip(ours, 0, 1),
+                                f"lighting_demo: the lecture's model ({features.shading})\n"
+                                f"{ours_ms:.1f} ms a frame"),
+                               (axes[1], theirs, f"pyrender: PBR (metallic-roughness)\n"
+                                                 f"{theirs_ms:.1f} ms a frame")):
+        axis.imshow(image, interpolation="nearest")
+        axis.set_title(title, fontsize=9)
+        axis.set_axis_off()
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
+    pyplot.close(figure)
+    write_atomically(output, buffer.getvalue())
+    say(f"wrote {output}: lighting_demo {ours_ms:.1f} ms, pyrender {theirs_ms:.1f} ms a frame")
+    return ours, theirs
