@@ -130,10 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
     step.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder to write")
     step.add_argument("--lang", choices=("zh", "en"), default="zh",
                       help="captions in the lecture's Chinese terms or in English")
-    step.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
-    step.add_argument("--shading", choices=SHADINGS)
-    step.add_argument("--specular", choices=SPECULAR_MODELS, help="phong (V·R) or blinn (N·H)")
-    step.add_argument("--viewer", choices=VIEWERS, help="local V, or the fixed V = (0, 0, 1)")
+    _choices(step, stages=False)   # step chooses the stages itself, one at a time
     step.set_defaults(run=_step)
 
     view = commands.add_parser("view", help=(
@@ -166,14 +163,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _choices(command) -> None:
-    """The options that choose what is rendered, shared by render and check."""
+def _choices(command, stages: bool = True) -> None:
+    """The options that choose what is rendered, shared by the commands that render."""
     command.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
     command.add_argument("--shading", choices=SHADINGS)
     command.add_argument("--specular", choices=SPECULAR_MODELS, help="phong (V·R) or blinn (N·H)")
     command.add_argument("--viewer", choices=VIEWERS, help="local V, or the fixed V = (0, 0, 1)")
-    command.add_argument("--stages", type=_stages, metavar="LIST",
-                         help="comma-separated: ambient,diffuse,specular,radial,angular,...")
+    if stages:
+        command.add_argument("--stages", type=_stages, metavar="LIST",
+                             help="comma-separated: ambient,diffuse,specular,radial,angular,...")
 
 
 def main(argv=None) -> int:

@@ -69,3 +69,20 @@ def _mode_for(path: Path) -> int:
     umask = os.umask(0)
     os.umask(umask)
     return 0o666 & ~umask
+
+
+def output_folder(folder) -> Path:
+    """`-o DIR`: a folder that exists or will be made; an existing file there is a UserError
+    (checked before any work, so nothing is written)."""
+    from .errors import UserError
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise UserError(f"-o {folder}: exists and is not a folder")
+    return folder
+
+
+def write_files(folder: Path, outputs: dict[str, bytes]) -> None:
+    """Every output, encoded before this is called, written atomically into `folder`."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in outputs.items():
+        write_atomically(folder / name, data)

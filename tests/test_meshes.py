@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 import trimesh
 
-from lighting_demo import Renderer
 from lighting_demo.models import load_mesh
 
 FORMATS = ("obj", "ply", "stl", "off", "glb")

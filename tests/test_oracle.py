@@ -185,7 +185,7 @@ def test_a_fine_sphere_has_the_exact_normals_within_its_tessellation(scene_from)
     circumradius of a face; and the ray meets the flat face up to the sagitta s = 1 − cos c
     away from the sphere, which turns the exact normal by at most s / cos γ (γ between the
     ray and the normal). Pixels with cos γ ≥ 0.5 are checked."""
-    scene = scene_from(f"""
+    scene = scene_from("""
         [render]
         width = 96
         height = 96

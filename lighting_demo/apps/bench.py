@@ -22,10 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from .. import oracle
-from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import write_atomically
+from ..images import output_folder, write_files
 from ..models import bundled_path
 from ..scene import Camera, Light, Material, Scene, SceneObject
 from .check import compare_render
@@ -289,15 +288,11 @@ def _png(figure, pyplot) -> bytes:
 
 
 def bench(folder="bench", *, quick: bool = False, say=print, progress: bool = True) -> list[dict]:
-    folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise UserError(f"-o {folder}: exists and is not a folder")
+    folder = output_folder(folder)
     rows, header = run(quick, progress)
     outputs = {"bench.md": table_markdown(rows, header).encode("utf-8"),
                "bench.csv": table_csv(rows).encode("utf-8"), **plots(rows)}
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, data in outputs.items():
-        write_atomically(folder / name, data)
+    write_files(folder, outputs)
     say(f"wrote {folder / 'bench.md'}, bench.csv, pareto.png and scaling.png "
         f"({len(rows)} configurations on {header['renderer']})")
     return rows

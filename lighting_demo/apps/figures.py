@@ -23,8 +23,8 @@ import numpy as np
 from ..errors import SceneError, UserError
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import write_atomically
-from ..scene import SHADINGS, STAGES, Scene, parse_scene, read_toml
+from ..images import output_folder, write_files
+from ..scene import Scene, parse_scene, read_toml
 
 SUPERSAMPLE = 4
 _PANEL_KEYS = {"label", "set", "stages", "shading", "specular", "viewer", "difference", "plot"}
@@ -257,9 +257,7 @@ def index_html(figures: list[Figure]) -> str:
 def figures(folder, *, check: bool = False, only=None, say=print, progress: bool = True) -> list[Figure]:
     """Render every shipped figure (or those numbered in `only`) into `folder`."""
     from tqdm import tqdm
-    folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise UserError(f"-o {folder}: exists and is not a folder")
+    folder = output_folder(folder)
     paths = shipped()
     all_figures = [load_figure(p, k) for k, p in enumerate(paths, start=1)
                    if only is None or k in only]
@@ -285,8 +283,6 @@ def figures(folder, *, check: bool = False, only=None, say=print, progress: bool
             renderer.release()
     outputs["index.md"] = index_markdown(all_figures).encode("utf-8")
     outputs["index.html"] = index_html(all_figures).encode("utf-8")
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, data in outputs.items():
-        write_atomically(folder / name, data)
+    write_files(folder, outputs)
     say(f"wrote {len(all_figures)} figures and {folder / 'index.html'}, {folder / 'index.md'}")
     return all_figures

@@ -13,14 +13,13 @@ import base64
 import html
 import io
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import Image, png_bytes, write_atomically
+from ..images import Image, output_folder, png_bytes, write_files
 from ..scene import Scene
 
 LANGUAGES = ("zh", "en")
@@ -236,18 +235,14 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
     """Write DIR/steps.html, DIR/contact_sheet.png and DIR/step_K.png (each render)."""
     if lang not in LANGUAGES:
         raise UserError(f"--lang {lang}: allowed {', '.join(LANGUAGES)}")
-    folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise UserError(f"-o {folder}: exists and is not a folder")
+    folder = output_folder(folder)
     all_steps = steps(scene, shading=shading, specular=specular, viewer=viewer, size=size)
     # everything encoded before anything is written: a failure leaves the folder as it was
     outputs = {f"step_{k}_{s.stage}.png": png_bytes(s.image.array)
                for k, s in enumerate(all_steps, start=1)}
     outputs["contact_sheet.png"] = contact_sheet_png(all_steps, lang)
     outputs["steps.html"] = page_html(all_steps, scene, lang).encode("utf-8")
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, data in outputs.items():
-        write_atomically(folder / name, data)
+    write_files(folder, outputs)
     say(f"wrote {folder / 'steps.html'} and {folder / 'contact_sheet.png'}: {len(all_steps)} "
         f"steps ({', '.join(s.stage for s in all_steps)})")
     return all_steps

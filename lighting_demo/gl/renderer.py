@@ -6,7 +6,6 @@ for the Features lights them; the image is read back unclamped with row 0 at the
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import moderngl
 import numpy as np

@@ -227,7 +227,7 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
         x = _dot(V, R)
         x_radius = V_radius + R_radius + DOT
         terms[f"{name}.R"], terms[f"{name}.VoR"] = R, x
-        formula, cosine = specular_phong, "VoR"
+        formula = specular_phong
     else:
         H = halfway_H(L, V)
         length = np.linalg.norm(L + V, axis=1)
@@ -235,7 +235,7 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
         x = _dot(N, H)
         x_radius = points.N_radius + H_radius + DOT
         terms[f"{name}.H"], terms[f"{name}.NoH"] = H, x
-        formula, cosine = specular_blinn, "NoH"
+        formula = specular_blinn
     S = formula(ks, Il, NoL, x, ns)
     top = np.minimum(x + x_radius, 1.0 + 4 * U)    # a cosine: at most 1 plus its rounding
     S_lo = formula(ks, Il, NoL - NoL_radius, x - x_radius, ns)
