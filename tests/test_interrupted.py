@@ -1,0 +1,46 @@
+"""Nothing half-written (issue 10): an interrupted write or a killed render leaves the previous
+file whole."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from lighting_demo import images
+from lighting_demo.images import write_atomically
+
+
+def test_an_interrupted_write_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch):
+    path = write_atomically(tmp_path / "out.png", b"the old picture")
+
+    def interrupted(source, destination):
+        raise KeyboardInterrupt   # Ctrl-C just before the rename
+    monkeypatch.setattr(images.os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write_atomically(path, b"half of the new one")
+    assert path.read_bytes() == b"the old picture"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]
+
+
+@pytest.mark.parametrize("delay", [0.3, 0.8, 1.5])
+def test_a_killed_render_leaves_the_old_png_whole(tmp_path, delay):
+    """Killed (SIGKILL: no cleanup at all) at some moment of a large render: the PNG there is
+    the old one, byte for byte, or the new one, complete; never a part of either."""
+    out = tmp_path / "out.png"
+    old = b"\x89PNG the previous render"
+    out.write_bytes(old)
+    process = subprocess.Popen([sys.executable, "-m", "lighting_demo.cli", "render", "-o",
+                                str(out), "--size", "2048x2048"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(delay)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    data = out.read_bytes()
+    if data != old:   # it finished first: then the new PNG is whole
+        from PIL import Image
+        assert Image.open(out).size == (2048, 2048)
+        Image.open(out).load()

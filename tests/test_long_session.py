@@ -1,0 +1,45 @@
+"""No leaks (issue 10): a thousand renders of changing scenes, stages and shading in one
+process, as an hour of toggling in class; the GL objects the renderer holds and the process's
+memory stay flat."""
+from __future__ import annotations
+
+import itertools
+from dataclasses import replace
+
+from lighting_demo import Features, Renderer, default_scene
+from lighting_demo.scene import SHADINGS, STAGES
+
+
+def resident_megabytes() -> float:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096 / 2**20
+
+
+def held(renderer: Renderer) -> int:
+    """The GL objects the renderer keeps between renders."""
+    return len(renderer.programs) + len(renderer._vertex_arrays) + len(renderer._meshes)
+
+
+def test_a_thousand_renders_hold_a_bounded_set_of_gl_objects_and_memory(backend):
+    base = default_scene()
+    glass = replace(base, materials={**base.materials, "gold": replace(
+        base.materials["gold"], kt=(0.5, 0.5, 0.5))})
+    scene_env = replace(glass, render=replace(glass.render, environment="scene"))
+    scenes = [base, glass, scene_env]
+    stage_sets = [STAGES[:k] for k in range(1, len(STAGES) + 1)] + [("diffuse",), ("specular",)]
+    choices = list(itertools.product(scenes, stage_sets, SHADINGS, ("phong", "blinn")))
+    with Renderer(24, 24, backend=backend) as renderer:
+        counts, memory = [], []
+        for k in range(1000):
+            scene, stages, shading, specular = choices[k % len(choices)]
+            moved = replace(scene, camera=replace(scene.camera, eye=(0.5 + 0.001 * k, 2.2, 5.5)))
+            renderer.render_features(moved, Features.from_scene(moved, stages, shading, specular))
+            if k % 100 == 99:
+                counts.append(held(renderer))
+                memory.append(resident_megabytes())
+        assert renderer.ctx.error == "GL_NO_ERROR"
+    # the program cache is bounded (32 variants), and with it the vertex arrays
+    assert max(counts) <= 32 + 32 * len(base.objects) + 8
+    assert counts[-1] <= counts[2], "nothing accumulates once every variant has been seen"
+    # a few megabytes of allocator noise at most, not a leak per render (1000 renders)
+    assert memory[-1] - memory[2] < 25, memory
