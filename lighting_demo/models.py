@@ -81,6 +81,9 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
             parts.append(part.apply_transform(transform))
     if not parts:
         raise SceneError(str(path), "mesh", "the file has no triangles")
+    for part in parts:
+        if not np.isfinite(part.vertices).all():
+            raise SceneError(str(path), "mesh", "has a vertex that is NaN or infinite")
     mesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)
     if not smooth:
         mesh = trimesh.Trimesh(mesh.vertices[mesh.faces].reshape(-1, 3),

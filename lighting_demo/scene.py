@@ -308,14 +308,23 @@ def _section(spec: dict[str, Reader], make: Callable = dict, required=()) -> Rea
     return lambda value, field: make(**_table(value, field, spec, required))
 
 
-def _array_of(item: Reader) -> Reader:
-    """An array of tables, [[name]] in the file: a tuple of item(table, 'name[i]')."""
+def _array_of(item: Reader, most: int | None = None, why: str = "") -> Reader:
+    """An array of tables, [[name]] in the file: a tuple of item(table, 'name[i]'), at most
+    `most` of them."""
     def read(value, field):
         if not isinstance(value, list):
             raise _Invalid(field, f"must be an array of tables: write [[{field}]] for each one, "
                                   f"not [{field}]")
+        if most is not None and len(value) > most:
+            raise _Invalid(field, f"at most {most} are allowed ({why}), got {len(value)}")
         return tuple(item(v, f"{field}[{i}]") for i, v in enumerate(value))
     return read
+
+
+# The shaders hold every light in uniform arrays; OpenGL 3.3 guarantees 1024 fragment uniform
+# components (256 vec4), and a spotlight takes 6 vec4: 32 lights of any kind always fit.
+MAX_LIGHTS = 32
+MAX_OBJECTS = 256   # an untrusted file cannot ask for unbounded work
 
 
 # --- the sections ---------------------------------------------------------------------------
@@ -439,9 +448,10 @@ _TOP = {
     "ambient": _rgb(NON_NEGATIVE),
     "render": _section(_RENDER, RenderSettings),
     "camera": _camera,
-    "light": _array_of(_light),
+    "light": _array_of(_light, MAX_LIGHTS, "the shaders hold the lights in uniforms"),
     "material": _materials,
-    "object": _array_of(_section(_OBJECT, required=("mesh", "material"))),
+    "object": _array_of(_section(_OBJECT, required=("mesh", "material")), MAX_OBJECTS,
+                        "a bound on the work one file can ask for"),
     # a figure's panels (lighting-demo figures reads them; a render ignores them)
     "figure": _as_table,
 }

@@ -116,3 +116,33 @@ def test_outputs_are_replaced_whole_and_keep_the_usual_permissions(tmp_path):
     write_atomically(path, b"second")
     assert path.read_bytes() == b"second" and path.stat().st_mode & 0o777 == 0o640
     assert [p.name for p in tmp_path.iterdir()] == ["a.png"], "no temporary file is left"
+
+
+def bad_scene(tmp_path, text):
+    path = tmp_path / "bad.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_more_lights_than_the_shaders_hold_is_a_clear_error(tmp_path):
+    lights = '[[light]]\ntype = "directional"\ndirection = [0, -1, 0]\n' * 33
+    out = tmp_path / "out.png"
+    result = run("render", str(bad_scene(tmp_path, lights)), "-o", str(out))
+    assert result.returncode == 2 and not out.exists()
+    assert "light: at most 32 are allowed" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_a_mesh_with_a_nan_vertex_is_a_clear_error(tmp_path):
+    (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
+    scene = bad_scene(tmp_path, '[material.m]\n[[object]]\nmesh = "nan.obj"\nmaterial = "m"\n')
+    out = tmp_path / "out.png"
+    result = run("render", str(scene), "-o", str(out))
+    assert result.returncode == 2 and not out.exists()
+    assert "nan.obj: mesh: has a vertex that is NaN or infinite" in result.stderr
+
+
+def test_a_size_whose_readback_would_not_fit_is_a_clear_error(tmp_path):
+    out = tmp_path / "out.png"
+    result = run("render", "-o", str(out), "--size", "16384x16384")
+    assert result.returncode == 2 and not out.exists()
+    assert "GiB" in result.stderr and "Traceback" not in result.stderr

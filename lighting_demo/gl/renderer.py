@@ -20,6 +20,7 @@ from .transparency import DepthPeeling
 from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspective
 
 _ATTRIBUTES = ("in_position", "in_normal")  # interleaved 3f position, 3f normal
+READBACK_LIMIT = 2**30   # bytes of float32 RGBA a render may hold: 8192² with no MSAA
 
 
 class Renderer:
@@ -35,6 +36,11 @@ class Renderer:
             self.release()
             raise UserError(f"size {width}x{height}: each side must be in [1, {limit}] on "
                             f"{self.gl.renderer}")
+        if width * height * 16 * max(msaa, 1) > READBACK_LIMIT:
+            self.release()
+            raise UserError(f"size {width}x{height}: its float32 RGBA image needs "
+                            f"{width * height * 16 * max(msaa, 1) / 2**30:.1f} GiB; at most "
+                            f"{READBACK_LIMIT / 2**30:.0f} GiB (e.g. 8192x8192)")
         counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
         if msaa not in counts:
             self.release()
