@@ -9,6 +9,7 @@ from __future__ import annotations
 import difflib
 import importlib.resources
 import json
+import os
 import math
 import re
 import tomllib
@@ -459,13 +460,16 @@ _TOP = {
 
 # --- meshes ---------------------------------------------------------------------------------
 
-def resolve_mesh(name: str, base_dir: Path, source, field: str) -> Path:
+def resolve_mesh(name: str, base_dir: Path, source, field: str, root=None) -> Path:
     """A bundled model's file if `name` is one, else `name` relative to base_dir (the scene
-    file's directory), which must be an existing file."""
+    file's directory), which must be an existing file, inside `root` when one is given (an
+    untrusted scene file then reads no mesh outside it, links followed)."""
     bundled = bundled_models()
     if name in bundled:
         return bundled[name]
     candidate = Path(base_dir) / name
+    if root is not None and not candidate.resolve().is_relative_to(Path(root).resolve()):
+        raise SceneError(source, field, f"'{name}' is outside the allowed folder {root}")
     if candidate.is_file():
         return candidate.resolve()
     names = ", ".join(sorted(bundled)) or "(none installed)"
@@ -476,7 +480,7 @@ def resolve_mesh(name: str, base_dir: Path, source, field: str) -> Path:
 
 # --- the public functions -------------------------------------------------------------------
 
-def parse_scene(data: dict, source: str, base_dir: Path) -> Scene:
+def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
     """Validate a scene as tomllib read it; mesh paths are resolved relative to base_dir.
     `source` names the file in error messages (SceneError: "source: field: message")."""
     source = str(source)
@@ -494,7 +498,7 @@ def parse_scene(data: dict, source: str, base_dir: Path) -> Scene:
             raise SceneError(source, f"{where}.material",
                              f"no material '{obj['material']}' ({defined})"
                              f"{_suggest(obj['material'], materials)}")
-        path = resolve_mesh(obj["mesh"], base_dir, source, f"{where}.mesh")
+        path = resolve_mesh(obj["mesh"], base_dir, source, f"{where}.mesh", root)
         objects.append(SceneObject(mesh_path=path, **obj))
     sections = {"ambient": "ambient", "render": "render", "camera": "camera", "light": "lights"}
     return Scene(**{attr: top[key] for key, attr in sections.items() if key in top},
@@ -504,10 +508,13 @@ def parse_scene(data: dict, source: str, base_dir: Path) -> Scene:
 _TOML_POSITION = re.compile(r"^(?P<what>.*) \(at line (?P<line>\d+), column (?P<col>\d+)\)$")
 
 
-def load_scene(path) -> Scene:
-    """Read and validate a scene file; every mistake is one SceneError naming file and field."""
+def load_scene(path, root=None) -> Scene:
+    """Read and validate a scene file; every mistake is one SceneError naming file and field.
+    With `root`, mesh files must lie inside that folder (LIGHTING_DEMO_ROOT for the command
+    line)."""
     path = Path(path)
-    return parse_scene(read_toml(path), str(path), path.parent)
+    root = root or os.environ.get("LIGHTING_DEMO_ROOT") or None
+    return parse_scene(read_toml(path), str(path), path.parent, root)
 
 
 def read_toml(path: Path) -> dict:

@@ -146,3 +146,25 @@ def test_a_size_whose_readback_would_not_fit_is_a_clear_error(tmp_path):
     result = run("render", "-o", str(out), "--size", "16384x16384")
     assert result.returncode == 2 and not out.exists()
     assert "GiB" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_a_mesh_path_may_not_escape_the_root_when_one_is_set(tmp_path):
+    inside, outside = tmp_path / "class", tmp_path / "secret"
+    inside.mkdir(), outside.mkdir()
+    import trimesh
+    trimesh.creation.box().export(outside / "box.ply")
+    scene = inside / "scene.toml"
+    scene.write_text('[material.m]\n[[object]]\nmesh = "../secret/box.ply"\nmaterial = "m"\n')
+    out = inside / "out.png"
+    result = run("render", str(scene), "-o", str(out), "--size", "16x16",
+                 env={"LIGHTING_DEMO_ROOT": str(inside)})
+    assert result.returncode == 2 and not out.exists()
+    assert "object[0].mesh: '../secret/box.ply' is outside the allowed folder" in result.stderr
+    assert run("render", str(scene), "-o", str(out), "--size", "16x16").returncode == 0
+
+
+def test_a_renderer_releases_its_context_on_exit(backend):
+    from lighting_demo import Renderer, default_scene
+    with Renderer(8, 8, backend=backend) as renderer:
+        renderer.render(default_scene())
+    assert renderer.gl.ctx is None
