@@ -11,7 +11,7 @@ import moderngl
 import numpy as np
 
 from ..errors import UserError
-from ..features import _DEFINES as _DEFINE_VALUES, UBER_MAX_LIGHTS, Features
+from ..features import UBER_MAX_LIGHTS, Features
 from ..models import mesh_key, object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE, Scene
 from .context import GLContext, create_context
@@ -166,9 +166,10 @@ class Renderer:
         _set_lights(program, features.light_groups(scene), view,
                     UBER_MAX_LIGHTS if features.uber else None)
         if features.uber:   # the switches a variant compiles in, as uniforms
+            compiled = replace(features, uber=False).defines()
             for name, value in features.defines().items():
                 if isinstance(value, str) and value in program:
-                    program[value].value = int(_DEFINE_VALUES[name](features))
+                    program[value].value = int(compiled[name])
         return program
 
     def render_passthrough(self, scene: Scene) -> np.ndarray:
