@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import PIL.Image
 
+from .errors import UserError
+
 
 class Image:
     """A float32 (H, W, 3) render that shows itself in a notebook (as its 8-bit PNG)."""
@@ -48,17 +50,35 @@ def npy_bytes(image: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
-def write_atomically(path: str | os.PathLike, data: bytes) -> Path:
-    """Write `data` to `path` through a temporary file in the same folder and a rename."""
+def output_file(path, option: str = "-o") -> Path:
+    """An output file's path, checked before any work: its folder exists and it is not a
+    folder itself (a UserError otherwise, so a long render is not lost at the end)."""
     path = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    if path.is_dir():
+        raise UserError(f"{option} {path}: is a folder; give a file name")
+    if not path.parent.is_dir():
+        raise UserError(f"{option} {path}: the folder {path.parent} does not exist")
+    return path
+
+
+def write_atomically(path: str | os.PathLike, data: bytes) -> Path:
+    """Write `data` to `path` through a temporary file in the same folder and a rename.
+    A write the system refuses (no such folder, no permission, disk full) is a UserError."""
+    path = Path(path)
+    try:
+        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                                             suffix=".tmp")
+    except OSError as exc:
+        raise UserError(f"cannot write {path}: {exc.strerror}") from None
     try:
         with os.fdopen(handle, "wb") as file:
             file.write(data)
         os.chmod(temporary, _mode_for(path))  # mkstemp makes 0600; a new file obeys the umask
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as exc:
         os.unlink(temporary)
+        if isinstance(exc, OSError):
+            raise UserError(f"cannot write {path}: {exc.strerror or exc}") from None
         raise
     return path
 
@@ -71,18 +91,23 @@ def _mode_for(path: Path) -> int:
     return 0o666 & ~umask
 
 
-def output_folder(folder) -> Path:
-    """`-o DIR`: a folder that exists or will be made; an existing file there is a UserError
-    (checked before any work, so nothing is written)."""
-    from .errors import UserError
+def output_folder(folder, option: str = "-o") -> Path:
+    """`-o DIR`: a folder that exists or can be made (checked before any work, so a mistake
+    writes nothing; it is made only when the outputs are ready)."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
-        raise UserError(f"-o {folder}: exists and is not a folder")
+        raise UserError(f"{option} {folder}: exists and is not a folder")
+    existing = next(p for p in (folder.absolute(), *folder.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        raise UserError(f"{option} {folder}: {existing} is a file, not a folder")
     return folder
 
 
 def write_files(folder: Path, outputs: dict[str, bytes]) -> None:
     """Every output, encoded before this is called, written atomically into `folder`."""
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot make the folder {folder}: {exc.strerror}") from None
     for name, data in outputs.items():
         write_atomically(folder / name, data)

@@ -43,10 +43,14 @@ def load_mesh(path: Path, smooth: bool = True, fit: bool = False) -> MeshData:
     vertices with its face normal. `fit=True`: centred, its largest side scaled to 2."""
     path = Path(path).resolve()
     try:
-        mtime = path.stat().st_mtime_ns
+        status = path.stat()
+        with open(path, "rb"):   # readable, not only present (trimesh's own error says less)
+            pass
     except OSError as exc:
         raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
-    return _load(path, mtime, smooth, fit)
+    if status.st_size == 0:
+        raise SceneError(str(path), "mesh", "the file is empty")
+    return _load(path, status.st_mtime_ns, smooth, fit)
 
 
 def object_mesh(obj) -> MeshData:
@@ -57,6 +61,11 @@ def object_mesh(obj) -> MeshData:
 def mesh_key(obj) -> tuple:
     """What decides an object's mesh data: its file and options."""
     return (obj.mesh_path, obj.smooth, obj.fit)
+
+
+def _require_finite(vertices: np.ndarray, path: Path) -> None:
+    if not np.isfinite(vertices).all():
+        raise SceneError(str(path), "mesh", "has a vertex that is NaN or infinite")
 
 
 @functools.lru_cache(maxsize=64)
@@ -73,6 +82,7 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
         transform, name = scene.graph[node]
         geometry = scene.geometry[name]
         if isinstance(geometry, trimesh.Trimesh) and len(geometry.faces):
+            _require_finite(geometry.vertices, path)   # before welding, which would cast them
             part = geometry.copy(include_cache=True)
             if "vertex_normals" not in part._cache:
                 # no normals in the file: weld what would split the smoothing (an STL has
@@ -81,10 +91,8 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
             parts.append(part.apply_transform(transform))
     if not parts:
         raise SceneError(str(path), "mesh", "the file has no triangles")
-    for part in parts:
-        if not np.isfinite(part.vertices).all():
-            raise SceneError(str(path), "mesh", "has a vertex that is NaN or infinite")
     mesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)
+    _require_finite(mesh.vertices, path)   # a part's transform may overflow
     if not smooth:
         mesh = trimesh.Trimesh(mesh.vertices[mesh.faces].reshape(-1, 3),
                                np.arange(3 * len(mesh.faces)).reshape(-1, 3),

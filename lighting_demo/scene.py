@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from .errors import SceneError
-from .models import bundled_models
+from .models import bundled_models, object_mesh
 
 Vec3 = tuple[float, float, float]
 
@@ -478,6 +478,16 @@ def resolve_mesh(name: str, base_dir: Path, source, field: str, root=None) -> Pa
                      f"(looked for {candidate}){_suggest(name, bundled)}")
 
 
+def _with_its_mesh(obj: SceneObject, source: str, where: str) -> SceneObject:
+    """The object, once its mesh has loaded (cached for the render): a bad mesh file is the
+    scene's error, found before any work, naming the scene file, the field and the mesh."""
+    try:
+        object_mesh(obj)
+    except SceneError as e:
+        raise SceneError(source, f"{where}.mesh", f"'{obj.mesh}': {e.message}") from None
+    return obj
+
+
 # --- the public functions -------------------------------------------------------------------
 
 def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
@@ -499,7 +509,7 @@ def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
                              f"no material '{obj['material']}' ({defined})"
                              f"{_suggest(obj['material'], materials)}")
         path = resolve_mesh(obj["mesh"], base_dir, source, f"{where}.mesh", root)
-        objects.append(SceneObject(mesh_path=path, **obj))
+        objects.append(_with_its_mesh(SceneObject(mesh_path=path, **obj), source, where))
     sections = {"ambient": "ambient", "render": "render", "camera": "camera", "light": "lights"}
     return Scene(**{attr: top[key] for key, attr in sections.items() if key in top},
                  materials=materials, objects=tuple(objects), source=source)

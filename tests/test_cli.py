@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 from PIL import Image
 
 from lighting_demo.cli import main
@@ -58,18 +57,6 @@ def test_a_bad_scene_is_one_line_exit_2_and_nothing_written(tmp_path):
     assert not out.exists() and list(tmp_path.iterdir()) == [scene]
 
 
-@pytest.mark.parametrize("args, words", [
-    (["--stages", "ambient,difuse"], "unknown stage 'difuse'"),
-    (["--size", "0x10"], "[1, 16384]"),
-    (["--shading", "smooth"], "invalid choice"),
-    (["--msaa", "3"], "--msaa 3"),
-])
-def test_bad_flags_exit_2(tmp_path, args, words):
-    result = run("render", "-o", str(tmp_path / "x.png"), *args)
-    assert result.returncode == 2 and words in result.stderr, result.stderr
-    assert not (tmp_path / "x.png").exists()
-
-
 def test_no_context_names_the_packages_to_install(monkeypatch, capsys):
     """Both backends failing (as on a machine without Mesa) gives one line and exit 2."""
     from lighting_demo.gl import context
@@ -116,36 +103,6 @@ def test_outputs_are_replaced_whole_and_keep_the_usual_permissions(tmp_path):
     write_atomically(path, b"second")
     assert path.read_bytes() == b"second" and path.stat().st_mode & 0o777 == 0o640
     assert [p.name for p in tmp_path.iterdir()] == ["a.png"], "no temporary file is left"
-
-
-def bad_scene(tmp_path, text):
-    path = tmp_path / "bad.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
-
-
-def test_more_lights_than_the_shaders_hold_is_a_clear_error(tmp_path):
-    lights = '[[light]]\ntype = "directional"\ndirection = [0, -1, 0]\n' * 33
-    out = tmp_path / "out.png"
-    result = run("render", str(bad_scene(tmp_path, lights)), "-o", str(out))
-    assert result.returncode == 2 and not out.exists()
-    assert "light: at most 32 are allowed" in result.stderr and "Traceback" not in result.stderr
-
-
-def test_a_mesh_with_a_nan_vertex_is_a_clear_error(tmp_path):
-    (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
-    scene = bad_scene(tmp_path, '[material.m]\n[[object]]\nmesh = "nan.obj"\nmaterial = "m"\n')
-    out = tmp_path / "out.png"
-    result = run("render", str(scene), "-o", str(out))
-    assert result.returncode == 2 and not out.exists()
-    assert "nan.obj: mesh: has a vertex that is NaN or infinite" in result.stderr
-
-
-def test_a_size_whose_readback_would_not_fit_is_a_clear_error(tmp_path):
-    out = tmp_path / "out.png"
-    result = run("render", "-o", str(out), "--size", "16384x16384")
-    assert result.returncode == 2 and not out.exists()
-    assert "GiB" in result.stderr and "Traceback" not in result.stderr
 
 
 def test_a_mesh_path_may_not_escape_the_root_when_one_is_set(tmp_path):

@@ -2,7 +2,6 @@
 field. Only SceneError ever escapes, and it always names the file and a field."""
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings

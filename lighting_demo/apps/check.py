@@ -16,7 +16,7 @@ from ..compare import Comparison, compare
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import png_bytes, write_atomically
+from ..images import output_file, png_bytes, write_atomically
 from ..scene import Scene
 
 # The term each stage adds, as the oracle names it per light ("light[0] (point).specular").
@@ -131,6 +131,8 @@ def check(scene: Scene, *, size=None, shading=None, specular=None, viewer=None, 
     width, height = size or (scene.render.width, scene.render.height)
     if diff is not None and not str(diff).lower().endswith(".png"):
         raise UserError(f"--diff {diff}: the heat map is a PNG; name a file ending in .png")
+    if diff is not None:
+        output_file(diff, "--diff")
     with Renderer(width, height, backend=backend) as renderer:
         say(f"{scene.source}: {width}x{height} on {renderer.backend} ({renderer.gl.renderer})")
         report = check_scene(renderer, scene, shading=shading, specular=specular,

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import write_atomically
+from ..images import output_file, write_atomically
 from ..scene import Scene
 
 FRAMES = 10
@@ -33,6 +33,7 @@ def _median_ms(work) -> float:
 
 def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, np.ndarray]:
     from ..pyrender_bridge import import_pyrender, to_pyrender
+    output = output_file(output)
     pyrender = import_pyrender()   # before anything else imports OpenGL: it picks EGL
     width, height = size or (scene.render.width, scene.render.height)
     features = Features.from_scene(scene)

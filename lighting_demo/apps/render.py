@@ -3,12 +3,14 @@ from __future__ import annotations
 
 from ..features import decide
 from ..gl.renderer import Renderer
-from ..images import npy_bytes, png_bytes, write_atomically
+from ..images import npy_bytes, output_file, png_bytes, write_atomically
 from ..scene import Scene
 
 
 def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specular=None,
            viewer=None, stages=None, msaa=0, explain=False, say=print) -> None:
+    png, npy = (output_file(path, option) if path else None
+                for path, option in ((png, "-o"), (npy, "--npy")))
     features, reasons = decide(scene, stages, shading, specular, viewer)
     if explain:
         say(f"features for {scene.source}:")

@@ -30,21 +30,10 @@ class Renderer:
                  backend: str | None = None, context: GLContext | None = None):
         self.gl = context or create_context(backend)   # a window's context, for `view`
         self.ctx = ctx = self.gl.ctx
-        limit = min(ctx.info["GL_MAX_RENDERBUFFER_SIZE"], ctx.info["GL_MAX_VIEWPORT_DIMS"][0],
-                    ctx.info["GL_MAX_VIEWPORT_DIMS"][1])
-        if not (1 <= width <= limit and 1 <= height <= limit):
+        problem = _size_problem(ctx, width, height, msaa)
+        if problem:
             self.release()
-            raise UserError(f"size {width}x{height}: each side must be in [1, {limit}] on "
-                            f"{self.gl.renderer}")
-        if width * height * 16 * max(msaa, 1) > READBACK_LIMIT:
-            self.release()
-            raise UserError(f"size {width}x{height}: its float32 RGBA image needs "
-                            f"{width * height * 16 * max(msaa, 1) / 2**30:.1f} GiB; at most "
-                            f"{READBACK_LIMIT / 2**30:.0f} GiB (e.g. 8192x8192)")
-        counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
-        if msaa not in counts:
-            self.release()
-            raise UserError(f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)")
+            raise UserError(problem)
         self.width, self.height, self.msaa = width, height, msaa
         self.cull = True   # skip the back faces of closed meshes seen from outside (exact)
         self.programs = ProgramCache(ctx)
@@ -270,6 +259,22 @@ class Renderer:
 CUBE_FACES = tuple((np.array(axis, dtype=np.float64), up) for axis, up in (
     ((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)), ((0, 1, 0), (0, 0, 1)),
     ((0, -1, 0), (0, 0, -1)), ((0, 0, 1), (0, -1, 0)), ((0, 0, -1), (0, -1, 0))))
+
+
+def _size_problem(ctx: moderngl.Context, width: int, height: int, msaa: int) -> str | None:
+    """Why this context cannot render width x height with msaa samples, or None."""
+    limit = min(ctx.info["GL_MAX_RENDERBUFFER_SIZE"], *ctx.info["GL_MAX_VIEWPORT_DIMS"])
+    if not (1 <= width <= limit and 1 <= height <= limit):
+        return (f"size {width}x{height}: each side must be in [1, {limit}] on "
+                f"{ctx.info['GL_RENDERER']}")
+    if width * height * 16 * max(msaa, 1) > READBACK_LIMIT:
+        return (f"size {width}x{height}: its float32 RGBA image needs "
+                f"{width * height * 16 * max(msaa, 1) / 2**30:.1f} GiB; at most "
+                f"{READBACK_LIMIT / 2**30:.0f} GiB (e.g. 8192x8192)")
+    counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
+    if msaa not in counts:
+        return f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)"
+    return None
 
 
 def object_centre(obj) -> np.ndarray:

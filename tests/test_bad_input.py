@@ -1,0 +1,227 @@
+"""Every kind of bad input of issue 10, as the command line meets it: one line naming the file,
+the field and what is allowed, exit status 2, no traceback, and the outputs already there
+left exactly as they were (same bytes, same modification time, no temporary file beside them).
+
+The loader's own tests (test_scene.py) go through every field; here each *kind* of mistake is
+taken through `lighting-demo render` (in this process: main() is what the console script runs).
+"""
+from __future__ import annotations
+
+import builtins
+import os
+from pathlib import Path
+
+import pytest
+import trimesh
+
+from lighting_demo.cli import main
+
+OLD_PNG, OLD_NPY = b"\x89PNG the previous render", b"\x93NUMPY the previous array"
+
+LIGHT = '[[light]]\ntype = "point"\nposition = [0, 3, 3]\n'
+SPOT = '[[light]]\ntype = "spot"\nposition = [0, 3, 0]\ndirection = [0, -1, 0]\n'
+OBJECT = '[material.m]\n[[object]]\nmesh = "{mesh}"\nmaterial = "m"\n'
+
+# (what is wrong, scene text, words the one line must hold: the field and what is allowed)
+SCENE_MISTAKES = [
+    ("invalid TOML", "ambient = 0.2\n[camera\n", ["<toml>", "invalid TOML at line 2, column"]),
+    ("unknown key", "[camera]\nfovy = 40\n", ["camera.fovy", "did you mean 'fov_y'?"]),
+    ("wrong type", "ambient = 'bright'\n", ["ambient", "a number or [r, g, b]"]),
+    ("wrong type in a list", "[camera]\neye = [0, 1, 'z']\n", ["camera.eye", "3 numbers"]),
+    ("k above 1", "[material.m]\nkd = 1.5\n", ["material.m.kd", "in [0, 1]"]),
+    ("k below 0", "[material.m]\nks = [0.5, -0.1, 0]\n", ["material.m.ks", "in [0, 1]"]),
+    ("n_s < 0", "[material.m]\nns = -1\n", ["material.m.ns", ">= 0"]),
+    ("cutoff 0", SPOT + "cutoff = 0\n", ["light[0].cutoff", "(0, 90]"]),
+    ("cutoff above 90", SPOT + "cutoff = 95\n", ["light[0].cutoff", "(0, 90]"]),
+    ("attenuation negative", LIGHT + "attenuation = [1, -0.1, 0]\n",
+     ["light[0].attenuation", ">= 0"]),
+    ("attenuation all zero", LIGHT + "attenuation = [0, 0, 0]\n",
+     ["light[0].attenuation", "must not be all zero"]),
+    ("zero-length direction", '[[light]]\ntype = "directional"\ndirection = [0, 0, 0]\n',
+     ["light[0].direction", "zero"]),
+    ("up parallel to the view", "[camera]\neye = [0, 5, 0]\n",
+     ["camera.up", "parallel to the view direction"]),
+    ("near = 0", "[camera]\nnear = 0\n", ["camera.near", "> 0"]),
+    ("near < 0", "[camera]\nnear = -1\n", ["camera.near", "> 0"]),
+    ("far = near", "[camera]\nnear = 1\nfar = 1\n", ["camera.far", "far must be > near"]),
+    ("NaN", "ambient = nan\n", ["ambient", "finite"]),
+    ("infinity", LIGHT + "intensity = [1, inf, 1]\n", ["light[0].intensity", "finite"]),
+    ("no such material", '[material.red]\n[[object]]\nmesh = "sphere"\nmaterial = "rde"\n',
+     ["object[0].material", "no material 'rde'", "did you mean 'red'?"]),
+    ("no such mesh", OBJECT.format(mesh="spehre"),
+     ["object[0].mesh", "neither a bundled model", "did you mean 'sphere'?"]),
+    ("missing mesh file", OBJECT.format(mesh="gone.ply"),
+     ["object[0].mesh", "'gone.ply' is neither a bundled model", "nor a file"]),
+    ("empty mesh file", OBJECT.format(mesh="empty.ply"),
+     ["object[0].mesh", "'empty.ply': the file is empty"]),
+    ("mesh file that is not a mesh", OBJECT.format(mesh="text.stl"),
+     ["object[0].mesh", "'text.stl': the file has no triangles"]),
+    ("mesh with a NaN vertex", OBJECT.format(mesh="nan.obj"),
+     ["object[0].mesh", "'nan.obj': has a vertex that is NaN or infinite"]),
+    ("mesh with an infinite vertex", OBJECT.format(mesh="inf.obj"),
+     ["object[0].mesh", "'inf.obj': has a vertex that is NaN or infinite"]),
+    ("more lights than a variant holds", '[[light]]\ntype = "directional"\n'
+     'direction = [0, -1, 0]\n' * 33, ["light", "at most 32 are allowed"]),
+    ("more objects than allowed", OBJECT.format(mesh="sphere")
+     + '[[object]]\nmesh = "sphere"\nmaterial = "m"\n' * 256, ["object", "at most 256"]),
+    ("a size beyond the limit", "[render]\nwidth = 16385\n", ["render.width", "[1, 16384]"]),
+]
+
+
+@pytest.fixture
+def folder(tmp_path: Path) -> Path:
+    """A scene folder with the broken mesh files the mistakes name, and old outputs."""
+    (tmp_path / "empty.ply").write_bytes(b"")
+    (tmp_path / "text.stl").write_text("these are not triangles\n")
+    for name, value in (("nan.obj", "nan"), ("inf.obj", "inf")):
+        (tmp_path / name).write_text(f"v 0 0 0\nv 1 0 0\nv {value} 1 0\nf 1 2 3\n")
+    (tmp_path / "out.png").write_bytes(OLD_PNG)
+    (tmp_path / "out.npy").write_bytes(OLD_NPY)
+    return tmp_path
+
+
+def snapshot(folder: Path) -> dict[str, tuple[bytes, int]]:
+    """Every file of the folder, its bytes and modification time (to the nanosecond)."""
+    return {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in sorted(folder.rglob("*"))
+            if p.is_file()}
+
+
+def cli(*args: str, capsys) -> tuple[int, str]:
+    """(exit status, stderr) of `lighting-demo ARGS`; argparse's own errors exit 2 too."""
+    try:
+        status = main(list(args))
+    except SystemExit as exit_:
+        status = exit_.code
+    return status, capsys.readouterr().err
+
+
+def assert_one_clear_line(status: int, err: str, words) -> None:
+    assert status == 2, err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    for word in words:
+        assert word in err, f"{word!r} not in {err!r}"
+
+
+@pytest.mark.parametrize("what, text, words", SCENE_MISTAKES, ids=[m[0] for m in SCENE_MISTAKES])
+def test_each_kind_of_bad_scene_is_one_line_exit_2_and_no_output_changed(folder, capsys, what,
+                                                                         text, words):
+    scene = folder / "scene.toml"
+    scene.write_text(text, encoding="utf-8")
+    before = snapshot(folder)
+    status, err = cli("render", str(scene), "-o", str(folder / "out.png"),
+                      "--npy", str(folder / "out.npy"), "--size", "16x16", capsys=capsys)
+    assert_one_clear_line(status, err, [f"{scene}: ", *words])
+    assert snapshot(folder) == before
+
+
+def test_an_unreadable_mesh_file_is_one_line(folder, capsys, monkeypatch):
+    """A mesh file the process may not read. The tests may run as root, whom file modes do not
+    stop, so the system's refusal is what open() is made to return for that one file."""
+    mesh = folder / "locked.ply"
+    mesh.write_bytes(trimesh.creation.box().export(file_type="ply"))
+    mesh.chmod(0)
+    real_open = builtins.open
+
+    def refusing(file, *args, **kwargs):
+        if os.fspath(file) == str(mesh):
+            raise PermissionError(13, "Permission denied", str(mesh))
+        return real_open(file, *args, **kwargs)
+    monkeypatch.setattr(builtins, "open", refusing)
+    scene = folder / "scene.toml"
+    scene.write_text(OBJECT.format(mesh="locked.ply"))
+    before = snapshot(folder)
+    status, err = cli("render", str(scene), "-o", str(folder / "out.png"), capsys=capsys)
+    assert_one_clear_line(status, err, [f"{scene}: object[0].mesh: 'locked.ply'",
+                                        "cannot read the file (Permission denied)"])
+    assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--size", "16385x16"], ["--size", "[1, 16384]"]),
+    (["--size", "16384x16384"], ["size 16384x16384", "4.0 GiB", "at most 1 GiB"]),
+    (["--size", "8192x8192", "--msaa", "4"], ["size 8192x8192", "4.0 GiB"]),
+    (["--stages", "ambient,difuse"], ["--stages", "unknown stage 'difuse'"]),
+    (["--msaa", "3"], ["--msaa 3", "allowed 0, 2, 4"]),
+    (["--shading", "smooth"], ["--shading", "invalid choice: 'smooth'"]),
+])
+def test_bad_flags_are_one_line_exit_2_and_no_output_changed(folder, capsys, args, words):
+    before = snapshot(folder)
+    status, err = cli("render", "-o", str(folder / "out.png"), *args, capsys=capsys)
+    assert status == 2 and "Traceback" not in err, err
+    assert all(word in err for word in words), err
+    assert snapshot(folder) == before
+
+
+def test_the_gl_limit_on_size_is_the_contexts_own(backend):
+    """Above GL_MAX_RENDERBUFFER_SIZE / GL_MAX_VIEWPORT_DIMS (the API has no 16384 cap of its
+    own: the context's limit, named with the GL renderer)."""
+    from lighting_demo import Renderer
+    from lighting_demo.errors import UserError
+    with Renderer(1, 1, backend=backend) as probe:
+        limit = min(probe.ctx.info["GL_MAX_RENDERBUFFER_SIZE"],
+                    *probe.ctx.info["GL_MAX_VIEWPORT_DIMS"])
+        name = probe.gl.renderer
+    with pytest.raises(UserError) as refused:
+        Renderer(limit + 1, 1, backend=backend)
+    assert str(refused.value) == f"size {limit + 1}x1: each side must be in [1, {limit}] on {name}"
+
+
+@pytest.mark.parametrize("option", ["-o", "--npy"])
+def test_an_output_in_a_missing_folder_is_refused_before_any_work(tmp_path, capsys, option):
+    target = tmp_path / "no such folder" / "out.png"
+    status, err = cli("render", option, str(target), "--size", "16x16", capsys=capsys)
+    assert_one_clear_line(status, err, [f"{option} {target}", "does not exist"])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_output_that_is_a_folder_is_refused(tmp_path, capsys):
+    status, err = cli("render", "-o", str(tmp_path), "--size", "16x16", capsys=capsys)
+    assert_one_clear_line(status, err, [f"-o {tmp_path}", "is a folder"])
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", [
+    ["step", "-o", "{folder}/slides"],
+    ["check", "--diff", "{folder}/out.png"],
+    ["explain", "--pixel", "1", "1"],
+    ["view"],
+    ["compare", "-o", "{folder}/out.png"],
+])
+def test_every_command_that_reads_a_scene_refuses_a_bad_one_and_writes_nothing(folder, capsys,
+                                                                               command):
+    scene = folder / "scene.toml"
+    scene.write_text("[material.m]\nkd = 1.5\n")
+    (folder / "slides").mkdir()
+    (folder / "slides" / "steps.html").write_text("the previous slides")
+    before = snapshot(folder)
+    args = [part.format(folder=folder) for part in command]
+    status, err = cli(args[0], str(scene), *args[1:], capsys=capsys)
+    assert_one_clear_line(status, err, [f"{scene}: material.m.kd", "in [0, 1]"])
+    assert snapshot(folder) == before
+
+
+def test_an_output_folder_under_a_file_is_refused_before_any_work(folder, capsys):
+    before = snapshot(folder)
+    target = folder / "out.png" / "slides"
+    status, err = cli("step", "-o", str(target), "--size", "16x16", capsys=capsys)
+    assert_one_clear_line(status, err, [f"-o {target}", "is a file, not a folder"])
+    assert snapshot(folder) == before
+
+
+def test_an_internal_failure_is_one_line_and_the_traceback_is_behind_debug(folder, capsys,
+                                                                          monkeypatch):
+    from lighting_demo.gl import renderer
+
+    def broken(self, scene, features, target):
+        raise RuntimeError("a bug, not the user's mistake")
+    monkeypatch.setattr(renderer.Renderer, "_render_features", broken)
+    before = snapshot(folder)
+    status, err = cli("render", "-o", str(folder / "out.png"), "--size", "8x8", capsys=capsys)
+    assert status == 1 and err.count("\n") == 1, err
+    assert "internal error: RuntimeError: a bug, not the user's mistake" in err
+    assert "--debug shows the traceback" in err and "Traceback" not in err
+    status, err = cli("--debug", "render", "-o", str(folder / "out.png"), "--size", "8x8",
+                      capsys=capsys)
+    assert status == 1 and err.startswith("Traceback") and "def broken" not in err
+    assert "in broken" in err and "RuntimeError: a bug, not the user's mistake" in err
+    assert snapshot(folder) == before
