@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -43,3 +44,43 @@ def test_a_killed_render_leaves_the_old_png_whole(tmp_path, delay):
         from PIL import Image
         assert Image.open(out).size == (2048, 2048)
         Image.open(out).load()
+
+
+def _interrupt_the_first_rename(monkeypatch) -> list:
+    """Ctrl-C at the first rename into place; returns the list it puts the destination in."""
+    renamed = []
+
+    def interrupted(source, destination):
+        renamed.append(Path(destination))
+        raise KeyboardInterrupt
+    monkeypatch.setattr(images.os, "replace", interrupted)
+    return renamed
+
+
+@pytest.mark.parametrize("command, written", [
+    (["step", "-o", "{out}", "--size", "16x16"], ["steps.html", "contact_sheet.png"]),
+    (["figures", "-o", "{out}"], ["index.html", "index.md"]),
+    (["bench", "-o", "{out}", "--quick"], ["bench.md", "bench.csv", "pareto.png"]),
+    (["check", "--size", "16x16", "--diff", "{out}/diff.png"], ["diff.png"]),
+    (["compare", "--size", "16x16", "-o", "{out}/compare.png"], ["compare.png"]),
+])
+def test_every_command_interrupted_while_writing_leaves_the_old_outputs(tmp_path, monkeypatch,
+                                                                        capsys, command, written):
+    """Ctrl-C as the first output is renamed into place: the previous outputs (HTML, figures,
+    reports, heat maps) are still there, byte for byte, and no temporary file is left."""
+    from lighting_demo.apps import figures
+    from lighting_demo.cli import main
+    if command[0] == "figures":   # the first figure is enough to reach the writing
+        real = figures.figures
+        monkeypatch.setattr(figures, "figures", lambda *a, **k: real(*a, **k, only={1}))
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in written:
+        (out / name).write_bytes(b"the previous " + name.encode())
+    renamed = _interrupt_the_first_rename(monkeypatch)
+    assert main([part.format(out=out) for part in command]) == 130
+    assert renamed[0].parent == out, "it was writing its outputs when interrupted"
+    assert "interrupted" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == sorted(written)
+    for name in written:
+        assert (out / name).read_bytes() == b"the previous " + name.encode()
