@@ -22,6 +22,13 @@ class MeshData:
     faces: np.ndarray      # (F, 3) uint32, counter-clockwise seen from outside
     closed: bool = False   # watertight with outward winding: from outside, back faces are hidden
 
+    @functools.cached_property
+    def box_corners(self) -> np.ndarray:
+        """The 8 corners of the axis-aligned bounding box, (8, 3) float64, model space."""
+        low, high = self.positions.min(axis=0), self.positions.max(axis=0)
+        return np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
+                         for z in (low[2], high[2])], dtype=np.float64)
+
 
 def bundled_path(name: str) -> Path:
     """The PLY file of a bundled mesh (made by scripts/make_models.py)."""
@@ -44,12 +51,8 @@ def load_mesh(path: Path, smooth: bool = True, fit: bool = False) -> MeshData:
     path = Path(path).resolve()
     try:
         status = path.stat()
-        with open(path, "rb"):   # readable, not only present (trimesh's own error says less)
-            pass
     except OSError as exc:
         raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
-    if status.st_size == 0:
-        raise SceneError(str(path), "mesh", "the file is empty")
     return _load(path, status.st_mtime_ns, smooth, fit)
 
 
@@ -70,6 +73,12 @@ def _require_finite(vertices: np.ndarray, path: Path) -> None:
 
 @functools.lru_cache(maxsize=64)
 def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> MeshData:
+    try:
+        with open(path, "rb") as file:   # readable, not only present (trimesh says less)
+            if not file.read(1):
+                raise SceneError(str(path), "mesh", "the file is empty")
+    except OSError as exc:
+        raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
     try:
         scene = trimesh.load_scene(path, process=False)
     except Exception as exc:

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..features import UBER_MAX_LIGHTS, Features
-from ..models import mesh_key, object_mesh
+from ..models import MeshData, mesh_key, object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE, Scene
 from .context import GLContext, create_context
 from .programs import ProgramCache, build
@@ -37,11 +37,12 @@ class Renderer:
         self.width, self.height, self.msaa = width, height, msaa
         self.cull = True   # skip the back faces of closed meshes seen from outside (exact)
         self.programs = ProgramCache(ctx)
-        self._meshes: dict[tuple, tuple[moderngl.Buffer, moderngl.Buffer]] = {}
+        self._meshes: dict[tuple, tuple[MeshData, moderngl.Buffer, moderngl.Buffer]] = {}
         self._vertex_arrays: dict[tuple[object, tuple], moderngl.VertexArray] = {}
         self._passthrough: moderngl.Program | None = None
         self._peeling: DepthPeeling | None = None   # made by the first transparent render
         self._cube_target: moderngl.Framebuffer | None = None   # and by the first cube map
+        self._readback: np.ndarray | None = None   # and by the first read
         size = (width, height)
         self._resolved = ctx.framebuffer(ctx.renderbuffer(size, 4, dtype="f4"),
                                          ctx.depth_renderbuffer(size))
@@ -157,7 +158,7 @@ class Renderer:
         if features.uber:   # the switches a variant compiles in, as uniforms
             compiled = replace(features, uber=False).defines()
             for name, value in features.defines().items():
-                if isinstance(value, str) and value in program:
+                if isinstance(value, str) and _uses(program, value):
                     program[value].value = int(compiled[name])
         return program
 
@@ -192,7 +193,7 @@ class Renderer:
             _set_matrix(program, "u_modelview", modelview)
             _set_matrix(program, "u_normal_matrix", normal_matrix(modelview))
             per_object(program, scene.materials[obj.material])
-            if cull and self.cull and back_faces_hidden(object_mesh(obj), model, camera, aspect):
+            if cull and self.cull and back_faces_hidden(self._mesh(obj)[0], model, camera, aspect):
                 self.ctx.enable(moderngl.CULL_FACE)   # half the fragments, the same image
             self._vertex_array(program, key, obj).render(moderngl.TRIANGLES)
             self.ctx.disable(moderngl.CULL_FACE)
@@ -200,9 +201,12 @@ class Renderer:
     def _read(self) -> np.ndarray:
         if self._target is not self._resolved:  # a multisampled target cannot be read
             self.ctx.copy_framebuffer(self._resolved, self._target)
-        data = self._resolved.read(components=4, dtype="f4")
-        rgba = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width, 4)
-        return np.ascontiguousarray(rgba[::-1, :, :3])  # GL's row 0 is the bottom
+        # RGB read by GL into memory kept for it, then one flipping copy: a third of the time
+        # of reading RGBA into new memory (whose pages fault in) and copying it strided
+        if self._readback is None:
+            self._readback = np.empty((self.height, self.width, 3), dtype=np.float32)
+        self._resolved.read_into(self._readback, components=3, dtype="f4")
+        return self._readback[::-1].copy()  # GL's row 0 is the bottom
 
     def read_depth(self) -> np.ndarray:
         """The last render's depth buffer, (H, W) in [0, 1] (1.0: nothing drawn), row 0 on top.
@@ -218,20 +222,21 @@ class Renderer:
     def _vertex_array(self, program, key, obj) -> moderngl.VertexArray:
         mesh = mesh_key(obj)
         if (key, mesh) not in self._vertex_arrays:
-            vertices, indices = self._mesh_buffers(obj)
+            _, vertices, indices = self._mesh(obj)
             # attributes a program does not read are optimised out: skip them as padding
-            layout = " ".join("3f" if name in program else "3x4" for name in _ATTRIBUTES)
-            used = [name for name in _ATTRIBUTES if name in program]
+            layout = " ".join("3f" if _uses(program, name) else "3x4" for name in _ATTRIBUTES)
+            used = [name for name in _ATTRIBUTES if _uses(program, name)]
             self._vertex_arrays[key, mesh] = self.ctx.vertex_array(
                 program, [(vertices, layout, *used)], indices)
         return self._vertex_arrays[key, mesh]
 
-    def _mesh_buffers(self, obj):
+    def _mesh(self, obj) -> tuple[MeshData, moderngl.Buffer, moderngl.Buffer]:
+        """An object's mesh, with its vertex and index buffers (loaded once per renderer)."""
         key = mesh_key(obj)
         if key not in self._meshes:
             mesh = object_mesh(obj)
             interleaved = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
-            self._meshes[key] = (self.ctx.buffer(interleaved.tobytes()),
+            self._meshes[key] = (mesh, self.ctx.buffer(interleaved.tobytes()),
                                  self.ctx.buffer(mesh.faces.astype(np.uint32).tobytes()))
         return self._meshes[key]
 
@@ -279,11 +284,8 @@ def _size_problem(ctx: moderngl.Context, width: int, height: int, msaa: int) -> 
 
 def object_centre(obj) -> np.ndarray:
     """The centre of an object's bounding box in world space."""
-    mesh = object_mesh(obj)
-    low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
     model = model_matrix(obj.translate, obj.rotate, obj.scale)
-    corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
-                        for z in (low[2], high[2])], dtype=np.float64) @ model[:3, :3].T + model[:3, 3]
+    corners = object_mesh(obj).box_corners @ model[:3, :3].T + model[:3, 3]
     return (corners.min(axis=0) + corners.max(axis=0)) / 2
 
 
@@ -294,24 +296,27 @@ def back_faces_hidden(mesh, model: np.ndarray, camera, aspect: float) -> bool:
     face lies behind a front face of the same mesh."""
     if not mesh.closed:
         return False
-    low, high = mesh.positions.min(axis=0), mesh.positions.max(axis=0)
-    corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
-                        for z in (low[2], high[2])], dtype=np.float64)
-    world = corners @ model[:3, :3].T + model[:3, 3]
+    world = mesh.box_corners @ model[:3, :3].T + model[:3, 3]
     gap = np.maximum(np.maximum(world.min(axis=0) - camera.eye, camera.eye - world.max(axis=0)), 0)
     tan_y = np.tan(np.radians(camera.fov_y) / 2)
     near_corner = camera.near * np.sqrt(1 + tan_y**2 * (1 + aspect**2))
     return bool(np.linalg.norm(gap) > near_corner)
 
 
+def _uses(program: moderngl.Program, name: str) -> bool:
+    """Whether the variant has this uniform or attribute (a dict lookup: `name in program`
+    would walk every member, moderngl's Program having no __contains__)."""
+    return program.get(name, None) is not None
+
+
 def _set(program: moderngl.Program, name: str, value) -> None:
     """Write a uniform the variant uses; the compiler drops those the variant does not read."""
-    if name in program:
+    if _uses(program, name):
         program[name].write(np.asarray(value, dtype=np.float32).tobytes())
 
 
 def _set_matrix(program: moderngl.Program, name: str, matrix: np.ndarray) -> None:
-    if name in program:
+    if _uses(program, name):
         program[name].write(gl_matrix(matrix))
 
 
@@ -352,7 +357,7 @@ def _set_lights(program: moderngl.Program, groups, view: np.ndarray, size=None) 
                 raise UserError(f"the uber-shader holds at most {size} {kind} lights")
             for column, value in columns.items():
                 name = f"u_{kind}_{column}"
-                if name in program:  # a point light has no direction, etc.
+                if _uses(program, name):  # a point light has no direction, etc.
                     values = np.array([value(light) for light in lights], dtype=np.float64)
                     if size is not None:
                         values = np.concatenate([values, np.zeros((size - len(lights),)
