@@ -13,7 +13,6 @@ import csv
 import io
 import os
 import platform
-import statistics
 import tempfile
 import time
 from dataclasses import dataclass, replace
@@ -28,6 +27,7 @@ from ..images import output_folder, write_files
 from ..models import bundled_path
 from ..scene import Camera, Light, Material, Scene, SceneObject
 from .check import compare_render
+from .timing import frame_ms, side_by_side
 
 FRAMES = 20
 COLUMNS = ("group", "configuration", "shading", "triangles", "lights", "width", "height",
@@ -110,15 +110,14 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
 
 
 def frame_time(renderer: Renderer, scene: Scene, features: Features, frames: int) -> float:
-    def one() -> float:
-        renderer.ctx.finish()
-        start = time.perf_counter()
-        renderer.render_features(scene, features)   # ends with the float readback
-        renderer.ctx.finish()
-        return time.perf_counter() - start
-    for _ in range(3):
-        one()
-    return statistics.median(one() for _ in range(frames))
+    """Seconds a frame, the readback included (the median of `frames` after a warm-up)."""
+    return frame_ms(_frame(renderer, scene, features), frames) / 1e3
+
+
+def _frame(renderer: Renderer, scene: Scene, features: Features):
+    """One frame, ended by the float readback and bracketed by finish()."""
+    return lambda: (renderer.ctx.finish(), renderer.render_features(scene, features),
+                    renderer.ctx.finish())
 
 
 def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dict], dict]:
@@ -159,7 +158,8 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                     "vs_reference_max": float(versus.max()) if versus.size else 0.0,
                     "vs_reference_mean": float(versus.mean()) if versus.size else 0.0})
             standard = next(c for c in all_configurations if c.group == "specular")
-            rows += baselines(renderers, standard, quick)
+            baseline_rows, ratios = baselines(renderers, standard, all_configurations)
+            rows += baseline_rows
             # the oracle's own time, float64 on the CPU, for the Phong 20k configuration
             start = time.perf_counter()
             oracle.render(standard.scene, standard.features, *standard.size)
@@ -167,7 +167,7 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
             gl = next(iter(renderers.values())).gl
             header = {"machine": f"{platform.platform()}, {os.cpu_count()} CPUs",
                       "renderer": gl.renderer, "backend": gl.backend,
-                      "oracle_ms": oracle_seconds * 1e3,
+                      "oracle_ms": oracle_seconds * 1e3, "ratios": ratios,
                       "oracle_configuration": f"{standard.label}, {standard.size[0]}²"}
         finally:
             for renderer in renderers.values():
@@ -175,9 +175,13 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
     return rows, header
 
 
-def baselines(renderers, standard: Configuration, quick: bool) -> list[dict]:
-    """The same mesh and readback through a pass-through shader, and pyrender's
-    OffscreenRenderer on the same mesh, lights and size (time only: it shades with PBR)."""
+def baselines(renderers, standard: Configuration,
+              configurations: list[Configuration]) -> tuple[list[dict], dict[str, float]]:
+    """The baseline rows: the same mesh and readback through a pass-through shader, and
+    pyrender's OffscreenRenderer on the same mesh, lights and size (time only: it shades with
+    PBR). And the issue's ratios, each timed side by side, frame by frame in turn, in one
+    process: Phong / pass-through, uber-shader / specialised (ambient + diffuse), and pyrender
+    / Phong (in pyrender's own process, with our Phong beside it)."""
     import subprocess
     import sys
     renderer = renderers[standard.size]
@@ -187,37 +191,36 @@ def baselines(renderers, standard: Configuration, quick: bool) -> list[dict]:
         "height": standard.size[1], "specular": "", "ns": "", "viewer": "", "frame_ms": ms,
         "error_max": "", "error_mean": "", "error_p99": "", "vs_reference_max": "",
         "vs_reference_mean": ""}
-
-    def passthrough() -> float:
-        renderer.ctx.finish()
-        start = time.perf_counter()
-        renderer.render_passthrough(standard.scene)
-        renderer.ctx.finish()
-        return time.perf_counter() - start
-    for _ in range(3):
-        passthrough()
-    out = [row("pass-through shader", statistics.median(passthrough() for _ in range(FRAMES)) * 1e3)]
+    passthrough = lambda: (renderer.ctx.finish(), renderer.render_passthrough(standard.scene),
+                           renderer.ctx.finish())
+    ms = side_by_side({"phong": _frame(renderer, standard.scene, standard.features),
+                       "pass-through": passthrough}, FRAMES)
+    out = [row("pass-through shader", ms["pass-through"])]
+    ratios = {"phong / pass-through": ms["phong"] / ms["pass-through"]}
+    specialised, uber = (next(c for c in configurations if c.label == f"{kind}: ambient+diffuse")
+                         for kind in ("specialised", "uber-shader"))
+    ms = side_by_side({name: _frame(renderers[c.size], c.scene, c.features)
+                       for name, c in (("uber", uber), ("specialised", specialised))}, FRAMES)
+    ratios["uber / specialised"] = ms["uber"] / ms["specialised"]
     result = subprocess.run([sys.executable, "-m", "lighting_demo.apps.pyrender_speed",
                              str(standard.scene.objects[0].mesh_path), str(standard.size[0]),
                              str(standard.size[1]), str(len(standard.scene.lights)), str(FRAMES)],
                             capture_output=True, text=True)
     if result.returncode == 0:
-        out.append(row("pyrender OffscreenRenderer (PBR)", float(result.stdout.split()[-1])))
-    return out
+        ours_ms, pyrender_ms = map(float, result.stdout.split()[-2:])
+        out.append(row("pyrender OffscreenRenderer (PBR)", pyrender_ms))
+        ratios["pyrender / phong"] = pyrender_ms / ours_ms
+    return out, ratios
 
 
-def targets(rows: list[dict]) -> list[str]:
-    """The issue's targets, read off the rows."""
-    ms = {r["configuration"]: r["frame_ms"] for r in rows}
-    phong = ms["Phong (V·R)^32"]
+def targets(ratios: dict[str, float]) -> list[str]:
+    """The issue's targets: each a ratio of frame times measured side by side."""
     lines = [f"Phong, 4 point lights, 20k triangles / pass-through: "
-             f"{phong / ms['pass-through shader']:.2f} (target ≤ 1.5)"]
-    lines.append(f"uber-shader / specialised variant, ambient + diffuse: "
-                 f"{ms['uber-shader: ambient+diffuse'] / ms['specialised: ambient+diffuse']:.1f}× "
-                 "(target ≥ 3)")
-    if "pyrender OffscreenRenderer (PBR)" in ms:
-        lines.append(f"pyrender / Phong: {ms['pyrender OffscreenRenderer (PBR)'] / phong:.1f}× "
-                     "(target ≥ 4)")
+             f"{ratios['phong / pass-through']:.2f} (target ≤ 1.5)",
+             f"uber-shader / specialised variant, ambient + diffuse: "
+             f"{ratios['uber / specialised']:.1f}× (target ≥ 3)"]
+    if "pyrender / phong" in ratios:
+        lines.append(f"pyrender / Phong: {ratios['pyrender / phong']:.1f}× (target ≥ 4)")
     else:
         lines.append("pyrender: not installed (pip install pyrender), not measured")
     return lines
@@ -236,7 +239,9 @@ def table_markdown(rows: list[dict], header: dict) -> str:
                          "vs_reference_mean")) + " |")
     lines += ["", f"The oracle itself (float64 NumPy on the CPU), {header['oracle_configuration']}: "
                   f"{header['oracle_ms']:.0f} ms.", ""]
-    lines += [f"- {line}" for line in targets(rows)] + [""]
+    lines += ["Each ratio below is timed side by side, frame by frame in turn in one process "
+              "(the rows above are timed one configuration after another):", ""]
+    lines += [f"- {line}" for line in targets(header["ratios"])] + [""]
     return "\n".join(lines)
 
 

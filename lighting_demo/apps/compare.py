@@ -8,8 +8,6 @@ does not do compared with physically based shading.
 from __future__ import annotations
 
 import io
-import statistics
-import time
 
 import numpy as np
 
@@ -17,18 +15,9 @@ from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import output_file, write_atomically
 from ..scene import Scene
+from .timing import side_by_side
 
 FRAMES = 10
-
-
-def _median_ms(work) -> float:
-    work()
-    times = []
-    for _ in range(FRAMES):
-        start = time.perf_counter()
-        work()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times) * 1e3
 
 
 def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, np.ndarray]:
@@ -37,17 +26,18 @@ def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, 
     pyrender = import_pyrender()   # before anything else imports OpenGL: it picks EGL
     width, height = size or (scene.render.width, scene.render.height)
     features = Features.from_scene(scene)
-    with Renderer(width, height) as renderer:
-        ours = renderer.render_features(scene, features)
-        ours_ms = _median_ms(lambda: (renderer.render_features(scene, features),
-                                      renderer.ctx.finish()))
     theirs_scene = to_pyrender(scene)
     offscreen = pyrender.OffscreenRenderer(width, height)
     try:
-        theirs = offscreen.render(theirs_scene)[0].astype(np.float64) / 255.0
-        theirs_ms = _median_ms(lambda: offscreen.render(theirs_scene))
+        with Renderer(width, height) as renderer:
+            ours = renderer.render_features(scene, features)
+            theirs = offscreen.render(theirs_scene)[0].astype(np.float64) / 255.0
+            ms = side_by_side({"ours": lambda: (renderer.render_features(scene, features),
+                                                renderer.ctx.finish()),
+                               "theirs": lambda: offscreen.render(theirs_scene)}, FRAMES)
     finally:
         offscreen.delete()
+    ours_ms, theirs_ms = ms["ours"], ms["theirs"]
     from .step import _pyplot
     pyplot = _pyplot()
     figure, axes = pyplot.subplots(1, 2, figsize=(2 * width / 100 + 0.6, height / 100 + 0.9))

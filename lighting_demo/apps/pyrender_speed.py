@@ -1,13 +1,14 @@
-"""The time pyrender's OffscreenRenderer takes for the bench scene (run in its own process:
-PyOpenGL must be told its platform, EGL, before it is first imported).
+"""pyrender's OffscreenRenderer beside our Phong variant on the bench scene, frame by frame in
+turn in one process (run as its own process: PyOpenGL must be told its platform, EGL, before
+it is first imported, and the bench has imported moderngl's by then).
 
-    python -m lighting_demo.apps.pyrender_speed MESH WIDTH HEIGHT LIGHTS FRAMES → milliseconds
+    python -m lighting_demo.apps.pyrender_speed MESH WIDTH HEIGHT LIGHTS FRAMES
+    → two numbers: our milliseconds and pyrender's
 """
 from __future__ import annotations
 
-import statistics
 import sys
-import time
+from pathlib import Path
 
 
 def main() -> None:
@@ -16,30 +17,36 @@ def main() -> None:
 
     from ..pyrender_bridge import import_pyrender
     pyrender = import_pyrender()
+    from ..features import Features
+    from ..gl.renderer import Renderer
+    from .bench import bench_scene
+    from .timing import side_by_side
 
     mesh_path, width, height, lights, frames = sys.argv[1], *map(int, sys.argv[2:6])
+    ours = bench_scene(Path(mesh_path), lights)
+    features = Features.from_scene(ours, None, "phong", "phong", "local")
     mesh = trimesh.load(mesh_path, force="mesh")
     scene = pyrender.Scene(ambient_light=[0.1, 0.1, 0.1])
     material = pyrender.MetallicRoughnessMaterial(baseColorFactor=[0.8, 0.2, 0.2, 1.0])
     scene.add(pyrender.Mesh.from_trimesh(mesh, material=material))
-    for a in np.linspace(0.0, 2 * np.pi, lights, endpoint=False) + 0.4:   # as bench_scene
+    for light in ours.lights:   # the same positions as bench_scene's
         pose = np.eye(4)
-        pose[:3, 3] = [3.0 * np.cos(a), 2.0 * np.sin(2 * a), 3.0 + np.sin(a)]
+        pose[:3, 3] = light.position
         scene.add(pyrender.PointLight(color=[1.0, 1.0, 1.0], intensity=10.0), pose=pose)
     camera = np.eye(4)
-    camera[2, 3] = 3.0
-    scene.add(pyrender.PerspectiveCamera(yfov=np.radians(45.0), aspectRatio=width / height),
-              pose=camera)
-    renderer = pyrender.OffscreenRenderer(width, height)
-    for _ in range(3):
-        renderer.render(scene)
-    times = []
-    for _ in range(frames):
-        start = time.perf_counter()
-        renderer.render(scene)   # returns the colour and depth images: the readback is in it
-        times.append(time.perf_counter() - start)
-    renderer.delete()
-    print(statistics.median(times) * 1e3)
+    camera[:3, 3] = ours.camera.eye
+    scene.add(pyrender.PerspectiveCamera(yfov=np.radians(ours.camera.fov_y),
+                                         aspectRatio=width / height), pose=camera)
+    offscreen = pyrender.OffscreenRenderer(width, height)
+    try:
+        with Renderer(width, height) as renderer:
+            ms = side_by_side({
+                "ours": lambda: (renderer.render_features(ours, features), renderer.ctx.finish()),
+                # it returns the colour and depth images: the readback is in it
+                "pyrender": lambda: offscreen.render(scene)}, frames)
+    finally:
+        offscreen.delete()
+    print(ms["ours"], ms["pyrender"])
 
 
 if __name__ == "__main__":

@@ -1,0 +1,33 @@
+"""Frame times measured side by side: these machines are shared and noisy, so what is compared
+is timed in one process, frame by frame in turn, and reported as medians (and their ratios).
+
+Each work item must include its own synchronisation (ctx.finish(), or a readback): timer
+queries mean nothing on llvmpipe.
+"""
+from __future__ import annotations
+
+import statistics
+import time
+from typing import Callable
+
+WARM_UP = 3
+
+
+def side_by_side(works: dict[str, Callable[[], object]], frames: int) -> dict[str, float]:
+    """{name: median milliseconds of one call}: after a warm-up of each, `frames` rounds in
+    which every work runs once, in turn, so that a slow moment of the machine falls on all."""
+    for work in works.values():
+        for _ in range(WARM_UP):
+            work()
+    times: dict[str, list[float]] = {name: [] for name in works}
+    for _ in range(frames):
+        for name, work in works.items():
+            start = time.perf_counter()
+            work()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(t) * 1e3 for name, t in times.items()}
+
+
+def frame_ms(work: Callable[[], object], frames: int) -> float:
+    """The median milliseconds of one call of `work`, after a warm-up."""
+    return side_by_side({"work": work}, frames)["work"]
