@@ -8,7 +8,9 @@
 2. `lighting-demo render` of the default scene, cold (a new process), under 1.5 s.
 
 Frames are timed with ctx.finish() around time.perf_counter() (timer queries mean nothing
-on llvmpipe); the two renders alternate so that a noisy neighbour slows both alike.
+on llvmpipe); the renders alternate frame by frame so that a noisy neighbour slows all alike.
+A naive Phong shader (the same sum as one plain loop, no stages, no guards) shows what the
+lighting itself costs on this GPU.
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ import time
 from pathlib import Path
 
 from lighting_demo import Renderer
+from lighting_demo.apps.timing import side_by_side
 from lighting_demo.models import bundled_path
 from lighting_demo.scene import Camera, Light, Material, Scene, SceneObject
 
@@ -38,14 +41,6 @@ def four_light_sphere() -> Scene:
     )
 
 
-def frame_time(renderer: Renderer, draw) -> float:
-    renderer.ctx.finish()
-    start = time.perf_counter()
-    draw()  # ends with the float readback, which waits for the frame
-    renderer.ctx.finish()
-    return time.perf_counter() - start
-
-
 def uncull(renderer: Renderer, draw):
     """`draw` with back-face culling off: every triangle of the mesh is drawn."""
     def whole():
@@ -58,24 +53,21 @@ def uncull(renderer: Renderer, draw):
 
 
 def shader_times() -> dict[str, float]:
-    """Median frame times: Phong and pass-through, each with the renderer's culling of the
-    closed sphere's back faces and with every triangle drawn."""
+    """Median frame times (ms): Phong, the naive Phong shader and the pass-through, with the
+    renderer's culling of the closed sphere's back faces, and Phong and pass-through with
+    every triangle drawn."""
     scene = four_light_sphere()
     with Renderer(512, 512) as renderer:
+        def framed(draw):   # ends with the float readback, which waits for the frame
+            return lambda: (renderer.ctx.finish(), draw(), renderer.ctx.finish())
         phong = lambda: renderer.render(scene, shading="phong")
-        baseline = lambda: renderer.render_passthrough(scene)
-        draws = {"phong": phong, "passthrough": baseline,
-                 "phong, every triangle": uncull(renderer, phong),
+        baseline = lambda: renderer.render_baseline(scene)
+        draws = {"phong": phong, "naive phong": lambda: renderer.render_baseline(scene, "naive_phong"),
+                 "passthrough": baseline, "phong, every triangle": uncull(renderer, phong),
                  "passthrough, every triangle": uncull(renderer, baseline)}
-        for _ in range(5):  # warm-up: compile, upload, fault in the llvmpipe code
-            for draw in draws.values():
-                draw()
-        times = {name: [] for name in draws}
-        for _ in range(FRAMES):   # interleaved, so a noisy neighbour slows all alike
-            for name, draw in draws.items():
-                times[name].append(frame_time(renderer, draw))
+        times = side_by_side({name: framed(draw) for name, draw in draws.items()}, FRAMES)
         print(f"backend {renderer.backend}, {renderer.gl.renderer}")
-    return {name: statistics.median(t) for name, t in times.items()}
+    return times
 
 
 def cold_render() -> float:
@@ -89,11 +81,13 @@ def cold_render() -> float:
 def main() -> None:
     t = shader_times()
     for name, value in t.items():
-        print(f"512² {name} (20k-triangle sphere, 4 point lights): {value * 1e3:.2f} ms")
+        print(f"512² {name} (20k-triangle sphere, 4 point lights): {value:.2f} ms")
     print(f"ratio Phong / pass-through, both culled: {t['phong'] / t['passthrough']:.2f}; "
           f"Phong culled / pass-through drawing every triangle: "
           f"{t['phong'] / t['passthrough, every triangle']:.2f}; both drawing every triangle: "
           f"{t['phong, every triangle'] / t['passthrough, every triangle']:.2f} (target ≤ 1.5)")
+    print(f"the naive Phong shader / pass-through: {t['naive phong'] / t['passthrough']:.2f}; "
+          f"Phong / naive Phong: {t['phong'] / t['naive phong']:.2f}")
     colds = [cold_render() for _ in range(3)]
     print(f"lighting-demo render of the default scene, cold: median {statistics.median(colds):.2f} s "
           f"of {', '.join(f'{c:.2f}' for c in colds)} (target < 1.5 s)")

@@ -27,11 +27,13 @@ def test_the_report_has_the_table_the_csv_and_the_plots(report):
     assert {r["group"] for r in rows} == {"shading × mesh", "specular", "viewer", "lights",
                                           "resolution", "baseline", "uber-shader"}
     baselines = {r["configuration"] for r in rows if r["group"] == "baseline"}
-    assert baselines == {"pass-through shader", "pyrender OffscreenRenderer (PBR)"}
+    assert baselines == {"pass-through shader", "pyrender OffscreenRenderer (PBR)",
+                         "naive Phong shader (one loop, no stages, no guards)"}
     assert all(float(r["frame_ms"]) > 0 for r in rows)
     table = (report / "bench.md").read_text(encoding="utf-8")
     assert "GL renderer:" in table and "backend:" in table and "The oracle itself" in table
     assert "pyrender / Phong:" in table and "/ pass-through:" in table
+    assert "Phong / naive:" in table
     assert "uber-shader / specialised variant, ambient + diffuse:" in table
     assert table.count("\n| ") == len(rows) + 1   # a row per configuration, and the header
     for plot in ("pareto.png", "scaling.png"):
@@ -47,3 +49,29 @@ def test_the_errors_are_what_check_reports(report):
         comparison = compare_render(renderer, scene, features)
     assert float(row["error_max"]) == pytest.approx(comparison.max_error, rel=1e-5)
     assert float(row["error_mean"]) == pytest.approx(comparison.mean_error, rel=1e-5)
+
+
+def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(backend):
+    """The baselines compare like with like: the pass-through covers exactly the Phong
+    variant's pixels, and the naive Phong shader is within `check`'s bound of the oracle on the
+    bench scene (no hard case there for its missing guards to matter). At this size the
+    sphere's silhouette band is more than check's 2% of its pixels, for the variant as well:
+    every other condition of `check` is asserted."""
+    from lighting_demo import oracle
+    from lighting_demo.compare import compare
+    scene = bench_scene(bundled_path("sphere"))
+    features = Features.from_scene(scene, None, "phong", "phong", "local")
+    size = 128
+    with Renderer(size, size, backend=backend) as renderer:
+        phong = renderer.render_features(scene, features)
+        naive = renderer.render_baseline(scene, "naive_phong")
+        depth = renderer.read_depth()
+        passthrough = renderer.render_baseline(scene, "passthrough")
+        assert renderer.ctx.error == "GL_NO_ERROR"
+    assert ((passthrough > 0).all(axis=-1) == (phong > 0).any(axis=-1)).all()
+    expected = oracle.render(scene, features, size, size)
+    comparison = compare(naive, depth, expected)
+    assert comparison.finite and comparison.covered > 0, comparison.summary()
+    assert not comparison.outside.any() and not comparison.coverage_mismatch.any(), \
+        comparison.summary()
+    assert (comparison.excluded == compare(phong, depth, expected).excluded).all()

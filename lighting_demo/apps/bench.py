@@ -177,7 +177,8 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
 
 def baselines(renderers, standard: Configuration,
               configurations: list[Configuration]) -> tuple[list[dict], dict[str, float]]:
-    """The baseline rows: the same mesh and readback through a pass-through shader, and
+    """The baseline rows: the same mesh and readback through a pass-through shader and through
+    a naive Phong shader (the same sum, one plain loop: what lighting alone costs), and
     pyrender's OffscreenRenderer on the same mesh, lights and size (time only: it shades with
     PBR). And the issue's ratios, each timed side by side, frame by frame in turn, in one
     process: Phong / pass-through, uber-shader / specialised (ambient + diffuse), and pyrender
@@ -191,12 +192,17 @@ def baselines(renderers, standard: Configuration,
         "height": standard.size[1], "specular": "", "ns": "", "viewer": "", "frame_ms": ms,
         "error_max": "", "error_mean": "", "error_p99": "", "vs_reference_max": "",
         "vs_reference_mean": ""}
-    passthrough = lambda: (renderer.ctx.finish(), renderer.render_passthrough(standard.scene),
-                           renderer.ctx.finish())
+    def baseline(program: str):
+        return lambda: (renderer.ctx.finish(), renderer.render_baseline(standard.scene, program),
+                        renderer.ctx.finish())
     ms = side_by_side({"phong": _frame(renderer, standard.scene, standard.features),
-                       "pass-through": passthrough}, FRAMES)
-    out = [row("pass-through shader", ms["pass-through"])]
-    ratios = {"phong / pass-through": ms["phong"] / ms["pass-through"]}
+                       "pass-through": baseline("passthrough"),
+                       "naive Phong": baseline("naive_phong")}, FRAMES)
+    out = [row("pass-through shader", ms["pass-through"]),
+           row("naive Phong shader (one loop, no stages, no guards)", ms["naive Phong"])]
+    ratios = {"phong / pass-through": ms["phong"] / ms["pass-through"],
+              "naive / pass-through": ms["naive Phong"] / ms["pass-through"],
+              "phong / naive": ms["phong"] / ms["naive Phong"]}
     specialised, uber = (next(c for c in configurations if c.label == f"{kind}: ambient+diffuse")
                          for kind in ("specialised", "uber-shader"))
     ms = side_by_side({name: _frame(renderers[c.size], c.scene, c.features)
@@ -216,7 +222,10 @@ def baselines(renderers, standard: Configuration,
 def targets(ratios: dict[str, float]) -> list[str]:
     """The issue's targets: each a ratio of frame times measured side by side."""
     lines = [f"Phong, 4 point lights, 20k triangles / pass-through: "
-             f"{ratios['phong / pass-through']:.2f} (target ≤ 1.5)",
+             f"{ratios['phong / pass-through']:.2f} (target ≤ 1.5); the naive Phong shader / "
+             f"pass-through: {ratios['naive / pass-through']:.2f}, so the lighting itself "
+             f"costs that much here; Phong / naive: {ratios['phong / naive']:.2f} (what the "
+             "stages' structure and the guards cost)",
              f"uber-shader / specialised variant, ambient + diffuse: "
              f"{ratios['uber / specialised']:.1f}× (target ≥ 3)"]
     if "pyrender / phong" in ratios:

@@ -21,7 +21,9 @@ PROGRAMS = {
     "phong": ("phong.vert", None, "phong.frag"),
     "gouraud": ("gouraud.vert", None, "gouraud.frag"),
     "flat": ("flat.vert", "flat.geom", "flat.frag"),
+    # the benchmark's baselines (Renderer.render_baseline)
     "passthrough": ("passthrough.vert", None, "passthrough.frag"),
+    "naive_phong": ("phong.vert", None, "naive_phong.frag"),
     # the transparency stage's full-screen passes (gl/renderer.py)
     "composite": ("screen.vert", None, "composite.frag"),
     "present": ("screen.vert", None, "present.frag"),

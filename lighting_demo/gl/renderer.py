@@ -20,6 +20,7 @@ from .transparency import DepthPeeling
 from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspective
 
 _ATTRIBUTES = ("in_position", "in_normal")  # interleaved 3f position, 3f normal
+BASELINES = ("passthrough", "naive_phong")   # render_baseline's programs
 READBACK_LIMIT = 2**30   # bytes of float32 RGBA a render may hold: 8192² with no MSAA
 
 
@@ -39,7 +40,7 @@ class Renderer:
         self.programs = ProgramCache(ctx)
         self._meshes: dict[tuple, tuple[MeshData, moderngl.Buffer, moderngl.Buffer]] = {}
         self._vertex_arrays: dict[tuple[object, tuple], moderngl.VertexArray] = {}
-        self._passthrough: moderngl.Program | None = None
+        self._baselines: dict[tuple[str, int], moderngl.Program] = {}   # render_baseline's
         self._peeling: DepthPeeling | None = None   # made by the first transparent render
         self._cube_target: moderngl.Framebuffer | None = None   # and by the first cube map
         self._readback: np.ndarray | None = None   # and by the first read
@@ -162,15 +163,26 @@ class Renderer:
                     program[value].value = int(compiled[name])
         return program
 
-    def render_passthrough(self, scene: Scene) -> np.ndarray:
-        """The same meshes, transforms and readback with no lighting: the speed baseline."""
+    def render_baseline(self, scene: Scene, program: str = "passthrough") -> np.ndarray:
+        """The same meshes, transforms, culling and readback through a speed baseline:
+        "passthrough" (no lighting) or "naive_phong" (the point lights' Phong sum as one plain
+        loop, no switches, no guards; the scene's other lights are left out)."""
+        if program not in BASELINES:
+            raise ValueError(f"no baseline {program!r}; there are {', '.join(BASELINES)}")
+        points = [light for light in scene.lights if light.type == "point"]
+        count = len(points) if program == "naive_phong" else 0
         with self.ctx:
-            if self._passthrough is None:
-                self._passthrough = build(self.ctx, "passthrough", {})
+            key = (program, count)
+            if key not in self._baselines:
+                self._baselines[key] = build(self.ctx, program, {"NUM_POINT_LIGHTS": count}
+                                             if count else {})
+            baseline = self._baselines[key]
             view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
+            _set(baseline, "u_Ia", scene.ambient)
+            _set_lights(baseline, {"point": points}, view)
             self._begin(scene, self._target)
-            self._draw_objects(scene, self._passthrough, "passthrough", view, scene.objects,
-                               per_object=lambda program, material: None)
+            self._draw_objects(scene, baseline, key, view, scene.objects,
+                               per_object=_set_material)
             return self._read()
 
     # -- drawing --------------------------------------------------------------------------
