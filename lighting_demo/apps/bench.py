@@ -1,8 +1,9 @@
 """`lighting-demo bench`: what accuracy costs in time, on the same scenes, side by side.
 
 Every configuration is timed on the GPU (the median of FRAMES frames after a warm-up, each
-bracketed by ctx.finish(): timer queries mean nothing on llvmpipe) and compared with the
-oracle twice: against its own oracle render (the error `check` reports: max, mean and the
+bracketed by ctx.finish(): timer queries mean nothing on llvmpipe; a group's configurations
+side by side, frame by frame in turn, so that they compare with one another) and compared
+with the oracle twice: against its own oracle render (the error `check` reports: max, mean and the
 99th percentile over the compared pixels) and against a reference, the oracle's Phong render
 of the finest sphere with the local viewer and Phong's specular, which is what each
 trade-off (Gouraud for Phong, N·H for V·R, a fixed V, fewer triangles) gives up.
@@ -27,7 +28,7 @@ from ..images import output_folder, write_files
 from ..models import bundled_path
 from ..scene import Camera, Light, Material, Scene, SceneObject
 from .check import compare_render
-from .timing import frame_ms, side_by_side
+from .timing import side_by_side
 
 FRAMES = 20
 COLUMNS = ("group", "configuration", "shading", "triangles", "lights", "width", "height",
@@ -109,15 +110,33 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
     return out
 
 
-def frame_time(renderer: Renderer, scene: Scene, features: Features, frames: int) -> float:
-    """Seconds a frame, the readback included (the median of `frames` after a warm-up)."""
-    return frame_ms(_frame(renderer, scene, features), frames) / 1e3
-
-
 def _frame(renderer: Renderer, scene: Scene, features: Features):
     """One frame, ended by the float readback and bracketed by finish()."""
     return lambda: (renderer.ctx.finish(), renderer.render_features(scene, features),
                     renderer.ctx.finish())
+
+
+def _row(c: Configuration, ms: float, renderer: Renderer, references: dict,
+         reference_mesh: Path) -> dict:
+    """A configuration's row: its frame time, its error against its own oracle render (what
+    `check` reports) and against the reference (the oracle's Phong on the finest sphere)."""
+    comparison = compare_render(renderer, c.scene, c.features, c.label)
+    errors = comparison.error[comparison.compared & comparison.expected.covered]
+    key = (c.size, len(c.scene.lights), c.scene.materials["m"].ns)
+    if key not in references:
+        exact = replace(c.scene, objects=(replace(c.scene.objects[0], mesh_path=reference_mesh),))
+        references[key] = oracle.render(
+            exact, Features.from_scene(exact, None, "phong", "phong", "local"), *c.size).image
+    versus = np.abs(comparison.gpu - references[key])[comparison.expected.covered]
+    return {"group": c.group, "configuration": c.label, "shading": c.features.shading,
+            "triangles": c.triangles, "lights": len(c.scene.lights),
+            "width": c.size[0], "height": c.size[1],
+            "specular": c.features.specular, "ns": c.scene.materials["m"].ns,
+            "viewer": c.features.viewer, "frame_ms": ms,
+            "error_max": comparison.max_error, "error_mean": comparison.mean_error,
+            "error_p99": float(np.percentile(errors, 99)) if errors.size else 0.0,
+            "vs_reference_max": float(versus.max()) if versus.size else 0.0,
+            "vs_reference_mean": float(versus.mean()) if versus.size else 0.0}
 
 
 def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dict], dict]:
@@ -131,32 +150,22 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
         reference_mesh = bundled_path("sphere") if quick else fine_sphere(folder)
         all_configurations = configurations(folder, quick)
         try:
-            for c in tqdm(all_configurations, desc="bench", unit="configuration",
-                          disable=not progress):
+            groups: dict[str, list[Configuration]] = {}
+            for c in all_configurations:
+                groups.setdefault(c.group, []).append(c)
                 if c.size not in renderers:
                     renderers[c.size] = Renderer(*c.size)
-                renderer = renderers[c.size]
-                seconds = frame_time(renderer, c.scene, c.features, FRAMES)
-                comparison = compare_render(renderer, c.scene, c.features, c.label)
-                errors = comparison.error[comparison.compared & comparison.expected.covered]
-                key = (c.size, len(c.scene.lights), c.scene.materials["m"].ns)
-                if key not in references:
-                    exact = replace(c.scene, objects=(replace(c.scene.objects[0],
-                                                              mesh_path=reference_mesh),))
-                    references[key] = oracle.render(
-                        exact, Features.from_scene(exact, None, "phong", "phong", "local"),
-                        *c.size).image
-                versus = np.abs(comparison.gpu - references[key])[comparison.expected.covered]
-                rows.append({
-                    "group": c.group, "configuration": c.label, "shading": c.features.shading,
-                    "triangles": c.triangles, "lights": len(c.scene.lights),
-                    "width": c.size[0], "height": c.size[1],
-                    "specular": c.features.specular, "ns": c.scene.materials["m"].ns,
-                    "viewer": c.features.viewer, "frame_ms": seconds * 1e3,
-                    "error_max": comparison.max_error, "error_mean": comparison.mean_error,
-                    "error_p99": float(np.percentile(errors, 99)) if errors.size else 0.0,
-                    "vs_reference_max": float(versus.max()) if versus.size else 0.0,
-                    "vs_reference_mean": float(versus.mean()) if versus.size else 0.0})
+            bar = tqdm(total=len(all_configurations), desc="bench", unit="configuration",
+                       disable=not progress)
+            for members in groups.values():
+                # a group's configurations timed side by side, so that they compare
+                ms = side_by_side({c.label: _frame(renderers[c.size], c.scene, c.features)
+                                   for c in members}, FRAMES)
+                for c in members:
+                    rows.append(_row(c, ms[c.label], renderers[c.size], references,
+                                     reference_mesh))
+                    bar.update()
+            bar.close()
             standard = next(c for c in all_configurations if c.group == "specular")
             baseline_rows, ratios = baselines(renderers, standard, all_configurations)
             rows += baseline_rows
@@ -227,9 +236,9 @@ def targets(ratios: dict[str, float]) -> list[str]:
              f"costs that much here; Phong / naive: {ratios['phong / naive']:.2f} (what the "
              "stages' structure and the guards cost)",
              f"uber-shader / specialised variant, ambient + diffuse: "
-             f"{ratios['uber / specialised']:.1f}× (target ≥ 3)"]
+             f"{ratios['uber / specialised']:.2f}× (target ≥ 3)"]
     if "pyrender / phong" in ratios:
-        lines.append(f"pyrender / Phong: {ratios['pyrender / phong']:.1f}× (target ≥ 4)")
+        lines.append(f"pyrender / Phong: {ratios['pyrender / phong']:.2f}× (target ≥ 4)")
     else:
         lines.append("pyrender: not installed (pip install pyrender), not measured")
     return lines
@@ -248,8 +257,8 @@ def table_markdown(rows: list[dict], header: dict) -> str:
                          "vs_reference_mean")) + " |")
     lines += ["", f"The oracle itself (float64 NumPy on the CPU), {header['oracle_configuration']}: "
                   f"{header['oracle_ms']:.0f} ms.", ""]
-    lines += ["Each ratio below is timed side by side, frame by frame in turn in one process "
-              "(the rows above are timed one configuration after another):", ""]
+    lines += ["Each group's rows are timed side by side, frame by frame in turn, and so is "
+              "each ratio below (pyrender in its own process, with our Phong beside it):", ""]
     lines += [f"- {line}" for line in targets(header["ratios"])] + [""]
     return "\n".join(lines)
 
