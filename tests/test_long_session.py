@@ -43,3 +43,40 @@ def test_a_thousand_renders_hold_a_bounded_set_of_gl_objects_and_memory(backend)
     assert counts[-1] <= counts[2], "nothing accumulates once every variant has been seen"
     # a few megabytes of allocator noise at most, not a leak per render (1000 renders)
     assert memory[-1] - memory[2] < 25, memory
+
+
+def test_many_mesh_files_keep_at_most_the_mesh_cache_on_the_gpu(tmp_path, backend):
+    """A session that renders more distinct mesh files than the cache holds: the least
+    recently used meshes' buffers and vertex arrays are released, and a mesh evicted and
+    drawn again renders as before."""
+    import numpy as np
+    import trimesh
+
+    from lighting_demo.gl import renderer as gl_renderer
+    from lighting_demo.scene import SceneObject
+    capacity = 4
+    scene = default_scene()
+    paths = []
+    for k in range(capacity + 3):
+        paths.append(tmp_path / f"box_{k}.ply")
+        trimesh.creation.box(extents=(1.0 + 0.1 * k,) * 3).export(paths[-1])
+
+    def with_mesh(path):
+        return replace(scene, objects=(SceneObject(path.name, path, "gold"),))
+    with Renderer(32, 32, backend=backend) as renderer:
+        original = gl_renderer.MESH_CAPACITY
+        gl_renderer.MESH_CAPACITY = capacity
+        try:
+            first = renderer.render(with_mesh(paths[0]))
+            buffers = renderer._meshes[next(iter(renderer._meshes))][1:]
+            for path in paths[1:]:
+                renderer.render(with_mesh(path))
+                assert len(renderer._meshes) <= capacity
+                assert len(renderer._vertex_arrays) <= capacity
+            # moderngl swaps a released object's handle for an InvalidObject
+            assert all(type(buffer.mglo).__name__ == "InvalidObject" for buffer in buffers)
+            again = renderer.render(with_mesh(paths[0]))
+        finally:
+            gl_renderer.MESH_CAPACITY = original
+        assert renderer.ctx.error == "GL_NO_ERROR"
+    assert np.array_equal(first, again)

@@ -5,6 +5,7 @@ for the Features lights them; the image is read back unclamped with row 0 at the
 """
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import replace
 
 import moderngl
@@ -13,7 +14,7 @@ import numpy as np
 from ..errors import UserError
 from ..features import UBER_MAX_LIGHTS, Features
 from ..models import MeshData, mesh_key, object_mesh
-from ..scene import ENVIRONMENT_MAP_SIZE, Scene
+from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, Scene
 from .context import GLContext, create_context
 from .programs import ProgramCache, build
 from .transparency import DepthPeeling
@@ -21,6 +22,7 @@ from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspec
 
 _ATTRIBUTES = ("in_position", "in_normal")  # interleaved 3f position, 3f normal
 BASELINES = ("passthrough", "naive_phong")   # render_baseline's programs
+MESH_CAPACITY = MAX_OBJECTS   # meshes kept on the GPU: one scene's worth never evicts itself
 READBACK_LIMIT = 2**30   # bytes of float32 RGBA a render may hold: 8192² with no MSAA
 
 
@@ -38,7 +40,8 @@ class Renderer:
         self.width, self.height, self.msaa = width, height, msaa
         self.cull = True   # skip the back faces of closed meshes seen from outside (exact)
         self.programs = ProgramCache(ctx)
-        self._meshes: dict[tuple, tuple[MeshData, moderngl.Buffer, moderngl.Buffer]] = {}
+        self._meshes: OrderedDict[tuple, tuple[MeshData, moderngl.Buffer, moderngl.Buffer]] = \
+            OrderedDict()   # least recently used first, at most MESH_CAPACITY
         self._vertex_arrays: dict[tuple[object, tuple], moderngl.VertexArray] = {}
         self._baselines: dict[tuple[str, int], moderngl.Program] = {}   # render_baseline's
         self._peeling: DepthPeeling | None = None   # made by the first transparent render
@@ -245,11 +248,19 @@ class Renderer:
     def _mesh(self, obj) -> tuple[MeshData, moderngl.Buffer, moderngl.Buffer]:
         """An object's mesh, with its vertex and index buffers (loaded once per renderer)."""
         key = mesh_key(obj)
-        if key not in self._meshes:
-            mesh = object_mesh(obj)
-            interleaved = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
-            self._meshes[key] = (mesh, self.ctx.buffer(interleaved.tobytes()),
-                                 self.ctx.buffer(mesh.faces.astype(np.uint32).tobytes()))
+        if key in self._meshes:
+            self._meshes.move_to_end(key)
+            return self._meshes[key]
+        mesh = object_mesh(obj)
+        interleaved = np.hstack([mesh.positions, mesh.normals]).astype(np.float32)
+        self._meshes[key] = (mesh, self.ctx.buffer(interleaved.tobytes()),
+                             self.ctx.buffer(mesh.faces.astype(np.uint32).tobytes()))
+        if len(self._meshes) > MESH_CAPACITY:   # a long session of many mesh files
+            old, (_, vertices, indices) = self._meshes.popitem(last=False)
+            for cached in [k for k in self._vertex_arrays if k[1] == old]:
+                self._vertex_arrays.pop(cached).release()
+            vertices.release()
+            indices.release()
         return self._meshes[key]
 
     def _forget_vertex_arrays(self, key) -> None:
