@@ -78,13 +78,16 @@ def test_step_into_a_file_is_a_clear_error(tmp_path, capsys):
 
 # -- the page in a browser ------------------------------------------------------------------
 
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
 class Browser:
     """Headless Chromium with its DevTools protocol over a websocket."""
 
     def __init__(self, url: str, profile):
         import websocket
         self.process = subprocess.Popen(
-            [shutil.which("chromium") or "chromium", "--headless=new", "--no-sandbox",
+            [CHROMIUM or "chromium", "--headless=new", "--no-sandbox",
              "--disable-gpu", "--remote-debugging-port=0", f"--user-data-dir={profile}",
              "--window-size=1000,800", url],
             stderr=subprocess.PIPE, text=True)
@@ -131,7 +134,7 @@ class Browser:
 
 
 def test_arrow_keys_step_through_the_page_in_headless_chromium(written, tmp_path):
-    assert shutil.which("chromium"), "CI installs Debian's chromium (.ci/run)"
+    assert CHROMIUM, "CI installs Debian's chromium (.ci/run); Ubuntu's is chromium-browser"
     browser = Browser((written / "steps.html").as_uri(), tmp_path / "profile")
     try:
         for _ in range(100):   # until the page has run its script
