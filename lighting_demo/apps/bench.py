@@ -1,12 +1,12 @@
 """`lighting-demo bench`: what accuracy costs in time, on the same scenes, side by side.
 
-Every configuration is timed on the GPU (the median of FRAMES frames after a warm-up, each
-bracketed by ctx.finish(): timer queries mean nothing on llvmpipe; a group's configurations
-side by side, frame by frame in turn, so that they compare with one another) and compared
-with the oracle twice: against its own oracle render (the error `check` reports: max, mean and the
-99th percentile over the compared pixels) and against a reference, the oracle's Phong render
-of the finest sphere with the local viewer and Phong's specular, which is what each
-trade-off (Gouraud for Phong, N·H for V·R, a fixed V, fewer triangles) gives up.
+Every configuration is timed on the GPU: the median of FRAMES frames after a warm-up, each
+bracketed by ctx.finish() (timer queries mean nothing on llvmpipe), a group's configurations
+side by side, frame by frame in turn, so that they compare with one another. Each is also
+compared with the oracle twice: against its own oracle render (the error `check` reports:
+max, mean and the 99th percentile over the compared pixels) and against a reference, the
+oracle's Phong render of the finest sphere with the local viewer and Phong's specular, which
+is what each trade-off (Gouraud for Phong, N·H for V·R, a fixed V, fewer triangles) gives up.
 """
 from __future__ import annotations
 
@@ -201,6 +201,7 @@ def baselines(renderers, standard: Configuration,
         "height": standard.size[1], "specular": "", "ns": "", "viewer": "", "frame_ms": ms,
         "error_max": "", "error_mean": "", "error_p99": "", "vs_reference_max": "",
         "vs_reference_mean": ""}
+
     def baseline(program: str):
         return lambda: (renderer.ctx.finish(), renderer.render_baseline(standard.scene, program),
                         renderer.ctx.finish())
