@@ -225,3 +225,26 @@ def test_an_internal_failure_is_one_line_and_the_traceback_is_behind_debug(folde
     assert status == 1 and err.startswith("Traceback") and "def broken" not in err
     assert "in broken" in err and "RuntimeError: a bug, not the user's mistake" in err
     assert snapshot(folder) == before
+
+
+def test_the_png_and_the_array_may_not_be_the_same_file(folder, capsys):
+    before = snapshot(folder)
+    status, err = cli("render", "-o", str(folder / "out.png"), "--npy", str(folder / "out.png"),
+                      "--size", "8x8", capsys=capsys)
+    assert_one_clear_line(status, err, ["-o and --npy name the same file"])
+    assert snapshot(folder) == before
+
+
+def test_view_without_a_display_is_one_line_naming_what_to_do(tmp_path):
+    """No X display (a terminal over ssh, a CI runner): `view` says what it needs."""
+    import subprocess
+    import sys
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    result = subprocess.run([sys.executable, "-m", "lighting_demo.cli", "view", "--size",
+                             "16x16"], capture_output=True, text=True, env=env, cwd=tmp_path,
+                            timeout=60)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+    assert "view needs a display with OpenGL 3.3" in result.stderr
+    assert "xvfb-run lighting-demo view" in result.stderr
+    assert list(tmp_path.iterdir()) == []

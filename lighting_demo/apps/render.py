@@ -1,6 +1,7 @@
 """`lighting-demo render`: one scene, one stage set, to PNG and/or .npy."""
 from __future__ import annotations
 
+from ..errors import UserError
 from ..features import decide
 from ..gl.renderer import Renderer
 from ..images import npy_bytes, output_file, png_bytes, write_atomically
@@ -11,6 +12,8 @@ def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specula
            viewer=None, stages=None, msaa=0, explain=False, say=print) -> None:
     png, npy = (output_file(path, option) if path else None
                 for path, option in ((png, "-o"), (npy, "--npy")))
+    if png and npy and png.resolve() == npy.resolve():
+        raise UserError(f"-o and --npy name the same file, {png}; give each its own")
     features, reasons = decide(scene, stages, shading, specular, viewer)
     if explain:
         say(f"features for {scene.source}:")

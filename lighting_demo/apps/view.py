@@ -162,7 +162,8 @@ def view(scene: Scene, *, size=None, shading=None, specular=None, viewer=None,
         window = Viewer(scene, width, height, shading=shading, specular=specular,
                         viewer=viewer, stages=stages)
     except Exception as exc:   # no display, or no OpenGL 3.3 window on it
-        if "display" not in str(exc).lower() and "config" not in str(exc).lower():
+        what = f"{type(exc).__name__}: {exc}".lower()   # NoSuchDisplayException, ...Config...
+        if "display" not in what and "config" not in what:
             raise
         raise UserError(f"view needs a display with OpenGL 3.3 ({type(exc).__name__}: {exc}); "
                         "run it on a desktop, or under Xvfb (Debian xvfb: xvfb-run "
