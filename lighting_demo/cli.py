@@ -12,6 +12,14 @@ from .scene import SHADINGS, SPECULAR_MODELS, VIEWERS, default_scene, load_scene
 PROG = "lighting-demo"
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a mistake is one line like every other error here (the usage is what
+    `--help` is for)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _size(text: str) -> tuple[int, int]:
     try:
         width, height = (int(part) for part in text.lower().split("x"))
@@ -35,7 +43,7 @@ def _scene(path):
 
 def _render(args) -> None:
     from .apps.render import render
-    png = args.output if args.output or args.npy else "render.png"
+    png = "render.png" if args.output is None and args.npy is None else args.output
     render(_scene(args.scene), png=png, npy=args.npy, size=args.size, shading=args.shading,
            specular=args.specular, viewer=args.viewer, stages=args.stages, msaa=args.msaa,
            explain=args.explain)
@@ -89,7 +97,7 @@ def _info(args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=PROG, description=(
+    parser = _Parser(prog=PROG, description=(
         "The lighting-model lecture rendered with OpenGL, one formula per switchable stage."))
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -174,12 +182,18 @@ def _choices(command, stages: bool = True) -> None:
                              help="comma-separated: ambient,diffuse,specular,radial,angular,...")
 
 
+def _one_line(text: str) -> str:
+    """The message with control characters (a newline in a file name) escaped, so that it
+    stays one line."""
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode() for c in text)
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         status = args.run(args)
     except UserError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{PROG}: error: {_one_line(str(exc))}", file=sys.stderr)
         return exc.exit_status
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
@@ -188,8 +202,8 @@ def main(argv=None) -> int:
         if args.debug:
             traceback.print_exc()
         else:
-            print(f"{PROG}: internal error: {type(exc).__name__}: {exc} (--debug shows the "
-                  "traceback)", file=sys.stderr)
+            print(f"{PROG}: internal error: {type(exc).__name__}: {_one_line(str(exc))} "
+                  "(--debug shows the traceback)", file=sys.stderr)
         return 1
     return status or 0
 

@@ -50,37 +50,73 @@ def npy_bytes(image: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
-def output_file(path, option: str = "-o") -> Path:
-    """An output file's path, checked before any work: its folder exists and it is not a
-    folder itself (a UserError otherwise, so a long render is not lost at the end)."""
+def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Path:
+    """An output file's path, checked before any work (a UserError otherwise, so that a long
+    render is not lost at the end): named `*suffix`, in a folder that exists, not a folder,
+    device or link target such as /dev/null, and none of the `inputs` (the scene, its
+    meshes) that it would overwrite."""
     path = Path(path)
-    if path.is_dir():
-        raise UserError(f"{option} {path}: is a folder; give a file name")
-    if not path.parent.is_dir():
-        raise UserError(f"{option} {path}: the folder {path.parent} does not exist")
+    try:
+        if path.is_dir():
+            raise UserError(f"{option} {path}: is a folder; give a file name")
+        if path.suffix.lower() != suffix:
+            raise UserError(f"{option} {path}: the file is {suffix[1:].upper()}; name it "
+                            f"*{suffix}")
+        if not path.parent.is_dir():
+            raise UserError(f"{option} {path}: the folder {path.parent} does not exist")
+        if path.exists() and not path.is_file():
+            raise UserError(f"{option} {path}: is not a regular file (a device or a pipe)")
+        if any(path.resolve() == Path(i).resolve() for i in inputs):
+            raise UserError(f"{option} {path}: is an input of this run; it would be "
+                            "overwritten")
+    except (OSError, ValueError) as exc:   # a name too long, a NUL byte, a symlink loop
+        reason = getattr(exc, "strerror", None) or exc
+        raise UserError(f"{option} {path!s}: not a usable file name ({reason})") from None
     return path
 
 
 def write_atomically(path: str | os.PathLike, data: bytes) -> Path:
-    """Write `data` to `path` through a temporary file in the same folder and a rename.
-    A write the system refuses (no such folder, no permission, disk full) is a UserError."""
-    path = Path(path)
+    """Write `data` to `path` through a temporary file in the same folder and a rename."""
+    write_together({Path(path): data})
+    return Path(path)
+
+
+def write_together(outputs: dict[Path, bytes]) -> None:
+    """Every output to a temporary file beside it first, then each renamed into place: a
+    write the system refuses (no permission, a full disk) is a UserError and leaves every
+    old file as it was, and an interruption leaves each file old or new, whole."""
+    for path in outputs:   # what a rename would refuse, refused before anything changes
+        if path.exists() and not path.is_file():
+            raise UserError(f"cannot write {path}: it is a folder or a device")
+    written: list[tuple[str, Path]] = []
+    path = None
     try:
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
-                                             suffix=".tmp")
-    except OSError as exc:
-        raise UserError(f"cannot write {path}: {exc.strerror}") from None
+        for path, data in outputs.items():
+            written.append((_temporary(path, data), path))
+        while written:
+            temporary, path = written[0]
+            os.replace(temporary, path)
+            written.pop(0)
+    except BaseException as exc:
+        for temporary, _ in written:
+            os.unlink(temporary)
+        if isinstance(exc, OSError):
+            raise UserError(f"cannot write {path}: {exc.strerror or exc}") from None
+        raise
+
+
+def _temporary(path: Path, data: bytes) -> str:
+    """`data` in a new temporary file beside `path`, with the mode `path` will have."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                                         suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as file:
             file.write(data)
         os.chmod(temporary, _mode_for(path))  # mkstemp makes 0600; a new file obeys the umask
-        os.replace(temporary, path)
-    except BaseException as exc:
+    except BaseException:
         os.unlink(temporary)
-        if isinstance(exc, OSError):
-            raise UserError(f"cannot write {path}: {exc.strerror or exc}") from None
         raise
-    return path
+    return temporary
 
 
 def _mode_for(path: Path) -> int:
@@ -95,11 +131,15 @@ def output_folder(folder, option: str = "-o") -> Path:
     """`-o DIR`: a folder that exists or can be made (checked before any work, so a mistake
     writes nothing; it is made only when the outputs are ready)."""
     folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise UserError(f"{option} {folder}: exists and is not a folder")
-    existing = next(p for p in (folder.absolute(), *folder.absolute().parents) if p.exists())
-    if not existing.is_dir():
-        raise UserError(f"{option} {folder}: {existing} is a file, not a folder")
+    try:
+        if folder.exists() and not folder.is_dir():
+            raise UserError(f"{option} {folder}: exists and is not a folder")
+        existing = next(p for p in (folder.absolute(), *folder.absolute().parents) if p.exists())
+        if not existing.is_dir():
+            raise UserError(f"{option} {folder}: {existing} is a file, not a folder")
+    except (OSError, ValueError) as exc:   # a name too long, a NUL byte, a symlink loop
+        reason = getattr(exc, "strerror", None) or exc
+        raise UserError(f"{option} {folder!s}: not a usable folder name ({reason})") from None
     return folder
 
 
@@ -109,5 +149,4 @@ def write_files(folder: Path, outputs: dict[str, bytes]) -> None:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(f"cannot make the folder {folder}: {exc.strerror}") from None
-    for name, data in outputs.items():
-        write_atomically(folder / name, data)
+    write_together({folder / name: data for name, data in outputs.items()})

@@ -13,7 +13,6 @@ import numpy as np
 
 from .. import oracle
 from ..compare import Comparison, compare
-from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import output_file, png_bytes, write_atomically
@@ -129,10 +128,8 @@ def heat_map(comparison: Comparison) -> np.ndarray:
 def check(scene: Scene, *, size=None, shading=None, specular=None, viewer=None, stages=None,
           diff=None, backend=None, say=print) -> bool:
     width, height = size or (scene.render.width, scene.render.height)
-    if diff is not None and not str(diff).lower().endswith(".png"):
-        raise UserError(f"--diff {diff}: the heat map is a PNG; name a file ending in .png")
     if diff is not None:
-        output_file(diff, "--diff")
+        diff = output_file(diff, "--diff", inputs=scene.files)
     with Renderer(width, height, backend=backend) as renderer:
         say(f"{scene.source}: {width}x{height} on {renderer.backend} ({renderer.gl.renderer})")
         report = check_scene(renderer, scene, shading=shading, specular=specular,

@@ -22,7 +22,7 @@ FRAMES = 10
 
 def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, np.ndarray]:
     from ..pyrender_bridge import import_pyrender, to_pyrender
-    output = output_file(output)
+    output = output_file(output, inputs=scene.files)
     pyrender = import_pyrender()   # before anything else imports OpenGL: it picks EGL
     width, height = size or (scene.render.width, scene.render.height)
     features = Features.from_scene(scene)

@@ -4,14 +4,14 @@ from __future__ import annotations
 from ..errors import UserError
 from ..features import decide
 from ..gl.renderer import Renderer
-from ..images import npy_bytes, output_file, png_bytes, write_atomically
+from ..images import npy_bytes, output_file, png_bytes, write_together
 from ..scene import Scene
 
 
 def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specular=None,
            viewer=None, stages=None, msaa=0, explain=False, say=print) -> None:
-    png, npy = (output_file(path, option) if path else None
-                for path, option in ((png, "-o"), (npy, "--npy")))
+    png, npy = (output_file(path, option, suffix, scene.files) if path is not None else None
+                for path, option, suffix in ((png, "-o", ".png"), (npy, "--npy", ".npy")))
     if png and npy and png.resolve() == npy.resolve():
         raise UserError(f"-o and --npy name the same file, {png}; give each its own")
     features, reasons = decide(scene, stages, shading, specular, viewer)
@@ -22,8 +22,9 @@ def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specula
     width, height = size or (scene.render.width, scene.render.height)
     with Renderer(width, height, msaa=msaa) as renderer:
         image = renderer.render_features(scene, features)
-    # encode both before writing either, so a failure leaves no output at all
-    outputs = [(path, encode(image)) for path, encode in ((png, png_bytes), (npy, npy_bytes)) if path]
-    for path, data in outputs:
-        write_atomically(path, data)
+    # both encoded, then written together: a failure leaves neither changed
+    outputs = {path: encode(image) for path, encode in ((png, png_bytes), (npy, npy_bytes))
+               if path is not None}
+    write_together(outputs)
+    for path in outputs:
         say(f"wrote {path} ({width}x{height}, {features.shading} shading)")
