@@ -99,10 +99,12 @@ UBER_MAX_LIGHTS = 16
 
 def parse_stages(text: str) -> tuple[str, ...]:
     """`ambient,diffuse` → a tuple in lecture order; an unknown name is a UserError."""
-    names = [name.strip() for name in text.split(",") if name.strip()]
-    for name in names:
+    names = [name.strip() for name in text.split(",")]
+    for k, name in enumerate(names):
         if name not in STAGES:
             raise UserError(f"--stages: unknown stage {name!r}; allowed: {', '.join(STAGES)}")
+        if name in names[:k]:
+            raise UserError(f"--stages: {name!r} is listed twice")
     return tuple(stage for stage in STAGES if stage in names)
 
 

@@ -91,6 +91,11 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
         transform, name = scene.graph[node]
         geometry = scene.geometry[name]
         if isinstance(geometry, trimesh.Trimesh) and len(geometry.faces):
+            faces, count = geometry.faces, len(geometry.vertices)
+            missing = faces[(faces < 0) | (faces >= count)]
+            if missing.size:
+                raise SceneError(str(path), "mesh", f"a face refers to vertex {int(missing[0])}, "
+                                 f"but the file has {count} vertices (numbered from 0)")
             _require_finite(geometry.vertices, path)   # before welding, which would cast them
             part = geometry.copy(include_cache=True)
             if "vertex_normals" not in part._cache:

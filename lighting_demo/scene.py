@@ -98,6 +98,12 @@ class Scene:
     objects: tuple[SceneObject, ...] = ()
     source: str = "<scene>"                  # the file it came from, for messages
 
+    @property
+    def files(self) -> tuple[Path, ...]:
+        """The files this scene is read from: its own (when it has one) and its meshes'."""
+        own = (Path(self.source),) if Path(self.source).is_file() else ()
+        return own + tuple(obj.mesh_path for obj in self.objects)
+
 
 # --------------------------------------------------------------------------------------------
 # Loading and validation.
@@ -184,6 +190,9 @@ def _finite(value: Any, field: str, expected: str, shown: Any) -> float:
         x = math.inf
     if not math.isfinite(x):
         raise _Invalid(field, f"must be finite, got {_show(shown)}")
+    if abs(x) > FLOAT32_MAX:   # the GPU holds it as a float32
+        raise _Invalid(field, f"must be finite in float32 (at most {FLOAT32_MAX:.3g} in size), "
+                              f"got {_show(shown)}")
     return x
 
 
@@ -326,6 +335,8 @@ def _array_of(item: Reader, most: int | None = None, why: str = "") -> Reader:
 # components (256 vec4), and a spotlight takes 6 vec4: 32 lights of any kind always fit.
 MAX_LIGHTS = 32
 MAX_OBJECTS = 256   # an untrusted file cannot ask for unbounded work
+FLOAT32_MAX = 3.4028234663852886e38
+READBACK_LIMIT = 2**30   # bytes of float32 RGBA a render may hold: 8192² with no MSAA
 
 
 # --- the sections ---------------------------------------------------------------------------
@@ -344,7 +355,7 @@ _RENDER = {
 _CAMERA = {
     "eye": _triple(),
     "target": _triple(),
-    "up": _triple(nonzero=True),
+    "up": _triple(nonzero=True, normalise=True),   # a unit vector: no underflow in look-at
     "fov_y": _number(_Range(0.0, 180.0, lo_open=True, hi_open=True)),
     "near": _number(POSITIVE),
     "far": _number(POSITIVE),
@@ -391,6 +402,15 @@ _OBJECT = {
 }
 
 
+def _render(value, field) -> RenderSettings:
+    settings = _section(_RENDER, RenderSettings)(value, field)
+    if settings.width * settings.height * 16 > READBACK_LIMIT:
+        raise _Invalid(f"{field}.width", f"{settings.width}x{settings.height}: its float32 "
+                       f"RGBA image would need {settings.width * settings.height * 16 / 2**30:.1f}"
+                       f" GiB; at most {READBACK_LIMIT / 2**30:.0f} GiB (e.g. 8192x8192)")
+    return settings
+
+
 def _camera(value, field) -> Camera:
     table = _as_table(value, field)
     cam = _section(_CAMERA, Camera)(table, field)
@@ -398,12 +418,14 @@ def _camera(value, field) -> Camera:
         raise _Invalid(f"{field}.far" if "far" in table else f"{field}.near",
                        f"far must be > near, got near = {cam.near:g}, far = {cam.far:g}")
     view = tuple(t - e for t, e in zip(cam.target, cam.eye))
-    if math.hypot(*view) == 0.0:
+    # apart by more than rounding at their distance from the origin (then look-at is exact)
+    if math.hypot(*view) <= 1e-9 * max(math.hypot(*cam.eye), math.hypot(*cam.target), 1.0):
         raise _Invalid(f"{field}.target" if "target" in table else f"{field}.eye",
-                       f"eye and target must differ, both are {_show(list(cam.eye))}")
-    u, d = cam.up, view
+                       f"eye and target must differ, got eye = {_show(list(cam.eye))}, "
+                       f"target = {_show(list(cam.target))}")
+    u, d = (tuple(x / math.hypot(*v) for x in v) for v in (cam.up, view))
     cross = (u[1] * d[2] - u[2] * d[1], u[2] * d[0] - u[0] * d[2], u[0] * d[1] - u[1] * d[0])
-    if math.hypot(*cross) < 1e-6 * math.hypot(*u) * math.hypot(*d):
+    if math.hypot(*cross) < 1e-6:
         raise _Invalid(f"{field}.up", f"must not be parallel to the view direction "
                                       f"target - eye = {_show(list(view))}")
     return cam
@@ -447,7 +469,7 @@ def _materials(value, field) -> dict[str, Material]:
 
 _TOP = {
     "ambient": _rgb(NON_NEGATIVE),
-    "render": _section(_RENDER, RenderSettings),
+    "render": _render,
     "camera": _camera,
     "light": _array_of(_light, MAX_LIGHTS, "the shaders hold the lights in uniforms"),
     "material": _materials,
@@ -468,10 +490,14 @@ def resolve_mesh(name: str, base_dir: Path, source, field: str, root=None) -> Pa
     if name in bundled:
         return bundled[name]
     candidate = Path(base_dir) / name
-    if root is not None and not candidate.resolve().is_relative_to(Path(root).resolve()):
-        raise SceneError(source, field, f"'{name}' is outside the allowed folder {root}")
-    if candidate.is_file():
-        return candidate.resolve()
+    try:
+        if root is not None and not candidate.resolve().is_relative_to(Path(root).resolve()):
+            raise SceneError(source, field, f"'{name}' is outside the allowed folder {root}")
+        if candidate.is_file():
+            return candidate.resolve()
+    except (OSError, RuntimeError, ValueError) as exc:   # too long, a link loop, a NUL byte
+        reason = getattr(exc, "strerror", None) or exc
+        raise SceneError(source, field, f"{name!r} is not a usable file name ({reason})") from None
     names = ", ".join(sorted(bundled)) or "(none installed)"
     raise SceneError(source, field,
                      f"'{name}' is neither a bundled model ({names}) nor a file "
@@ -530,6 +556,9 @@ def load_scene(path, root=None) -> Scene:
 def read_toml(path: Path) -> dict:
     """A scene file's TOML as a dict; an unreadable file or invalid TOML is a SceneError."""
     try:
+        if path.exists() and not path.is_dir() and not path.is_file():
+            # a pipe or a device would block or never end
+            raise SceneError(path, "<file>", "is not a regular file (a pipe or a device)")
         raw = path.read_bytes()
     except FileNotFoundError:
         raise SceneError(path, "<file>", "no such file") from None
@@ -537,12 +566,17 @@ def read_toml(path: Path) -> dict:
         raise SceneError(path, "<file>", "is a directory, not a scene file") from None
     except OSError as e:
         raise SceneError(path, "<file>", f"cannot be read: {e.strerror or e}") from None
+    except ValueError as e:   # a NUL byte in the name
+        raise SceneError(repr(str(path)), "<file>", f"not a usable file name ({e})") from None
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         raise SceneError(path, "<file>", f"is not UTF-8 text (byte {e.start})") from None
     try:
         data = tomllib.loads(text)
+    except RecursionError:
+        raise SceneError(path, "<toml>", "invalid TOML: arrays or tables nested too deeply") \
+            from None
     except tomllib.TOMLDecodeError as e:
         m = _TOML_POSITION.match(str(e))
         where = f" at line {m['line']}, column {m['col']}" if m else ""

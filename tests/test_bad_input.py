@@ -65,6 +65,19 @@ SCENE_MISTAKES = [
     ("more objects than allowed", OBJECT.format(mesh="sphere")
      + '[[object]]\nmesh = "sphere"\nmaterial = "m"\n' * 256, ["object", "at most 256"]),
     ("a size beyond the limit", "[render]\nwidth = 16385\n", ["render.width", "[1, 16384]"]),
+    ("a size whose readback would not fit", "[render]\nwidth = 9000\nheight = 9000\n",
+     ["render.width", "9000x9000", "1.2 GiB", "at most 1 GiB"]),
+    ("a number beyond float32", "ambient = 1e39\n", ["ambient", "finite in float32"]),
+    ("eye at the target within rounding", "[camera]\neye = [0.0, 0.0, 1e-300]\n",
+     ["camera.eye", "eye and target must differ"]),
+    ("TOML nested too deeply", "x = " + "[" * 1000 + "]" * 1000 + "\n",
+     ["<toml>", "nested too deeply"]),
+    ("mesh with a face past its vertices", OBJECT.format(mesh="badface.ply"),
+     ["object[0].mesh", "'badface.ply': a face refers to vertex 99, but the file has 3"]),
+    ("a newline in a mesh name", OBJECT.format(mesh="bunny\\n.obj"),
+     ["object[0].mesh", "'bunny\\n.obj' is neither a bundled model"]),
+    ("a mesh name too long for the system", OBJECT.format(mesh="a" * 300 + ".ply"),
+     ["object[0].mesh", "not a usable file name (File name too long)"]),
 ]
 
 
@@ -75,6 +88,10 @@ def folder(tmp_path: Path) -> Path:
     (tmp_path / "text.stl").write_text("these are not triangles\n")
     for name, value in (("nan.obj", "nan"), ("inf.obj", "inf")):
         (tmp_path / name).write_text(f"v 0 0 0\nv 1 0 0\nv {value} 1 0\nf 1 2 3\n")
+    (tmp_path / "badface.ply").write_text(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+        "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 99\n")
     (tmp_path / "out.png").write_bytes(OLD_PNG)
     (tmp_path / "out.npy").write_bytes(OLD_NPY)
     return tmp_path
@@ -142,13 +159,16 @@ def test_an_unreadable_mesh_file_is_one_line(folder, capsys, monkeypatch):
     (["--size", "8192x8192", "--msaa", "4"], ["size 8192x8192", "4.0 GiB"]),
     (["--stages", "ambient,difuse"], ["--stages", "unknown stage 'difuse'"]),
     (["--msaa", "3"], ["--msaa 3", "allowed 0, 2, 4"]),
-    (["--shading", "smooth"], ["--shading", "invalid choice: 'smooth'"]),
+    (["--shading", "smooth"], ["--shading", "invalid choice: 'smooth'", "see lighting-demo "
+                                                                         "render --help"]),
+    (["--stages", "ambient,ambient"], ["--stages", "'ambient' is listed twice"]),
+    (["--stages", "ambient,,diffuse"], ["--stages", "unknown stage ''"]),
+    (["--no-such-flag"], ["unrecognized arguments: --no-such-flag"]),
 ])
 def test_bad_flags_are_one_line_exit_2_and_no_output_changed(folder, capsys, args, words):
     before = snapshot(folder)
     status, err = cli("render", "-o", str(folder / "out.png"), *args, capsys=capsys)
-    assert status == 2 and "Traceback" not in err, err
-    assert all(word in err for word in words), err
+    assert_one_clear_line(status, err, words)
     assert snapshot(folder) == before
 
 
@@ -166,9 +186,10 @@ def test_the_gl_limit_on_size_is_the_contexts_own(backend):
     assert str(refused.value) == f"size {limit + 1}x1: each side must be in [1, {limit}] on {name}"
 
 
-@pytest.mark.parametrize("option", ["-o", "--npy"])
-def test_an_output_in_a_missing_folder_is_refused_before_any_work(tmp_path, capsys, option):
-    target = tmp_path / "no such folder" / "out.png"
+@pytest.mark.parametrize("option, name", [("-o", "out.png"), ("--npy", "out.npy")])
+def test_an_output_in_a_missing_folder_is_refused_before_any_work(tmp_path, capsys, option,
+                                                                  name):
+    target = tmp_path / "no such folder" / name
     status, err = cli("render", option, str(target), "--size", "16x16", capsys=capsys)
     assert_one_clear_line(status, err, [f"{option} {target}", "does not exist"])
     assert list(tmp_path.iterdir()) == []
@@ -228,8 +249,10 @@ def test_an_internal_failure_is_one_line_and_the_traceback_is_behind_debug(folde
 
 
 def test_the_png_and_the_array_may_not_be_the_same_file(folder, capsys):
+    """The two names differ, but one is a link to the other: both writes would land on it."""
+    (folder / "same.npy").symlink_to(folder / "out.png")
     before = snapshot(folder)
-    status, err = cli("render", "-o", str(folder / "out.png"), "--npy", str(folder / "out.png"),
+    status, err = cli("render", "-o", str(folder / "out.png"), "--npy", str(folder / "same.npy"),
                       "--size", "8x8", capsys=capsys)
     assert_one_clear_line(status, err, ["-o and --npy name the same file"])
     assert snapshot(folder) == before
@@ -248,3 +271,89 @@ def test_view_without_a_display_is_one_line_naming_what_to_do(tmp_path):
     assert "view needs a display with OpenGL 3.3" in result.stderr
     assert "xvfb-run lighting-demo view" in result.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("option, name, words", [
+    ("-o", "out.npy", ["-o", "the file is PNG; name it *.png"]),
+    ("-o", "", ["-o .", "is a folder"]),
+    ("--npy", "out.png", ["--npy", "the file is NPY; name it *.npy"]),
+    ("-o", "scene.png", ["-o", "is an input of this run; it would be overwritten"]),
+    ("-o", "fifo.png", ["-o", "is not a regular file"]),
+])
+def test_an_output_that_would_destroy_something_is_refused(folder, capsys, option, name, words):
+    """A PNG under an .npy name (or the other way round), the scene file itself, a pipe or a
+    device: refused before any work, nothing written."""
+    scene = folder / "scene.png"   # a scene file may have any name
+    scene.write_text(OBJECT.format(mesh="sphere"))
+    os.mkfifo(folder / "fifo.png")
+    before = snapshot(folder)
+    target = str(folder / name) if name else ""
+    status, err = cli("render", str(scene), option, target, "--size", "8x8", capsys=capsys)
+    assert_one_clear_line(status, err, words)
+    assert snapshot(folder) == before
+
+
+def test_a_scene_file_that_is_a_pipe_is_refused_without_waiting(folder, capsys):
+    pipe = folder / "scene.toml"
+    os.mkfifo(pipe)
+    status, err = cli("render", str(pipe), "-o", str(folder / "out.png"), capsys=capsys)
+    assert_one_clear_line(status, err, [f"{pipe}: <file>: is not a regular file"])
+
+
+def test_a_second_output_that_cannot_be_written_leaves_the_first_unchanged(folder, capsys,
+                                                                            monkeypatch):
+    """The PNG and the array are written together: the disk filling up at the second (the
+    system's refusal made to happen there) leaves the first as it was, and no temporary."""
+    import errno
+
+    from lighting_demo import images
+    real, calls = images._temporary, []
+
+    def disk_full_at_the_second(path, data):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(path, data)
+    monkeypatch.setattr(images, "_temporary", disk_full_at_the_second)
+    before = snapshot(folder)
+    status, err = cli("render", "-o", str(folder / "out.png"), "--npy", str(folder / "out.npy"),
+                      "--size", "8x8", capsys=capsys)
+    assert_one_clear_line(status, err, [f"cannot write {folder / 'out.npy'}",
+                                        "No space left on device"])
+    assert snapshot(folder) == before and len(calls) == 2
+    assert not [p for p in folder.iterdir() if p.name.endswith(".tmp")]
+
+
+def test_a_folder_output_that_cannot_be_completed_writes_none_of_it(folder, capsys):
+    """step's slides: one name of the set is taken by a folder, which no rename may replace;
+    every other slide is left unwritten too (no half-updated set)."""
+    slides = folder / "slides"
+    (slides / "steps.html").mkdir(parents=True)
+    before = snapshot(folder)
+    status, err = cli("step", "-o", str(slides), "--size", "16x16", capsys=capsys)
+    assert_one_clear_line(status, err, [f"cannot write {slides / 'steps.html'}: it is a folder"])
+    assert snapshot(folder) == before
+    assert sorted(p.name for p in slides.iterdir()) == ["steps.html"]
+
+
+def test_a_scene_with_no_objects_is_checked_and_explained_not_an_internal_error(folder,
+                                                                                  capsys):
+    """Nothing to compare: check fails as it does on any empty image (exit 1, saying so);
+    explain shows the background."""
+    scene = folder / "empty.toml"
+    scene.write_text(LIGHT)
+    assert main(["check", str(scene), "--size", "16x16"]) == 1
+    out = capsys.readouterr()
+    assert "nothing is covered: there is nothing to compare" in out.out and not out.err
+    assert main(["explain", str(scene), "--size", "16x16", "--pixel", "8", "8"]) == 0
+    assert "nothing is hit: the background" in capsys.readouterr().out
+
+
+def test_a_text_mesh_that_is_not_utf8_loads(folder, capsys):
+    """An OBJ written on Windows with a Latin-1 comment (trimesh decodes it with
+    charset-normalizer)."""
+    (folder / "latin.obj").write_bytes(b"# caf\xe9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    scene = folder / "scene.toml"
+    scene.write_text(OBJECT.format(mesh="latin.obj"))
+    assert main(["render", str(scene), "-o", str(folder / "new.png"), "--size", "8x8"]) == 0
+    assert (folder / "new.png").stat().st_size > 0

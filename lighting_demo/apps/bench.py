@@ -155,8 +155,9 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                 groups.setdefault(c.group, []).append(c)
                 if c.size not in renderers:
                     renderers[c.size] = Renderer(*c.size)
+            # progress on a terminal only (disable=None): a log or a pipe gets the result lines
             bar = tqdm(total=len(all_configurations), desc="bench", unit="configuration",
-                       disable=not progress)
+                       disable=None if progress else True)
             for members in groups.values():
                 # a group's configurations timed side by side, so that they compare
                 ms = side_by_side({c.label: _frame(renderers[c.size], c.scene, c.features)

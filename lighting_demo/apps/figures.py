@@ -264,7 +264,9 @@ def figures(folder, *, check: bool = False, only=None, say=print, progress: bool
     outputs = {}
     renderers: dict[tuple[int, int], Renderer] = {}
     try:
-        bar = tqdm(all_figures, desc="figures", unit="figure", disable=not progress)
+        # progress on a terminal only (disable=None): a log or a pipe gets the result lines
+        bar = tqdm(all_figures, desc="figures", unit="figure",
+                   disable=None if progress else True)
         for figure in bar:
             bar.set_postfix_str(figure.name)
             w, h = figure.size

@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import UserError
 from ..features import UBER_MAX_LIGHTS, Features
 from ..models import MeshData, mesh_key, object_mesh
-from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, Scene
+from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, READBACK_LIMIT, Scene
 from .context import GLContext, create_context
 from .programs import ProgramCache, build
 from .transparency import DepthPeeling
@@ -23,7 +23,6 @@ from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspec
 _ATTRIBUTES = ("in_position", "in_normal")  # interleaved 3f position, 3f normal
 BASELINES = ("passthrough", "naive_phong")   # render_baseline's programs
 MESH_CAPACITY = MAX_OBJECTS   # meshes kept on the GPU: one scene's worth never evicts itself
-READBACK_LIMIT = 2**30   # bytes of float32 RGBA a render may hold: 8192² with no MSAA
 
 
 class Renderer:
@@ -295,10 +294,13 @@ def _size_problem(ctx: moderngl.Context, width: int, height: int, msaa: int) -> 
     if not (1 <= width <= limit and 1 <= height <= limit):
         return (f"size {width}x{height}: each side must be in [1, {limit}] on "
                 f"{ctx.info['GL_RENDERER']}")
-    if width * height * 16 * max(msaa, 1) > READBACK_LIMIT:
-        return (f"size {width}x{height}: its float32 RGBA image needs "
-                f"{width * height * 16 * max(msaa, 1) / 2**30:.1f} GiB; at most "
-                f"{READBACK_LIMIT / 2**30:.0f} GiB (e.g. 8192x8192)")
+    samples = max(msaa, 1)
+    if width * height * 16 * samples > READBACK_LIMIT:
+        side = int((READBACK_LIMIT / 16 / samples) ** 0.5)
+        return (f"size {width}x{height}{f' with --msaa {msaa}' if msaa else ''}: its float32 "
+                f"RGBA image needs {width * height * 16 * samples / 2**30:.1f} GiB; at most "
+                f"{READBACK_LIMIT / 2**30:.0f} GiB (e.g. {side}x{side}"
+                f"{f' with --msaa {msaa}' if msaa else ''})")
     counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
     if msaa not in counts:
         return f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)"

@@ -118,7 +118,9 @@ def render(scene: Scene, features: Features, width: int, height: int,
     low, high = image * (1 - U), image * (1 + U)     # the clear colour, stored as float32
     flags = np.zeros(height * width, dtype=bool)
     front = fragments(hits, hits.nearest())
-    if not features.transparency:
+    if not meshes:   # a scene with no objects: the background everywhere
+        surfaces = []
+    elif not features.transparency:
         surfaces = [shade(front, features)]
     else:
         clear = np.array([max(scene.materials[o.material].kt) > 0 for o in scene.objects])
