@@ -2,12 +2,12 @@
 from __future__ import annotations
 
 import argparse
+import importlib
+import signal
 import sys
 import traceback
 
 from .errors import UserError
-from .features import parse_stages
-from .scene import SHADINGS, SPECULAR_MODELS, VIEWERS, default_scene, load_scene
 
 PROG = "lighting-demo"
 
@@ -31,6 +31,7 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def _stages(text: str) -> tuple[str, ...]:
+    from .features import parse_stages
     try:
         return parse_stages(text)
     except UserError as exc:
@@ -38,6 +39,7 @@ def _stages(text: str) -> tuple[str, ...]:
 
 
 def _scene(path):
+    from .scene import default_scene, load_scene
     return load_scene(path) if path else default_scene()
 
 
@@ -173,6 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _choices(command, stages: bool = True) -> None:
     """The options that choose what is rendered, shared by the commands that render."""
+    from .scene import SHADINGS, SPECULAR_MODELS, VIEWERS
     command.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
     command.add_argument("--shading", choices=SHADINGS)
     command.add_argument("--specular", choices=SPECULAR_MODELS, help="phong (V·R) or blinn (N·H)")
@@ -188,7 +191,22 @@ def _one_line(text: str) -> str:
     return "".join(c if c.isprintable() else c.encode("unicode_escape").decode() for c in text)
 
 
+def _import_the_work() -> bool:
+    """Import the modules the commands use; False if Ctrl-C came meanwhile. trimesh's imports
+    catch every exception, KeyboardInterrupt too, so during them Ctrl-C is only noted."""
+    pressed = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: pressed.append(signum))
+    try:
+        importlib.import_module(f"{__package__}.scene")   # trimesh, NumPy, SciPy with it
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    return not pressed
+
+
 def main(argv=None) -> int:
+    if not _import_the_work():
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
     args = build_parser().parse_args(argv)
     try:
         status = args.run(args)

@@ -84,3 +84,27 @@ def test_every_command_interrupted_while_writing_leaves_the_old_outputs(tmp_path
     assert sorted(p.name for p in out.iterdir()) == sorted(written)
     for name in written:
         assert (out / name).read_bytes() == b"the previous " + name.encode()
+
+
+@pytest.mark.parametrize("delay", [0.05, 0.3, 0.7])
+def test_ctrl_c_at_any_moment_is_one_line_and_leaves_the_old_png(tmp_path, delay):
+    """Ctrl-C (SIGINT) early, while the modules are still importing (trimesh's imports would
+    swallow it), or later while rendering: one line, exit status 130, the old PNG whole and
+    no temporary file. Only a run that finished first may have replaced it, whole."""
+    out = tmp_path / "out.png"
+    old = b"\x89PNG the previous render"
+    out.write_bytes(old)
+    process = subprocess.Popen([sys.executable, "-m", "lighting_demo.cli", "render", "-o",
+                                str(out), "--size", "2048x2048"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(delay)
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=60)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"], "no temporary file"
+    if out.read_bytes() == old:
+        assert process.returncode == 130, stderr
+        assert stderr == "lighting-demo: interrupted\n"
+    else:   # it finished first
+        assert stdout.startswith("wrote ")
+        from PIL import Image
+        Image.open(out).load()
