@@ -127,7 +127,13 @@ def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
     shading = _choice(shading or settings.shading, SHADINGS, "shading")
     model = _choice(specular or settings.specular, SPECULAR_MODELS, "specular")
     viewer = _choice(viewer or settings.viewer, VIEWERS, "viewer")
-    stages = set(stages if stages is not None else (settings.stages or STAGES))
+    if stages is None:   # [render] stages = [] turns every stage off; absent means all
+        stages = settings.stages if settings.stages is not None else STAGES
+    elif isinstance(stages, str) or any(s not in STAGES for s in stages) \
+            or len(set(stages)) != len(stages):
+        raise UserError(f"stages: {stages!r} must be a list of distinct names from "
+                        f"{', '.join(STAGES)}")
+    stages = set(stages)
     materials = [scene.materials[obj.material] for obj in scene.objects]
     lights = _shining(scene)
     spots = [light for light in lights if light.type == "spot"]
