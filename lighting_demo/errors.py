@@ -17,3 +17,10 @@ class SceneError(UserError):
 
 class ContextError(UserError):
     """No OpenGL 3.3 core context could be made, with what to install."""
+
+
+class CheckFailed(UserError):
+    """The oracle does not confirm a render (`figures --check`): one line, exit status 1,
+    as `check` exits when a pixel is outside its bound."""
+
+    exit_status = 1

@@ -130,6 +130,8 @@ def _mode_for(path: Path) -> int:
 def output_folder(folder, option: str = "-o") -> Path:
     """`-o DIR`: a folder that exists or can be made (checked before any work, so a mistake
     writes nothing; it is made only when the outputs are ready)."""
+    if str(folder) == "":
+        raise UserError(f"{option} '': name a folder (. for this one)")
     folder = Path(folder)
     try:
         if folder.exists() and not folder.is_dir():
@@ -143,10 +145,22 @@ def output_folder(folder, option: str = "-o") -> Path:
     return folder
 
 
-def write_files(folder: Path, outputs: dict[str, bytes]) -> None:
-    """Every output, encoded before this is called, written atomically into `folder`."""
+def write_files(folder: Path, outputs: dict[str, bytes], inputs=()) -> None:
+    """Every output, encoded before this is called, written together into `folder`; none may
+    be one of the run's `inputs` (a scene file named like a slide). A folder made for them is
+    removed again if the writing fails."""
+    paths = {folder / name: data for name, data in outputs.items()}
+    for path in paths:
+        if any(path.resolve() == Path(i).resolve() for i in inputs):
+            raise UserError(f"cannot write {path}: it is an input of this run (the scene)")
+    made = not folder.exists()
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(f"cannot make the folder {folder}: {exc.strerror}") from None
-    write_together({folder / name: data for name, data in outputs.items()})
+    try:
+        write_together(paths)
+    except BaseException:
+        if made:
+            folder.rmdir()   # empty again: write_together leaves nothing behind
+        raise

@@ -12,6 +12,7 @@ import trimesh
 
 from lighting_demo.errors import SceneError
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 BUNDLED = ("sphere", "sphere_lowpoly", "plane", "plane_fine", "cube", "cylinder", "torus")
 
 
@@ -67,8 +68,9 @@ def mesh_key(obj) -> tuple:
 
 
 def _require_finite(vertices: np.ndarray, path: Path) -> None:
-    if not np.isfinite(vertices).all():
-        raise SceneError(str(path), "mesh", "has a vertex that is NaN or infinite")
+    """Finite in float32, as the GPU will hold them."""
+    if not (np.isfinite(vertices).all() and np.abs(vertices).max(initial=0.0) <= FLOAT32_MAX):
+        raise SceneError(str(path), "mesh", "has a vertex that is NaN or infinite (in float32)")
 
 
 @functools.lru_cache(maxsize=64)
@@ -91,6 +93,9 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
         transform, name = scene.graph[node]
         geometry = scene.geometry[name]
         if isinstance(geometry, trimesh.Trimesh) and len(geometry.faces):
+            if geometry.vertices.ndim != 2 or geometry.vertices.shape[1] != 3:
+                raise SceneError(str(path), "mesh", "its vertices must have 3 coordinates, "
+                                 f"these have {geometry.vertices.shape[-1]}")
             faces, count = geometry.faces, len(geometry.vertices)
             missing = faces[(faces < 0) | (faces >= count)]
             if missing.size:

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from .errors import SceneError
-from .models import bundled_models, object_mesh
+from .errors import SceneError, UserError
+from .models import FLOAT32_MAX, bundled_models, object_mesh
 
 Vec3 = tuple[float, float, float]
 
@@ -335,7 +335,7 @@ def _array_of(item: Reader, most: int | None = None, why: str = "") -> Reader:
 # components (256 vec4), and a spotlight takes 6 vec4: 32 lights of any kind always fit.
 MAX_LIGHTS = 32
 MAX_OBJECTS = 256   # an untrusted file cannot ask for unbounded work
-FLOAT32_MAX = 3.4028234663852886e38
+MAX_FAR_OVER_NEAR = 1e6   # 2^24 depth steps: beyond this, what is 1 unit away becomes depth 1.0
 READBACK_LIMIT = 2**30   # bytes of float32 RGBA a render may hold: 8192² with no MSAA
 
 
@@ -417,6 +417,11 @@ def _camera(value, field) -> Camera:
     if not cam.far > cam.near:
         raise _Invalid(f"{field}.far" if "far" in table else f"{field}.near",
                        f"far must be > near, got near = {cam.near:g}, far = {cam.far:g}")
+    if cam.far > MAX_FAR_OVER_NEAR * cam.near:
+        raise _Invalid(f"{field}.near" if "near" in table else f"{field}.far",
+                       f"far / near must be at most {MAX_FAR_OVER_NEAR:g} (the 24-bit depth "
+                       f"buffer cannot tell depths apart beyond that), got near = "
+                       f"{cam.near:g}, far = {cam.far:g}")
     view = tuple(t - e for t, e in zip(cam.target, cam.eye))
     # apart by more than rounding at their distance from the origin (then look-at is exact)
     if math.hypot(*view) <= 1e-9 * max(math.hypot(*cam.eye), math.hypot(*cam.target), 1.0):
@@ -549,7 +554,11 @@ def load_scene(path, root=None) -> Scene:
     With `root`, mesh files must lie inside that folder (LIGHTING_DEMO_ROOT for the command
     line)."""
     path = Path(path)
-    root = root or os.environ.get("LIGHTING_DEMO_ROOT") or None
+    if root is None and os.environ.get("LIGHTING_DEMO_ROOT"):
+        root = os.environ["LIGHTING_DEMO_ROOT"]
+        if not Path(root).is_dir():
+            raise UserError(f"LIGHTING_DEMO_ROOT={root}: must be an existing folder (the one "
+                            "mesh files must lie in)")
     return parse_scene(read_toml(path), str(path), path.parent, root)
 
 
@@ -582,6 +591,8 @@ def read_toml(path: Path) -> dict:
         where = f" at line {m['line']}, column {m['col']}" if m else ""
         what = m["what"] if m else str(e)
         raise SceneError(path, "<toml>", f"invalid TOML{where}: {what}") from None
+    except ValueError as e:   # after TOMLDecodeError (one too): an integer of > 4300 digits
+        raise SceneError(path, "<toml>", f"invalid TOML: {e}") from None
     return data
 
 

@@ -78,6 +78,14 @@ SCENE_MISTAKES = [
      ["object[0].mesh", "'bunny\\n.obj' is neither a bundled model"]),
     ("a mesh name too long for the system", OBJECT.format(mesh="a" * 300 + ".ply"),
      ["object[0].mesh", "not a usable file name (File name too long)"]),
+    ("an integer of 5000 digits", "ambient = " + "9" * 5000 + "\n",
+     ["<toml>", "invalid TOML", "4300 digits"]),
+    ("far / near beyond the depth buffer", "[camera]\nnear = 1e-7\nfar = 1000.0\n",
+     ["camera.near", "far / near must be at most 1e+06"]),
+    ("mesh vertices of 2 coordinates", OBJECT.format(mesh="flat.obj"),
+     ["object[0].mesh", "'flat.obj': its vertices must have 3 coordinates, these have 2"]),
+    ("mesh vertex beyond float32", OBJECT.format(mesh="huge.obj"),
+     ["object[0].mesh", "'huge.obj': has a vertex that is NaN or infinite (in float32)"]),
 ]
 
 
@@ -88,6 +96,8 @@ def folder(tmp_path: Path) -> Path:
     (tmp_path / "text.stl").write_text("these are not triangles\n")
     for name, value in (("nan.obj", "nan"), ("inf.obj", "inf")):
         (tmp_path / name).write_text(f"v 0 0 0\nv 1 0 0\nv {value} 1 0\nf 1 2 3\n")
+    (tmp_path / "flat.obj").write_text("v 0 0\nv 1 0\nv 0 1\nf 1 2 3\n")
+    (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n")
     (tmp_path / "badface.ply").write_text(
         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
         "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
@@ -357,3 +367,79 @@ def test_a_text_mesh_that_is_not_utf8_loads(folder, capsys):
     scene.write_text(OBJECT.format(mesh="latin.obj"))
     assert main(["render", str(scene), "-o", str(folder / "new.png"), "--size", "8x8"]) == 0
     assert (folder / "new.png").stat().st_size > 0
+
+
+def test_step_may_not_overwrite_its_own_scene_file(folder, capsys):
+    """A scene file named like one of the outputs, inside the output folder."""
+    slides = folder / "slides"
+    slides.mkdir()
+    scene = slides / "contact_sheet.png"
+    scene.write_text(OBJECT.format(mesh="sphere") + LIGHT)
+    before = snapshot(folder)
+    status, err = cli("step", str(scene), "-o", str(slides), "--size", "16x16", capsys=capsys)
+    assert_one_clear_line(status, err, [f"cannot write {scene}: it is an input of this run"])
+    assert snapshot(folder) == before
+
+
+def test_a_refused_write_into_a_new_folder_leaves_no_folder(folder, capsys, monkeypatch):
+    import errno
+
+    from lighting_demo import images
+
+    def disk_full(path, data):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+    monkeypatch.setattr(images, "_temporary", disk_full)
+    before = snapshot(folder)
+    status, err = cli("step", "-o", str(folder / "new"), "--size", "16x16", capsys=capsys)
+    assert_one_clear_line(status, err, ["No space left on device"])
+    assert not (folder / "new").exists() and snapshot(folder) == before
+
+
+def test_figures_check_failing_is_one_line_exit_1_and_writes_nothing(folder, capsys,
+                                                                    monkeypatch):
+    """The oracle not confirming a panel is not the user's mistake: exit 1 as `check`, the
+    failures on stdout, one line on stderr."""
+    from lighting_demo.apps import figures
+    monkeypatch.setattr(figures, "check_panels", lambda figure, renderer: ["panel 1: FAIL"])
+    status, err = cli("figures", "-o", str(folder / "figs"), "--check", capsys=capsys)
+    assert status == 1 and err.count("\n") == 1 and "does not confirm every panel" in err
+    assert not (folder / "figs").exists()
+
+
+def test_a_root_that_is_not_a_folder_is_named(folder, capsys, monkeypatch):
+    monkeypatch.setenv("LIGHTING_DEMO_ROOT", str(folder / "no such folder"))
+    scene = folder / "scene.toml"
+    scene.write_text(OBJECT.format(mesh="sphere"))
+    before = snapshot(folder)
+    status, err = cli("render", str(scene), "-o", str(folder / "out.png"), capsys=capsys)
+    assert_one_clear_line(status, err, [f"LIGHTING_DEMO_ROOT={folder / 'no such folder'}",
+                                        "must be an existing folder"])
+    assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("command", ["step", "figures"])
+def test_an_empty_output_folder_name_is_refused(folder, capsys, command, monkeypatch):
+    """`-o ''` (an unset shell variable) would write into the current folder."""
+    monkeypatch.chdir(folder)
+    before = snapshot(folder)
+    status, err = cli(command, "-o", "", capsys=capsys)
+    assert_one_clear_line(status, err, ["-o '': name a folder"])
+    assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("stages", [("diffuse", "difuse"), "ambient", ("ambient", "ambient")])
+def test_the_python_api_refuses_stage_names_it_does_not_know(stages):
+    """As the command line does: a typo is an error, not a stage silently left off (and a
+    string is not a list of its letters)."""
+    from lighting_demo import Features, default_scene
+    from lighting_demo.errors import UserError
+    with pytest.raises(UserError, match="must be a list of distinct names from ambient"):
+        Features.from_scene(default_scene(), stages)
+
+
+def test_stages_empty_in_the_scene_turns_every_stage_off(tmp_path):
+    """`[render] stages = []`, as the README says, is no stage at all (not "all")."""
+    from lighting_demo import Features, load_scene
+    scene = tmp_path / "scene.toml"
+    scene.write_text("[render]\nstages = []\n" + OBJECT.format(mesh="sphere") + LIGHT)
+    assert Features.from_scene(load_scene(scene)).stages == ()

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import SceneError, UserError
+from ..errors import CheckFailed, SceneError
 from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import output_folder, write_files
@@ -276,8 +276,10 @@ def figures(folder, *, check: bool = False, only=None, say=print, progress: bool
             if check:
                 failures = check_panels(figure, renderers[key])
                 if failures:
-                    raise UserError("the oracle does not confirm every panel:\n  "
-                                    + "\n  ".join(failures))
+                    for failure in failures:
+                        say(f"  {failure}")
+                    raise CheckFailed(f"{figure.name}: the oracle does not confirm every "
+                                      "panel (listed above); nothing was written")
             render_panels(figure, renderers[key])
             outputs[figure.file_name] = figure_png(figure)
     finally:

@@ -242,7 +242,7 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
                for k, s in enumerate(all_steps, start=1)}
     outputs["contact_sheet.png"] = contact_sheet_png(all_steps, lang)
     outputs["steps.html"] = page_html(all_steps, scene, lang).encode("utf-8")
-    write_files(folder, outputs)
+    write_files(folder, outputs, inputs=scene.files)
     say(f"wrote {folder / 'steps.html'} and {folder / 'contact_sheet.png'}: {len(all_steps)} "
         f"steps ({', '.join(s.stage for s in all_steps)})")
     return all_steps
