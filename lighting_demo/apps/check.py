@@ -128,6 +128,7 @@ def heat_map(comparison: Comparison) -> np.ndarray:
 def check(scene: Scene, *, size=None, shading=None, specular=None, viewer=None, stages=None,
           diff=None, backend=None, say=print) -> bool:
     width, height = size or (scene.render.width, scene.render.height)
+    oracle.require_size(width, height)
     if diff is not None:
         diff = output_file(diff, "--diff", inputs=scene.files)
     with Renderer(width, height, backend=backend) as renderer:

@@ -99,6 +99,7 @@ def explain(scene: Scene, column: int, row: int, *, size=None, shading=None, spe
     if not (0 <= column < width and 0 <= row < height):
         raise UserError(f"--pixel {column} {row}: the column must be in [0, {width - 1}] and the "
                         f"row in [0, {height - 1}] (row 0 is the top)")
+    oracle.require_size(width, height)
     features = Features.from_scene(scene, stages, shading, specular, viewer)
     with Renderer(width, height, backend=backend) as renderer:
         gpu = renderer.render_features(scene, features)

@@ -12,6 +12,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..errors import UserError
 from ..features import Features
 from ..scene import Scene
 from . import error
@@ -95,12 +96,24 @@ class OracleImage:
         return {}
 
 
+MAX_PIXELS = 2048 * 2048   # the oracle's memory: about 5 GB at this size, 11 s for 512²'s 0.7 s
+
+
+def require_size(width: int, height: int) -> None:
+    """A UserError unless the oracle can render width x height (checked before any work)."""
+    if width * height > MAX_PIXELS:
+        raise UserError(f"size {width}x{height}: the oracle works in float64 on the CPU, with "
+                        f"about a kilobyte per pixel; at most {MAX_PIXELS} pixels (e.g. "
+                        f"2048x2048)")
+
+
 def render(scene: Scene, features: Features, width: int, height: int,
            subpixel_bits: int = 8) -> OracleImage:
     """The oracle's image of `scene` as the GPU would render it with these Features.
 
     `subpixel_bits` is the GPU's GL_SUBPIXEL_BITS: how far from the exact pixel centre its
     rasteriser may sample (see error.py)."""
+    require_size(width, height)
     view = View.of(scene.camera, width, height)
     meshes = eye_meshes(scene)
     hits = cast(meshes, view)
