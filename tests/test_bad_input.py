@@ -454,3 +454,11 @@ def test_a_size_beyond_the_oracles_memory_is_refused_before_any_work(folder, cap
                                         "e.g. 2048x2048"])
     assert out == "", "nothing rendered first"
     assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("width, height, msaa", [(16.0, 16, 0), (True, 16, 0), (16, 16, "4")])
+def test_the_renderer_refuses_sizes_that_are_not_integers(width, height, msaa):
+    from lighting_demo import Renderer
+    from lighting_demo.errors import UserError
+    with pytest.raises(UserError, match="must be an integer"):
+        Renderer(width, height, msaa=msaa)

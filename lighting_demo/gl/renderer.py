@@ -5,6 +5,7 @@ for the Features lights them; the image is read back unclamped with row 0 at the
 """
 from __future__ import annotations
 
+import numbers
 from collections import OrderedDict
 from dataclasses import replace
 
@@ -30,6 +31,9 @@ class Renderer:
 
     def __init__(self, width: int = 512, height: int = 512, *, msaa: int = 0,
                  backend: str | None = None, context: GLContext | None = None):
+        for name, value in (("width", width), ("height", height), ("msaa", msaa)):
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                raise UserError(f"Renderer {name}: must be an integer, got {value!r}")
         self.gl = context or create_context(backend)   # a window's context, for `view`
         self.ctx = ctx = self.gl.ctx
         problem = _size_problem(ctx, width, height, msaa)
