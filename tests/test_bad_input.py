@@ -310,27 +310,34 @@ def test_a_scene_file_that_is_a_pipe_is_refused_without_waiting(folder, capsys):
     assert_one_clear_line(status, err, [f"{pipe}: <file>: is not a regular file"])
 
 
-def test_a_second_output_that_cannot_be_written_leaves_the_first_unchanged(folder, capsys,
-                                                                            monkeypatch):
-    """The PNG and the array are written together: the disk filling up at the second (the
-    system's refusal made to happen there) leaves the first as it was, and no temporary."""
+def disk_full_at(monkeypatch, write: int) -> list:
+    """The system refusing the `write`-th temporary file (ENOSPC, as a full disk does);
+    returns the list of the outputs tried."""
     import errno
 
     from lighting_demo import images
-    real, calls = images._temporary, []
+    real, tried = images._temporary, []
 
-    def disk_full_at_the_second(path, data):
-        calls.append(path)
-        if len(calls) == 2:
+    def refusing(path, data):
+        tried.append(path)
+        if len(tried) == write:
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         return real(path, data)
-    monkeypatch.setattr(images, "_temporary", disk_full_at_the_second)
+    monkeypatch.setattr(images, "_temporary", refusing)
+    return tried
+
+
+def test_a_second_output_that_cannot_be_written_leaves_the_first_unchanged(folder, capsys,
+                                                                            monkeypatch):
+    """The PNG and the array are written together: the disk filling up at the second leaves
+    the first as it was, and no temporary."""
+    tried = disk_full_at(monkeypatch, write=2)
     before = snapshot(folder)
     status, err = cli("render", "-o", str(folder / "out.png"), "--npy", str(folder / "out.npy"),
                       "--size", "8x8", capsys=capsys)
     assert_one_clear_line(status, err, [f"cannot write {folder / 'out.npy'}",
                                         "No space left on device"])
-    assert snapshot(folder) == before and len(calls) == 2
+    assert snapshot(folder) == before and len(tried) == 2
     assert not [p for p in folder.iterdir() if p.name.endswith(".tmp")]
 
 
@@ -382,13 +389,7 @@ def test_step_may_not_overwrite_its_own_scene_file(folder, capsys):
 
 
 def test_a_refused_write_into_a_new_folder_leaves_no_folder(folder, capsys, monkeypatch):
-    import errno
-
-    from lighting_demo import images
-
-    def disk_full(path, data):
-        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-    monkeypatch.setattr(images, "_temporary", disk_full)
+    disk_full_at(monkeypatch, write=1)
     before = snapshot(folder)
     status, err = cli("step", "-o", str(folder / "new"), "--size", "16x16", capsys=capsys)
     assert_one_clear_line(status, err, ["No space left on device"])
