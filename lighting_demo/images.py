@@ -66,13 +66,18 @@ def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Pa
             raise UserError(f"{option} {path}: the folder {path.parent} does not exist")
         if path.exists() and not path.is_file():
             raise UserError(f"{option} {path}: is not a regular file (a device or a pipe)")
-        if any(path.resolve() == Path(i).resolve() for i in inputs):
+        if _is_one_of(path, inputs):
             raise UserError(f"{option} {path}: is an input of this run; it would be "
                             "overwritten")
     except (OSError, ValueError) as exc:   # a name too long, a NUL byte, a symlink loop
         reason = getattr(exc, "strerror", None) or exc
         raise UserError(f"{option} {path!s}: not a usable file name ({reason})") from None
     return path
+
+
+def _is_one_of(path: Path, files) -> bool:
+    """Whether `path` is one of `files` (links followed)."""
+    return any(path.resolve() == Path(f).resolve() for f in files)
 
 
 def write_atomically(path: str | os.PathLike, data: bytes) -> Path:
@@ -151,7 +156,7 @@ def write_files(folder: Path, outputs: dict[str, bytes], inputs=()) -> None:
     removed again if the writing fails."""
     paths = {folder / name: data for name, data in outputs.items()}
     for path in paths:
-        if any(path.resolve() == Path(i).resolve() for i in inputs):
+        if _is_one_of(path, inputs):
             raise UserError(f"cannot write {path}: it is an input of this run (the scene)")
     made = not folder.exists()
     try:
