@@ -27,7 +27,3 @@ def side_by_side(works: dict[str, Callable[[], object]], frames: int) -> dict[st
             times[name].append(time.perf_counter() - start)
     return {name: statistics.median(t) * 1e3 for name, t in times.items()}
 
-
-def frame_ms(work: Callable[[], object], frames: int) -> float:
-    """The median milliseconds of one call of `work`, after a warm-up."""
-    return side_by_side({"work": work}, frames)["work"]

@@ -219,8 +219,8 @@ class Renderer:
     def _read(self) -> np.ndarray:
         if self._target is not self._resolved:  # a multisampled target cannot be read
             self.ctx.copy_framebuffer(self._resolved, self._target)
-        # RGB read by GL into memory kept for it, then one flipping copy: a third of the time
-        # of reading RGBA into new memory (whose pages fault in) and copying it strided
+        # RGB read by GL into memory kept for it, then one flipping copy: half the time of
+        # reading RGBA into new memory (whose pages fault in) and copying it strided
         if self._readback is None:
             self._readback = np.empty((self.height, self.width, 3), dtype=np.float32)
         self._resolved.read_into(self._readback, components=3, dtype="f4")
