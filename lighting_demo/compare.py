@@ -4,7 +4,7 @@ A pixel is compared unless its centre lies within one pixel of a silhouette or a
 discontinuity in either image (there the two may legitimately see different surfaces), or
 the oracle marks it ambiguous (within a sub-pixel unit of an edge across which the shading
 jumps, or where two objects' depths tie within the depth buffer's precision). Excluded pixels
-are counted: a check fails when more than 2 % of the covered pixels are excluded, when
+are counted: a check fails when more than a tenth of the covered pixels are excluded, when
 nothing is covered, when coverage differs anywhere else, or when any compared value lies
 outside the oracle's interval [lo, hi] (error.py derives it from float32 rounding).
 """
@@ -17,7 +17,12 @@ import numpy as np
 from .oracle import OracleImage
 from .oracle.raster import edges
 
-MAX_EXCLUDED = 0.02
+# The most of the covered pixels that may go uncompared, so that nothing passes by being all
+# silhouette. The band along a silhouette is about 2.5 pixels deep on the covered side, so a
+# lone sphere of radius r pixels has about 2.5 / r of its pixels excluded: a tenth lets an
+# object of radius 25 pixels or more be checked (the README's sphere at 512² has 2 %).
+MAX_EXCLUDED = 0.10
+
 @dataclass
 class Comparison:
     label: str
@@ -28,7 +33,7 @@ class Comparison:
     excluded: np.ndarray     # (H, W) bool
     outside: np.ndarray      # (H, W) bool: compared, and some channel outside [lo, hi]
     coverage_mismatch: np.ndarray  # (H, W) bool: compared, one image covers it and the other not
-    covered: int             # pixels covered in either image
+    covered: np.ndarray      # (H, W) bool: covered in either image
     finite: bool
 
     @property
@@ -37,11 +42,19 @@ class Comparison:
 
     @property
     def excluded_share(self) -> float:
-        return np.count_nonzero(self.excluded) / max(self.covered, 1)
+        """The share of the covered pixels that are not compared (the band outside a
+        silhouette, over the background, is excluded too but not counted: it covers nothing)."""
+        covered = np.count_nonzero(self.covered)
+        return np.count_nonzero(self.excluded & self.covered) / max(covered, 1)
+
+    @property
+    def too_few_compared(self) -> bool:
+        """Nothing covered, or more of it excluded than MAX_EXCLUDED: a pass would say nothing."""
+        return not self.covered.any() or self.excluded_share > MAX_EXCLUDED
 
     @property
     def passed(self) -> bool:
-        return (self.finite and self.covered > 0 and self.excluded_share <= MAX_EXCLUDED
+        return (self.finite and not self.too_few_compared
                 and not self.outside.any() and not self.coverage_mismatch.any())
 
     def _compared_errors(self) -> np.ndarray:
@@ -76,11 +89,12 @@ class Comparison:
         out = []
         if not self.finite:
             out.append("NaN or Inf in the GPU image")
-        if self.covered == 0:
+        if not self.covered.any():
             out.append("nothing is covered: there is nothing to compare")
-        if self.excluded_share > MAX_EXCLUDED:
-            out.append(f"{self.excluded_share:.1%} of the covered pixels are excluded "
-                       f"(at most {MAX_EXCLUDED:.0%})")
+        elif self.excluded_share > MAX_EXCLUDED:
+            out.append(f"{self.excluded_share:.1%} of the covered pixels are excluded, at "
+                       f"most {MAX_EXCLUDED:.0%} may be: the objects are too small at this "
+                       "size to be checked (render larger)")
         if self.coverage_mismatch.any():
             out.append(f"coverage differs at {np.count_nonzero(self.coverage_mismatch)} pixels "
                        "away from any silhouette")
@@ -95,7 +109,9 @@ class Comparison:
         return (f"{self.label:<40} max {self.max_error:.1e}  mean {self.mean_error:.1e}  "
                 f"worst error/bound {self.ratio[row, column]:.2f} at ({column}, {row})  "
                 f"compared {np.count_nonzero(self.compared & ~self.coverage_mismatch)}  "
-                f"excluded {np.count_nonzero(self.excluded)} ({self.excluded_share:.1%})  "
+                f"excluded {np.count_nonzero(self.excluded)} "
+                f"({np.count_nonzero(self.excluded & self.covered)} covered: "
+                f"{self.excluded_share:.1%})  "
                 f"{status}")
 
 
@@ -117,5 +133,5 @@ def compare(gpu: np.ndarray, gpu_depth: np.ndarray, expected: OracleImage,
     inside = (value >= expected.lo) & (value <= expected.hi)
     mismatch = ~excluded & (gpu_covered != fragments.covered)
     outside = ~excluded & ~mismatch & ~inside.all(axis=2)
-    covered = int(np.count_nonzero(gpu_covered | fragments.covered))
+    covered = gpu_covered | fragments.covered
     return Comparison(label, gpu, expected, error, bound, excluded, outside, mismatch, covered, finite)

@@ -71,7 +71,7 @@ def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(b
     assert ((passthrough > 0).all(axis=-1) == (phong > 0).any(axis=-1)).all()
     expected = oracle.render(scene, features, size, size)
     comparison = compare(naive, depth, expected)
-    assert comparison.finite and comparison.covered > 0, comparison.summary()
+    assert comparison.finite and comparison.covered.any(), comparison.summary()
     assert not comparison.outside.any() and not comparison.coverage_mismatch.any(), \
         comparison.summary()
     assert (comparison.excluded == compare(phong, depth, expected).excluded).all()

@@ -11,13 +11,15 @@ from __future__ import annotations
 import itertools
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
 
-from lighting_demo import Features, Renderer, default_scene
+from lighting_demo import Features, Renderer, default_scene, load_scene
 from lighting_demo.apps.check import check_scene, stage_sets
+from lighting_demo.compare import MAX_EXCLUDED, Comparison
 from lighting_demo.gl import programs
 from lighting_demo.scene import SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS
 
@@ -140,7 +142,21 @@ def test_default_scene_passes_at_its_own_size(renderer_of):
     scene = default_scene()
     report = check_scene(renderer_of(512, 512), scene, stages=scene.render.stages)
     assert_passes(report)
-    assert all(c.excluded_share < 0.02 for c in report.comparisons)
+
+
+def test_the_documented_example_passes_at_its_own_size(renderer_of, tmp_path):
+    """The README's "Scene files" example: one sphere of radius ~120 pixels at 512², whose
+    silhouette band is about 2 % of its pixels (it once failed a cap that counted the band
+    over the background too)."""
+    readme = (Path(__file__).parent.parent / "README.md").read_text(encoding="utf-8")
+    example = readme.split("## Scene files", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
+    (tmp_path / "example.toml").write_text(example, encoding="utf-8")
+    scene = load_scene(tmp_path / "example.toml")
+    assert (scene.render.width, scene.render.height, len(scene.objects)) == (512, 512, 1)
+    report = check_scene(renderer_of(512, 512), scene)
+    assert_passes(report)
+    assert all(0.01 < c.excluded_share < MAX_EXCLUDED for c in report.comparisons), \
+        "the silhouette band is excluded, and counted"
 
 
 # -- the check can fail, and says which term -------------------------------------------------
@@ -210,8 +226,29 @@ def test_too_many_silhouette_pixels_fail(renderer_of, scene_from):
     scene = scene_from(CLOSE_SPHERE.replace("1.6]", "12.0]") + LIGHTS["point"])
     report = check_scene(renderer_of(SIZE, SIZE), scene)
     comparison = report.comparisons[0]
-    assert comparison.excluded_share > 0.02 and not comparison.passed
+    assert comparison.excluded_share > MAX_EXCLUDED and not comparison.passed
+    assert "too small at this size" in comparison.summary()
     assert not comparison.outside.any(), "the pixels that are compared still agree"
+    assert report.findings[0].startswith("not a formula")
+
+
+def test_the_excluded_share_counts_covered_pixels_only():
+    """An 8×8 square of coverage in a 16² image, its border ring excluded along with the ring
+    of background outside it: 28 of 64 covered pixels are excluded, the background's are not
+    counted."""
+    covered = np.zeros((16, 16), dtype=bool)
+    covered[4:12, 4:12] = True
+    excluded = np.zeros_like(covered)
+    excluded[3:13, 3:13] = True
+    excluded[5:11, 5:11] = False
+    zeros, nowhere = np.zeros((16, 16, 3)), np.zeros_like(covered)
+    comparison = Comparison("", zeros, None, zeros, zeros + 1, excluded, outside=nowhere,
+                            coverage_mismatch=nowhere, covered=covered, finite=True)
+    assert comparison.excluded_share == 28 / 64
+    assert comparison.too_few_compared and not comparison.passed
+    excluded[3:13, 3:13] = False
+    excluded[3, 3:13] = True   # only the background row above it
+    assert comparison.excluded_share == 0 and comparison.passed
 
 
 def test_stage_sets_follow_the_lecture():

@@ -73,8 +73,7 @@ def compare_render(renderer: Renderer, scene: Scene, features: Features,
 
 def _explain(renderer, scene, features, subset, comparison, choices) -> list[str]:
     stage = subset[-1] if subset else None
-    if stage is None or comparison.covered == 0 or comparison.excluded_share > 0.02 \
-            or not comparison.outside.any():
+    if stage is None or comparison.too_few_compared or not comparison.outside.any():
         return [f"not a formula: {'; '.join(comparison.problems())}"]
     lines = [f"the difference appears when the stage `{stage}` is added "
              f"(term {STAGE_TERM.get(stage, stage)})"]
