@@ -309,6 +309,52 @@ def test_a_scene_far_from_the_origin_renders_like_the_scene_at_the_origin(
     assert comparison.passed, comparison.summary()
 
 
+def sphere_scaled_by(k: float) -> str:
+    """A smooth sphere, its camera and a point light, all scaled by k about the origin: with no
+    radial attenuation every term depends on directions only, so the image does not change."""
+    return f"""
+        ambient = 0.1
+        [render]
+        width = 48
+        height = 48
+        [camera]
+        eye = [0.0, 0.0, {2.5 * k!r}]
+        near = {0.05 * k!r}
+        far = {10.0 * k!r}
+        [[light]]
+        type = "point"
+        position = [{1.5 * k!r}, {1.2 * k!r}, {2.0 * k!r}]
+        [material.m]
+        kd = [0.7, 0.3, 0.2]
+        ks = 0.5
+        ns = 20.0
+        [[object]]
+        mesh = "sphere_lowpoly"
+        material = "m"
+        scale = {k!r}
+    """
+
+
+@pytest.mark.parametrize("k", [2048.0, 1 / 1024])
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
+        renderer_of, scene_from, k, shading):
+    """The degenerate-normal guard (|n| < 10⁻³) must not see the scale: the inverse-transpose
+    of 2048 · R is R / 2048, which once made every normal "degenerate" and the sphere faceted.
+    k is a power of two, so the oracle's float64 scaled scene is the same computation scaled
+    exactly: its image equals the one at scale 1 up to a few float64 roundings (10⁻¹²)."""
+    renderer = renderer_of(48, 48)
+    one = scene_from(sphere_scaled_by(1.0), "one.toml")
+    scaled = scene_from(sphere_scaled_by(k), "scaled.toml")
+    at_one = oracle.render(one, Features.from_scene(one, shading=shading), 48, 48)
+    features = Features.from_scene(scaled, shading=shading)
+    np.testing.assert_allclose(oracle.render(scaled, features, 48, 48).image, at_one.image,
+                               rtol=0, atol=1e-12)
+    comparison = compare(renderer.render_features(scaled, features), renderer.read_depth(),
+                         at_one)
+    assert comparison.passed, comparison.summary()
+
+
 # 11. many lights summing past 1 -----------------------------------------------------------------
 
 def test_many_lights_sum_past_one_unclamped_and_saturate_the_png(renderer_of, scene_from):

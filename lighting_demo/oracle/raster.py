@@ -106,7 +106,11 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
         mesh = object_mesh(obj)
         modelview = view @ object_matrix(obj.translate, obj.rotate, obj.scale)
         linear, translation = modelview[:3, :3], modelview[:3, 3]
-        normal_matrix = np.linalg.inv(linear).T
+        # the inverse-transpose, scaled by a power of two to a largest element in [0.5, 1):
+        # a direction whose length does not depend on the object's scale
+        inverse_transpose = np.linalg.inv(linear).T
+        _, exponent = np.frexp(np.abs(inverse_transpose).max())
+        normal_matrix = np.ldexp(inverse_transpose, -exponent)
         p = mesh.positions.astype(np.float64)
         n = mesh.normals.astype(np.float64)
         faces = mesh.faces.astype(np.int64)
