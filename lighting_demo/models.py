@@ -73,6 +73,17 @@ def _require_finite(vertices: np.ndarray, path: Path) -> None:
         raise SceneError(str(path), "mesh", "has a vertex that is NaN or infinite (in float32)")
 
 
+def _weld_digits(vertices: np.ndarray) -> int:
+    """The decimal digits at which trimesh welds coincident vertices: its default 8 (10⁻⁸) for
+    a mesh of size 1, scaled with the mesh's size, so that a tiny mesh is not welded into a
+    point, and capped so that its grid (coordinate · 10^digits, as int64) cannot overflow."""
+    side = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 0.0
+    largest = float(np.abs(vertices).max(initial=0.0))
+    if side == 0.0:
+        return 8
+    return min(8 - int(np.floor(np.log10(side))), 18 - int(np.ceil(np.log10(largest))))
+
+
 @functools.lru_cache(maxsize=64)
 def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> MeshData:
     try:
@@ -106,22 +117,32 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
             if "vertex_normals" not in part._cache:
                 # no normals in the file: weld what would split the smoothing (an STL has
                 # every triangle on its own vertices); the normals are then computed
-                part.merge_vertices()
+                part.merge_vertices(digits_vertex=_weld_digits(part.vertices))
             parts.append(part.apply_transform(transform))
     if not parts:
         raise SceneError(str(path), "mesh", "the file has no triangles")
     mesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)
     _require_finite(mesh.vertices, path)   # a part's transform may overflow
+    original = np.asarray(mesh.vertices, dtype=np.float64)
+    low, high = original.min(axis=0), original.max(axis=0)
+    side = float(np.max(high - low))
+    if fit and side == 0.0:
+        raise SceneError(str(path), "mesh", "fit = true scales its largest side to 2, but "
+                         "every vertex is the same point")
+    if side > 0.0:
+        # normals are computed on the mesh fitted to size 2 (a translation and a uniform scale,
+        # which keep normals), where trimesh's thresholds for a degenerate triangle hold
+        # whatever the mesh's own size; normals read from the file are kept as they are
+        read = mesh._cache["vertex_normals"] if "vertex_normals" in mesh._cache else None
+        mesh = trimesh.Trimesh((original - (low + high) / 2) * (2.0 / side), mesh.faces,
+                               vertex_normals=read, process=False)
     if not smooth:
-        mesh = trimesh.Trimesh(mesh.vertices[mesh.faces].reshape(-1, 3),
-                               np.arange(3 * len(mesh.faces)).reshape(-1, 3),
+        corners = mesh.faces.reshape(-1)
+        original = original[corners]
+        mesh = trimesh.Trimesh(mesh.vertices[corners], np.arange(len(corners)).reshape(-1, 3),
                                vertex_normals=np.repeat(mesh.face_normals, 3, axis=0),
                                process=False)
-    if fit:
-        low, high = mesh.bounds
-        mesh = mesh.copy(include_cache=True)
-        mesh.apply_translation(-(low + high) / 2)
-        mesh.apply_scale(2.0 / max(float(np.max(high - low)), 1e-300))
+    positions = mesh.vertices if fit else original
 
     normals = np.array(mesh.vertex_normals, dtype=np.float64)   # a copy: trimesh's is read-only
     length = np.linalg.norm(normals, axis=1, keepdims=True)
@@ -133,7 +154,7 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
         normals[broken], length[broken] = own[broken], 1.0
     rescale = (length > 0) & (np.abs(length - 1.0) > 1e-6)
     normals = np.divide(normals, length, out=normals.copy(), where=rescale)
-    arrays = (np.asarray(mesh.vertices, dtype=np.float32), normals.astype(np.float32),
+    arrays = (positions.astype(np.float32), normals.astype(np.float32),
               np.asarray(mesh.faces, dtype=np.uint32))
     for array in arrays:
         array.flags.writeable = False  # shared by every caller through the cache
@@ -143,6 +164,7 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
 def _closed(mesh: trimesh.Trimesh) -> bool:
     """Watertight (vertices welded by position, so split normals do not open seams), its
     winding consistent, and facing outward (positive volume)."""
-    welded = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
+    welded = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
+    welded.merge_vertices(digits_vertex=_weld_digits(welded.vertices))
     with np.errstate(all="ignore"):
         return bool(welded.is_watertight and welded.is_winding_consistent and welded.volume > 0)

@@ -1,4 +1,5 @@
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -104,6 +105,35 @@ def test_obj_without_normals_gets_smooth_normals(tmp_path):
     assert np.allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-6)
     radial = mesh.positions / np.linalg.norm(mesh.positions, axis=1, keepdims=True)
     assert np.einsum("ij,ij->i", mesh.normals, radial).min() > 0.99
+
+
+@pytest.mark.parametrize("scale, offset", [(1e-12, 0.0), (1e11, 1e12)])
+def test_welding_follows_the_mesh_size(tmp_path, scale, offset):
+    """An STL has every triangle on its own vertices and no normals, so the loader welds them.
+    At trimesh's default grid (10⁻⁸) a sphere 10⁻¹² across became one point (with no normals),
+    and coordinates of 10¹² overflowed the grid's int64 (a NumPy warning, vertices welded at
+    random). The grid is scaled with the mesh: each is the same smooth, closed sphere, fitted
+    to size 2 (to 10⁻⁶: the STL holds float32, 3·10⁻⁷ of the second sphere's size)."""
+    ball = trimesh.creation.icosphere(2)
+    path = tmp_path / "ball.stl"
+    ball.apply_scale(scale)
+    ball.apply_translation([offset, 0.0, 0.0])
+    ball.export(path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        mesh = load_mesh(path, fit=True)
+    assert len(mesh.positions) == len(ball.vertices) and mesh.closed
+    radius = np.linalg.norm(mesh.positions, axis=1)
+    assert np.allclose(radius, 1.0, atol=1e-6)
+    assert np.einsum("ij,ij->i", mesh.normals, mesh.positions / radius[:, None]).min() > 0.99
+
+
+def test_fit_refuses_a_mesh_that_is_one_point(tmp_path):
+    path = tmp_path / "point.obj"
+    path.write_text("v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n")
+    assert len(load_mesh(path).positions)   # as it is, it loads (and covers no pixel)
+    with pytest.raises(SceneError, match="every vertex is the same point"):
+        load_mesh(path, fit=True)
 
 
 def test_file_normals_win_and_are_made_unit(tmp_path):
