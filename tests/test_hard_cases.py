@@ -8,11 +8,14 @@ angle and k_t = 0 or 1 belong to the transparency issue.)
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 import trimesh
 
 from lighting_demo import Features, SceneError, oracle
+from lighting_demo.apps.check import check_scene
 from lighting_demo.compare import compare
 from lighting_demo.images import to_8bit
 from lighting_demo.scene import SHADINGS
@@ -353,6 +356,29 @@ def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
     comparison = compare(renderer.render_features(scaled, features), renderer.read_depth(),
                          at_one)
     assert comparison.passed, comparison.summary()
+
+
+EXTREMES = {   # finite in float32, far outside any lesson: a render and a check, no warning
+    "ns 1e10": ("ns = 20.0", "ns = 1e10"),
+    "scale 1e-39, denormal in float32": ("scale = 1.0", "scale = 1e-39"),
+    "translate 1e20": ("scale = 1.0", "scale = 1.0\n        translate = [1e20, 0.0, 0.0]"),
+}
+
+
+@pytest.mark.parametrize("extreme", EXTREMES)
+def test_extreme_values_render_and_check_without_numpy_warnings(renderer_of, scene_from, extreme):
+    """Each once printed a NumPy RuntimeWarning (overflow in a cast, in the normal matrix, in
+    the oracle's interval of (V·R)^n_s, in its pixel boxes): now the result is only the image,
+    and check's verdict (these cover nothing, or one bright point)."""
+    old, new = EXTREMES[extreme]
+    text = sphere_scaled_by(1.0).replace("width = 48", "width = 32").replace("height = 48",
+                                                                                 "height = 32")
+    assert old in text
+    scene = scene_from(text.replace(old, new))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        report = check_scene(renderer_of(32, 32), scene)
+    assert report.comparisons and all(np.isfinite(c.gpu).all() for c in report.comparisons)
 
 
 # 11. many lights summing past 1 -----------------------------------------------------------------

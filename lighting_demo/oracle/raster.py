@@ -275,8 +275,10 @@ def _pixel_boxes(corners: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarra
     row = (corners[..., 1] / safe - view.y[0]) / view.dy
     lo = np.stack([np.ceil(column.min(1)), np.ceil(row.min(1))], axis=1)
     hi = np.stack([np.floor(column.max(1)), np.floor(row.max(1))], axis=1)
-    lo = np.where(behind[:, None], 0, np.maximum(lo, 0)).astype(np.int64)
-    hi = np.where(behind[:, None], [W - 1, H - 1], np.minimum(hi, [W - 1, H - 1])).astype(np.int64)
+    # clipped to the screen (one past it where empty) before the cast: a far-off triangle's
+    # pixel coordinates may exceed int64
+    lo = np.where(behind[:, None], 0, np.clip(lo, 0, [W, H])).astype(np.int64)
+    hi = np.where(behind[:, None], [W - 1, H - 1], np.clip(hi, -1, [W - 1, H - 1])).astype(np.int64)
     clipped = (w < view.near).all(axis=1) | (w > view.far).all(axis=1)
     hi[clipped] = -1
     return lo, hi
