@@ -191,8 +191,9 @@ def baselines(renderers, standard: Configuration,
     a naive Phong shader (the same sum, one plain loop: what lighting alone costs), and
     pyrender's OffscreenRenderer on the same mesh, lights and size (time only: it shades with
     PBR). And the issue's ratios, each timed side by side, frame by frame in turn, in one
-    process: Phong / pass-through, uber-shader / specialised (ambient + diffuse), and pyrender
-    / Phong (in pyrender's own process, with our Phong beside it)."""
+    process: Phong / pass-through (with the least any Phong shader could take), uber-shader /
+    specialised (ambient + diffuse), and pyrender / Phong (in pyrender's own process, with our
+    Phong beside it)."""
     import subprocess
     import sys
     renderer = renderers[standard.size]
@@ -213,7 +214,9 @@ def baselines(renderers, standard: Configuration,
            row("naive Phong shader (one loop, no stages, no guards)", ms["naive Phong"])]
     ratios = {"phong / pass-through": ms["phong"] / ms["pass-through"],
               "naive / pass-through": ms["naive Phong"] / ms["pass-through"],
-              "phong / naive": ms["phong"] / ms["naive Phong"]}
+              "phong / naive": ms["phong"] / ms["naive Phong"],
+              "least / pass-through": least_phong_over_pass_through(renderer, standard.scene,
+                                                                    FRAMES)}
     specialised, uber = (next(c for c in configurations if c.label == f"{kind}: ambient+diffuse")
                          for kind in ("specialised", "uber-shader"))
     ms = side_by_side({name: _frame(renderers[c.size], c.scene, c.features)
@@ -230,13 +233,40 @@ def baselines(renderers, standard: Configuration,
     return out, ratios
 
 
+def least_phong_over_pass_through(renderer: Renderer, scene: Scene, frames: int) -> float:
+    """The least time any Phong shader could take for `scene` (one object), over the
+    pass-through's: the pass-through's frame plus the lighting of each pixel the object covers,
+    at the rate the naive Phong shader lights them where the rasteriser's blocks of pixels are
+    full (the same object as the 80 large triangles of the low-polygon sphere; on a fine mesh
+    a block is shared by several small triangles and shaded for each)."""
+    coarse = replace(scene, objects=(replace(scene.objects[0], mesh="sphere_lowpoly",
+                                             mesh_path=bundled_path("sphere_lowpoly")),))
+
+    def baseline(program: str, scene: Scene):
+        return lambda: (renderer.ctx.finish(), renderer.render_baseline(scene, program),
+                        renderer.ctx.finish())
+
+    def covered(scene: Scene) -> int:
+        renderer.render_baseline(scene)
+        return int(np.count_nonzero(renderer.read_depth() < 1.0))
+    ms = side_by_side({"pass-through": baseline("passthrough", scene),
+                       "coarse pass-through": baseline("passthrough", coarse),
+                       "coarse naive Phong": baseline("naive_phong", coarse)}, frames)
+    per_pixel = (ms["coarse naive Phong"] - ms["coarse pass-through"]) / covered(coarse)
+    return 1.0 + per_pixel * covered(scene) / ms["pass-through"]
+
+
 def targets(ratios: dict[str, float]) -> list[str]:
     """The issue's targets: each a ratio of frame times measured side by side."""
     lines = [f"Phong, 4 point lights, 20k triangles / pass-through: "
-             f"{ratios['phong / pass-through']:.2f} (target ≤ 1.5); the naive Phong shader / "
-             f"pass-through: {ratios['naive / pass-through']:.2f}, so the lighting itself "
-             f"costs that much here; Phong / naive: {ratios['phong / naive']:.2f} (what the "
-             "stages' structure and the guards cost)",
+             f"{ratios['phong / pass-through']:.2f} (target ≤ 1.5)",
+             f"  - the naive Phong shader / pass-through: {ratios['naive / pass-through']:.2f}, "
+             f"what the lighting itself costs here; Phong / naive: "
+             f"{ratios['phong / naive']:.2f}, what the stages' structure and the guards cost",
+             f"  - the least any Phong shader could take / pass-through: "
+             f"{ratios['least / pass-through']:.2f}: the pass-through plus the lighting of each "
+             "covered pixel at the rate of full blocks of pixels (measured on 80 large "
+             "triangles; a fine mesh shares blocks among small triangles, each shaded whole)",
              f"uber-shader / specialised variant, ambient + diffuse: "
              f"{ratios['uber / specialised']:.2f}× (target ≥ 3)"]
     if "pyrender / phong" in ratios:
@@ -261,7 +291,8 @@ def table_markdown(rows: list[dict], header: dict) -> str:
                   f"{header['oracle_ms']:.0f} ms.", ""]
     lines += ["Each group's rows are timed side by side, frame by frame in turn, and so is "
               "each ratio below (pyrender in its own process, with our Phong beside it):", ""]
-    lines += [f"- {line}" for line in targets(header["ratios"])] + [""]
+    lines += [line if line.startswith("  - ") else f"- {line}"
+              for line in targets(header["ratios"])] + [""]
     return "\n".join(lines)
 
 
