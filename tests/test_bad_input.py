@@ -268,17 +268,22 @@ def test_the_png_and_the_array_may_not_be_the_same_file(folder, capsys):
     assert snapshot(folder) == before
 
 
-def test_view_without_a_display_is_one_line_naming_what_to_do(tmp_path):
-    """No X display (a terminal over ssh, a CI runner): `view` says what it needs."""
+@pytest.mark.parametrize("display, reason", [(None, "DISPLAY is not set"),
+                                             (":97531", "cannot connect to DISPLAY=:97531")])
+def test_view_without_a_display_is_one_line_naming_what_to_do(tmp_path, display, reason):
+    """No X display (a terminal over ssh, a CI runner), or one that is not there: `view` says
+    what it needs and which display it tried."""
     import subprocess
     import sys
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    if display:
+        env["DISPLAY"] = display
     result = subprocess.run([sys.executable, "-m", "lighting_demo.cli", "view", "--size",
                              "16x16"], capture_output=True, text=True, env=env, cwd=tmp_path,
                             timeout=60)
     assert result.returncode == 2, result.stderr
     assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
-    assert "view needs a display with OpenGL 3.3" in result.stderr
+    assert f"view needs a display with OpenGL 3.3 ({reason})" in result.stderr
     assert "xvfb-run lighting-demo view" in result.stderr
     assert list(tmp_path.iterdir()) == []
 

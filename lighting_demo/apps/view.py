@@ -15,6 +15,7 @@ used are compiled, each once) as the offscreen renders.
 """
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import replace
 
@@ -165,9 +166,14 @@ def view(scene: Scene, *, size=None, shading=None, specular=None, viewer=None,
         what = f"{type(exc).__name__}: {exc}".lower()   # NoSuchDisplayException, ...Config...
         if "display" not in what and "config" not in what:
             raise
-        raise UserError(f"view needs a display with OpenGL 3.3 ({type(exc).__name__}: {exc}); "
-                        "run it on a desktop, or under Xvfb (Debian xvfb: xvfb-run "
-                        "lighting-demo view)") from None
+        if type(exc).__name__ == "NoSuchDisplayException":   # pyglet names it "None"
+            name = os.environ.get("DISPLAY")
+            reason = f"cannot connect to DISPLAY={name}" if name else "DISPLAY is not set"
+        else:
+            reason = f"{type(exc).__name__}: {exc}"
+        raise UserError(f"view needs a display with OpenGL 3.3 ({reason}); run it on a "
+                        "desktop, or under Xvfb (Debian xvfb: xvfb-run lighting-demo view)") \
+            from None
     try:
         pyglet.clock.schedule_interval(lambda dt: None, 1 / 60)   # redraw continuously
         pyglet.app.run()
