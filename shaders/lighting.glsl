@@ -3,10 +3,12 @@
 // Vectors are unit vectors; intensities and coefficients are RGB.
 // Each guard against a hard case (DESIGN.md §5) is marked "guard:" and mirrored in the oracle.
 
-// x^n for x ≥ 0, n ≥ 0, with x^0 = 1 for every x (the limit n → 0). GLSL leaves pow(0, 0)
-// undefined (llvmpipe gives 0, NumPy 1); taken literally, exp2(0·log2 0) is exp2(NaN).
+// x^n for a cosine x in [0, 1] and n ≥ 0, with x^0 = 1 for every x (the limit n → 0). GLSL
+// leaves pow(0, 0) undefined (llvmpipe gives 0, NumPy 1); taken literally, exp2(0·log2 0) is
+// exp2(NaN). A cosine rounded past 1 is taken as 1: (1 + 10⁻⁷)^(10¹⁰) would overflow to inf,
+// and a zero channel of k_s times inf is NaN.
 float power(float x, float n) {
-    return n == 0.0 ? 1.0 : pow(x, n);   // guard: 0^0 and denormal^0 are 1, never NaN
+    return n == 0.0 ? 1.0 : pow(min(x, 1.0), n);   // guard: 0^0 is 1, x ≤ 1: never NaN or inf
 }
 
 // Ambient: I = k_a I_a

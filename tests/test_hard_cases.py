@@ -358,27 +358,34 @@ def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
     assert comparison.passed, comparison.summary()
 
 
-EXTREMES = {   # finite in float32, far outside any lesson: a render and a check, no warning
-    "ns 1e10": ("ns = 20.0", "ns = 1e10"),
-    "scale 1e-39, denormal in float32": ("scale = 1.0", "scale = 1e-39"),
-    "translate 1e20": ("scale = 1.0", "scale = 1.0\n        translate = [1e20, 0.0, 0.0]"),
+EXTREMES = {   # finite in float32, far outside any lesson: (the scene's text → what, verdict)
+    "ns 1e10, a zero channel of ks": (("ns = 20.0", "ns = 1e10"), ("ks = 0.5", "ks = [1.0, 0.0, 0.5]"),
+                                      True),
+    "scale 1e-39, denormal in float32": (("scale = 1.0", "scale = 1e-39"), None, False),
+    "translate 1e20": (("scale = 1.0", "scale = 1.0\n        translate = [1e20, 0.0, 0.0]"), None,
+                       False),
 }
 
 
 @pytest.mark.parametrize("extreme", EXTREMES)
 def test_extreme_values_render_and_check_without_numpy_warnings(renderer_of, scene_from, extreme):
-    """Each once printed a NumPy RuntimeWarning (overflow in a cast, in the normal matrix, in
-    the oracle's interval of (V·R)^n_s, in its pixel boxes): now the result is only the image,
-    and check's verdict (these cover nothing, or one bright point)."""
-    old, new = EXTREMES[extreme]
-    text = sphere_scaled_by(1.0).replace("width = 48", "width = 32").replace("height = 48",
-                                                                                 "height = 32")
-    assert old in text
-    scene = scene_from(text.replace(old, new))
+    """Each once printed a NumPy RuntimeWarning (overflow in the normal matrix's cast, in the
+    oracle's interval of (V·R)^n_s, in its pixel boxes), and n_s = 10¹⁰ made the interval
+    NaN where k_s is 0 (0 · inf), failing a correct render. Now a check passes the highlight
+    of n_s = 10¹⁰ and finds nothing covered by the others (a point of no size; far away)."""
+    first, second, passes = EXTREMES[extreme]
+    text = sphere_scaled_by(1.0).replace("= 48", "= 64")   # a radius of 33 pixels
+    for old, new in filter(None, (first, second)):
+        assert old in text
+        text = text.replace(old, new)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        report = check_scene(renderer_of(32, 32), scene)
-    assert report.comparisons and all(np.isfinite(c.gpu).all() for c in report.comparisons)
+        report = check_scene(renderer_of(64, 64), scene_from(text))
+    assert all(np.isfinite(c.gpu).all() for c in report.comparisons)
+    if passes:
+        assert report.passed, [c.summary() for c in report.comparisons]
+    else:
+        assert all("nothing is covered" in c.summary() for c in report.comparisons)
 
 
 # 11. many lights summing past 1 -----------------------------------------------------------------

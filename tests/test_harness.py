@@ -146,9 +146,13 @@ def inputs_for(name: str) -> tuple[np.ndarray, ...]:
         xs = np.concatenate([[0.0, -0.0, TINY, np.nextafter(TINY, F32(1))],
                              _around([1e-30, 1e-7, 0.5, 1.0]), np.linspace(0, 1, 41)])
         gx, gn = _grid(xs, np.array([0.0, -0.0, TINY, 1e-30, 1e-7, 1e-3, 0.5, 1.0, 7.5, 200, 1e4]))
+        # a cosine rounded up to 1 + k ulp, to n = 10⁹: (1 + 2^-23)^(10⁹) overflows float32 where
+        # pow is not given min(x, 1) (the spec's pow error at 1, 2^(10⁹·2^-21), is finite)
+        near_one = np.array([1.0 + k * 2.0**-23 for k in range(-1, 6)], F32)
         # n = 0 with x < 0: the guard gives 1 without calling pow (pow(x < 0, y) is undefined)
         negative = F32([-TINY, -1e-7, -0.5, -1.0, -2.0])
-        return tuple(_rows((x, ns), (gx, gn), (negative, np.zeros(5)), (negative, np.full(5, -0.0))))
+        return tuple(_rows((x, ns), (gx, gn), (negative, np.zeros(5)), (negative, np.full(5, -0.0)),
+                           (near_one, np.full(len(near_one), 1e9))))
     if name == "ambient":
         g = np.linspace(0, 1, 17)
         a, b = _grid(g, g)
@@ -421,8 +425,10 @@ MUTATIONS = [   # a deliberately wrong copy of lighting.glsl: (function, text, r
 # the hard case's rows, GPU vs NumPy there). Observed on llvmpipe (DESIGN.md §4): pow(0, 0)
 # is 0, normalize(vec3(0)) NaN, 1/0 inf.
 GUARDS = [
-    ("power", "n == 0.0 ? 1.0 : pow(x, n)", "pow(x, n)",
+    ("power", "n == 0.0 ? 1.0 : pow(min(x, 1.0), n)", "pow(min(x, 1.0), n)",
      lambda x, n: (x == 0) & (n == 0), "GPU 0 vs NumPy 1"),
+    ("power", "pow(min(x, 1.0), n)", "pow(x, n)",
+     lambda x, n: (x > 1) & (n >= 1e9), "GPU inf vs NumPy 1"),
     ("halfway_H", "s2 > 1e-12 ? s * inversesqrt(s2) : vec3(0.0)", "normalize(s)",
      lambda L, V: (L == -V).all(axis=-1), "GPU (nan, nan, nan) vs NumPy (0, 0, 0)"),
     ("shading_normal", "n2 >= 1e-6 ? n * inversesqrt(n2) : geometric", "normalize(n)",

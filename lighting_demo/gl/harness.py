@@ -329,12 +329,14 @@ def _pow_relative(x, y):
 
 
 def _power_relative(x, n):
-    """Relative error of power(x, n) = n == 0.0 ? 1.0 : pow(x, n) (lighting.glsl's guard).
+    """Relative error of power(x, n) = n == 0.0 ? 1.0 : pow(min(x, 1.0), n) (lighting.glsl's
+    guards).
 
     n == 0 compares an input, so both sides take the same branch: exactly 1 there (relative
-    error 0, also at x = 0 and for x < 0, where pow is never called), else pow's error.
+    error 0, also at x = 0 and for x < 0, where pow is never called), else pow's error at
+    min(x, 1), which is exact in float32.
     """
-    return np.where(np.asarray(n) == 0, 0.0, _pow_relative(x, n))
+    return np.where(np.asarray(n) == 0, 0.0, _pow_relative(np.minimum(x, 1.0), n))
 
 
 def _power(out, x, n):
@@ -438,7 +440,8 @@ def _specular(out, ks, Il, NoL, cosine, ns):
     cosine = np.asarray(cosine, np.float64)
     lit = ((np.asarray(NoL) > 0) & (cosine > 0))[..., None]
     relative = (1 + _gamma(2)) * (1 + _power_relative(np.where(lit[..., 0], cosine, 1.0), ns)) - 1
-    power = np.abs(np.where(lit[..., 0], cosine, 1.0) ** np.asarray(ns, np.float64))[..., None]
+    power = np.abs(np.minimum(np.where(lit[..., 0], cosine, 1.0), 1.0)
+                   ** np.asarray(ns, np.float64))[..., None]
     largest = np.maximum(np.maximum(_abs(ks), _abs(Il)), power)
     flushes = TINY * (1 + largest + _abs(ks) * _abs(Il))
     return np.where(lit, relative[..., None] * _abs(out) + flushes, 0.0)

@@ -187,9 +187,10 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
             x_radius = L_radius + 2 * U + DOT + U * abs(light.cos_cutoff)  # cos θ_l rounded too
             g = f_angatten(x, light.cos_cutoff, light.exponent)
             g_lo = f_angatten(x - x_radius, light.cos_cutoff, light.exponent)
-            g_hi = f_angatten(np.minimum(x + x_radius, 1.0 + 4 * U), light.cos_cutoff, light.exponent)
+            g_hi = f_angatten(np.minimum(x + x_radius, 1.0), light.cos_cutoff, light.exponent)
             g_lo, g_hi = (g_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, light.exponent), 0),
-                          g_hi * (1 + error.pow_relative_error(x + x_radius, light.exponent)))
+                          g_hi * (1 + error.pow_relative_error(np.minimum(x + x_radius, 1.0),
+                                                                light.exponent)))
             terms[f"{name}.VobjoVlight"] = x
             terms[f"{name}.f_angatten"] = g
             f, f_lo, f_hi = f * g, f_lo * g_lo, f_hi * g_hi
@@ -237,7 +238,7 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
         terms[f"{name}.H"], terms[f"{name}.NoH"] = H, x
         formula = specular_blinn
     S = formula(ks, Il, NoL, x, ns)
-    top = np.minimum(x + x_radius, 1.0 + 4 * U)    # a cosine: at most 1 plus its rounding
+    top = np.minimum(x + x_radius, 1.0)    # power() takes a cosine past 1 as 1
     S_lo = formula(ks, Il, NoL - NoL_radius, x - x_radius, ns)
     S_hi = formula(ks, Il, NoL + NoL_radius, top, ns)
     # pow's own error, and k_s, I_l rounded with two products

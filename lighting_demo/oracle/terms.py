@@ -20,11 +20,11 @@ HALFWAY_FLOOR = 1e-12     # |L + V|² below this: L = −V, H is undefined
 
 
 def power(x, n):
-    """x^n for x > 0, n ≥ 0, with x^0 = 1 for every x (guard: 0^0 is 1, as the limit n → 0)."""
+    """x^n for a cosine x in [0, 1], n ≥ 0, with x^0 = 1 for every x (guard: 0^0 is 1, as the
+    limit n → 0; guard: x past 1 is 1, so that a huge n never overflows to inf)."""
     x, n = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(n, dtype=np.float64))
-    # over: an interval's upper end a little above 1, to a huge n_s, is +inf, which is right
-    with np.errstate(divide="ignore", over="ignore"):
-        return np.where(n == 0.0, 1.0, np.power(np.maximum(x, 0.0), n))
+    with np.errstate(divide="ignore"):
+        return np.where(n == 0.0, 1.0, np.power(np.clip(x, 0.0, 1.0), n))
 
 
 def ambient(ka, Ia):
