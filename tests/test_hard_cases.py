@@ -17,7 +17,9 @@ import trimesh
 from lighting_demo import Features, SceneError, oracle
 from lighting_demo.apps.check import check_scene
 from lighting_demo.compare import compare
+from lighting_demo.gl.transforms import model_matrix, normal_matrix
 from lighting_demo.images import to_8bit
+from lighting_demo.oracle.raster import eye_meshes
 from lighting_demo.scene import SHADINGS
 
 SIZE = 33        # odd: the centre pixel's ray is the camera's axis and hits the origin
@@ -356,6 +358,19 @@ def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
     comparison = compare(renderer.render_features(scaled, features), renderer.read_depth(),
                          at_one)
     assert comparison.passed, comparison.summary()
+
+
+@pytest.mark.parametrize("k", [1.0, 1.0001, 2048.0, 1 / 1024])
+def test_the_normal_matrix_keeps_unit_normals_unit_under_a_uniform_scale(scene_from, k):
+    """On the GPU side (the uniform) and in the oracle (its eye-space normals), at scale 1 and
+    just above it as at any other: the guard's 10⁻³ is a length relative to 1."""
+    model = model_matrix((0.0, 0.0, 0.0), (30.0, 40.0, 50.0), (k, k, k))
+    normals = normal_matrix(model)
+    np.testing.assert_allclose(normals @ normals.T, np.eye(3), rtol=0, atol=1e-12)
+    anisotropic = normal_matrix(model_matrix((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (k, 2 * k, 8 * k)))
+    assert np.linalg.norm(anisotropic, 2) == pytest.approx(1.0, abs=1e-12)
+    mesh = eye_meshes(scene_from(sphere_scaled_by(k)))[0]
+    np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, rtol=0, atol=1e-6)
 
 
 EXTREMES = {   # finite in float32, far outside any lesson: (the scene's text → what, verdict)

@@ -53,12 +53,12 @@ def model_matrix(translate, rotate_degrees, scale) -> np.ndarray:
 
 
 def normal_matrix(modelview: np.ndarray) -> np.ndarray:
-    """The inverse-transpose of the upper 3×3 (normals stay perpendicular under scaling), times
-    the power of two that brings its largest element into [0.5, 1): only the direction of a
-    normal counts, and so a unit normal stays near unit length at any scale of the object (the
-    degenerate-normal guard's |n| < 10⁻³ means the same at scale 1000) and in float32's range."""
+    """The inverse-transpose of the upper 3×3 (normals stay perpendicular under scaling),
+    divided by its largest singular value: only a normal's direction counts, and so a unit
+    normal stays unit under a uniform scale of any size (the degenerate-normal guard's
+    |n| < 10⁻³ means the same at scale 1000), and none grows longer (nor past float32)."""
     inverse = np.linalg.inv(modelview[:3, :3]).T
-    return np.ldexp(inverse, -np.frexp(np.abs(inverse).max())[1])
+    return inverse / np.linalg.norm(inverse, 2)
 
 
 def gl_matrix(m: np.ndarray) -> bytes:

@@ -106,11 +106,10 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
         mesh = object_mesh(obj)
         modelview = view @ object_matrix(obj.translate, obj.rotate, obj.scale)
         linear, translation = modelview[:3, :3], modelview[:3, 3]
-        # the inverse-transpose, scaled by a power of two to a largest element in [0.5, 1):
-        # a direction whose length does not depend on the object's scale
+        # the inverse-transpose over its largest singular value: a unit normal stays unit
+        # under a uniform scale of any size, and none grows longer
         inverse_transpose = np.linalg.inv(linear).T
-        _, exponent = np.frexp(np.abs(inverse_transpose).max())
-        normal_matrix = np.ldexp(inverse_transpose, -exponent)
+        normal_matrix = inverse_transpose / np.linalg.svd(inverse_transpose, compute_uv=False)[0]
         p = mesh.positions.astype(np.float64)
         n = mesh.normals.astype(np.float64)
         faces = mesh.faces.astype(np.int64)
