@@ -81,7 +81,8 @@ def _weld_digits(vertices: np.ndarray) -> int:
     largest = float(np.abs(vertices).max(initial=0.0))
     if side == 0.0:
         return 8
-    return min(8 - int(np.floor(np.log10(side))), 18 - int(np.ceil(np.log10(largest))))
+    digits = min(8 - int(np.floor(np.log10(side))), 18 - int(np.ceil(np.log10(largest))))
+    return min(digits, 300)   # 10^digits stays a finite float (a mesh of denormal size)
 
 
 @functools.lru_cache(maxsize=64)
@@ -114,6 +115,9 @@ def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> Mes
                                  f"but the file has {count} vertices (numbered from 0)")
             _require_finite(geometry.vertices, path)   # before welding, which would cast them
             part = geometry.copy(include_cache=True)
+            # a vertex no face uses draws nothing, and must not count in the mesh's size (fit,
+            # the welding grid): dropped, the file's normals of the others kept
+            part.remove_unreferenced_vertices()
             if "vertex_normals" not in part._cache:
                 # no normals in the file: weld what would split the smoothing (an STL has
                 # every triangle on its own vertices); the normals are then computed

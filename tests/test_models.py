@@ -128,6 +128,35 @@ def test_welding_follows_the_mesh_size(tmp_path, scale, offset):
     assert np.einsum("ij,ij->i", mesh.normals, mesh.positions / radius[:, None]).min() > 0.99
 
 
+@pytest.mark.parametrize("stray, with_normals", [(1e25, False), (1e8, False), (1000.0, True)])
+def test_a_vertex_no_face_uses_changes_nothing(tmp_path, stray, with_normals):
+    """A stray vertex once set the welding grid (welding the sphere into 18 vertices, or into
+    one point) and the fitted size (a sphere 0.004 across): it is dropped on loading."""
+    ball = trimesh.creation.icosphere(2)
+    vertices = np.vstack([ball.vertices, [[stray, 0.0, 0.0]]])
+    path = tmp_path / "stray.ply"
+    if with_normals:
+        normals = np.vstack([ball.vertex_normals, [[0.0, 0.0, 1.0]]])
+        trimesh.Trimesh(vertices, ball.faces, vertex_normals=normals, process=False).export(path)
+    else:   # every triangle on its own vertices, as in an STL: the loader welds them
+        corners = ball.faces.reshape(-1)
+        trimesh.Trimesh(np.vstack([ball.vertices[corners], [[stray, 0.0, 0.0]]]),
+                        np.arange(len(corners)).reshape(-1, 3), process=False).export(
+            path, vertex_normal=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        mesh = load_mesh(path, fit=True)
+    assert len(mesh.positions) == len(ball.vertices) and mesh.closed
+    assert np.allclose(np.linalg.norm(mesh.positions, axis=1), 1.0, atol=1e-6)
+
+
+def test_a_mesh_of_denormal_size_is_no_crash(tmp_path):
+    """Coordinates near 10⁻³¹⁰ once asked trimesh for a grid of 10³¹⁸ (an OverflowError)."""
+    path = tmp_path / "tiny.obj"
+    path.write_text("v 0 0 0\nv 1e-310 0 0\nv 0 1e-310 0\nf 1 2 3\n")
+    assert len(load_mesh(path).faces) == 1   # zero in float32: it covers no pixel
+
+
 def test_fit_refuses_a_mesh_that_is_one_point(tmp_path):
     path = tmp_path / "point.obj"
     path.write_text("v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n")
