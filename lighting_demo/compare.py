@@ -15,10 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .oracle import OracleImage
-from .oracle.raster import edges
+from .oracle.raster import depth_ties, edges
 
 # The most of the covered pixels that may go uncompared, so that nothing passes by being all
-# silhouette. The band along a silhouette is about 2.5 pixels deep on the covered side, so a
+# silhouette. The band along a silhouette is about 1.25 pixels deep on the covered side, so a
 # lone sphere of radius r pixels has about 2.5 / r of its pixels excluded: a tenth lets an
 # object of radius 25 pixels or more be checked (the README's sphere at 512² has 2 %).
 MAX_EXCLUDED = 0.10
@@ -35,6 +35,8 @@ class Comparison:
     coverage_mismatch: np.ndarray  # (H, W) bool: compared, one image covers it and the other not
     covered: np.ndarray      # (H, W) bool: covered in either image
     finite: bool
+    ambiguous: np.ndarray | None = None   # (H, W) bool: excluded as the oracle's doubt (a
+                                          # depth tie, an edge within a sub-pixel unit)
 
     @property
     def compared(self) -> np.ndarray:
@@ -93,14 +95,24 @@ class Comparison:
             out.append("nothing is covered: there is nothing to compare")
         elif self.excluded_share > MAX_EXCLUDED:
             out.append(f"{self.excluded_share:.1%} of the covered pixels are excluded, at "
-                       f"most {MAX_EXCLUDED:.0%} may be: the objects are too small at this "
-                       "size to be checked (render larger)")
+                       f"most {MAX_EXCLUDED:.0%} may be: {self._why_excluded()}")
         if self.coverage_mismatch.any():
             out.append(f"coverage differs at {np.count_nonzero(self.coverage_mismatch)} pixels "
                        "away from any silhouette")
         if self.outside.any():
             out.append(f"{np.count_nonzero(self.outside)} pixels outside the bound")
         return out
+
+    def _why_excluded(self) -> str:
+        """What most of the excluded covered pixels are: silhouettes and depth steps, or the
+        oracle's doubts (coincident surfaces, edges within a sub-pixel unit)."""
+        excluded = np.count_nonzero(self.excluded & self.covered)
+        doubts = 0 if self.ambiguous is None else np.count_nonzero(self.ambiguous & self.covered)
+        if 2 * doubts > excluded:
+            return ("most where the GPU may show either of two values (surfaces whose depths "
+                    "tie within the depth buffer's precision, as coincident ones do, or an "
+                    "edge within a sub-pixel unit of the centre)")
+        return "the objects are too small at this size to be checked (render larger)"
 
     def summary(self) -> str:
         """One line: the errors, the worst error as a share of its bound, the pixel counts."""
@@ -134,4 +146,5 @@ def compare(gpu: np.ndarray, gpu_depth: np.ndarray, expected: OracleImage,
     mismatch = ~excluded & (gpu_covered != fragments.covered)
     outside = ~excluded & ~mismatch & ~inside.all(axis=2)
     covered = gpu_covered | fragments.covered
-    return Comparison(label, gpu, expected, error, bound, excluded, outside, mismatch, covered, finite)
+    return Comparison(label, gpu, expected, error, bound, excluded, outside, mismatch, covered,
+                      finite, expected.ambiguous | depth_ties(fragments))

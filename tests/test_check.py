@@ -142,6 +142,9 @@ def test_default_scene_passes_at_its_own_size(renderer_of):
     scene = default_scene()
     report = check_scene(renderer_of(512, 512), scene, stages=scene.render.stages)
     assert_passes(report)
+    # its silhouettes (a sphere, a torus, the floor's far edge) were 1.4 % of the covered
+    # pixels when this was written: the exclusions have not grown
+    assert all(c.excluded_share < 0.02 for c in report.comparisons)
 
 
 def test_the_documented_example_passes_at_its_own_size(renderer_of, tmp_path):
@@ -230,6 +233,16 @@ def test_too_many_silhouette_pixels_fail(renderer_of, scene_from):
     assert "too small at this size" in comparison.summary()
     assert not comparison.outside.any(), "the pixels that are compared still agree"
     assert report.findings[0].startswith("not a formula")
+
+
+def test_coincident_surfaces_fail_for_their_depth_ties_not_their_size(renderer_of, scene_from):
+    """Two planes in the same place: which one the depth test keeps is open everywhere, so
+    nothing can be compared; the reason given is the tie (rendering larger would not help)."""
+    two = FLOOR + FLOOR[FLOOR.index("[[object]]"):] + LIGHTS["point"]
+    comparison = check_scene(renderer_of(SIZE, SIZE), scene_from(two)).comparisons[0]
+    assert comparison.excluded_share > MAX_EXCLUDED and not comparison.passed
+    assert "depths tie within the depth buffer's precision" in comparison.summary()
+    assert "too small" not in comparison.summary()
 
 
 def test_the_excluded_share_counts_covered_pixels_only():

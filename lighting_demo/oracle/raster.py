@@ -342,8 +342,7 @@ def edges(fragments: Fragments, covered=None, depth=None) -> np.ndarray:
     two pixels' slopes allow a continuous surface. `covered` and `depth` are another image's
     (the GPU's), tested the same way with the oracle's slopes. Objects tying in depth within
     the depth buffer's precision are marked too: the depth test may keep either."""
-    marked = fragments.covered & (np.abs(fragments.rival_depth - fragments.depth)
-                                  <= DEPTH_PRECISION)
+    marked = depth_ties(fragments)
     for dr, dc in _NEIGHBOURS:
         p, q = _pairs(marked.shape, dr, dc)
         slope = (fragments.depth_slope_x if dc else 0) + (fragments.depth_slope_y if dr else 0)
@@ -357,6 +356,12 @@ def edges(fragments: Fragments, covered=None, depth=None) -> np.ndarray:
         marked[p] |= edge
         marked[q] |= edge
     return marked
+
+
+def depth_ties(fragments: Fragments) -> np.ndarray:
+    """(H, W) covered pixels where another object's depth is within the depth buffer's
+    precision of the front-most one's: the GPU's depth test may keep either."""
+    return fragments.covered & (np.abs(fragments.rival_depth - fragments.depth) <= DEPTH_PRECISION)
 
 
 def _pairs(shape, dr: int, dc: int):
