@@ -10,8 +10,8 @@
 Frames are timed with ctx.finish() around time.perf_counter() (timer queries mean nothing
 on llvmpipe); the renders alternate frame by frame so that a noisy neighbour slows all alike.
 A naive Phong shader (the same sum as one plain loop, no stages, no guards) shows what the
-lighting itself costs on this GPU, and the least any Phong shader could take is estimated from
-its rate on the low-polygon sphere's large triangles (lighting_demo.apps.bench).
+lighting itself costs on this GPU, and its rate on the low-polygon sphere's large triangles
+estimates the least a Phong shader could take (lighting_demo.apps.bench).
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 from lighting_demo import Renderer
-from lighting_demo.apps.bench import least_phong_over_pass_through
+from lighting_demo.apps.bench import full_block_phong_over_pass_through
 from lighting_demo.apps.timing import side_by_side
 from lighting_demo.models import bundled_path
 from lighting_demo.scene import Camera, Light, Material, Scene, SceneObject
@@ -68,7 +68,7 @@ def shader_times() -> dict[str, float]:
                  "passthrough": baseline, "phong, every triangle": uncull(renderer, phong),
                  "passthrough, every triangle": uncull(renderer, baseline)}
         times = side_by_side({name: framed(draw) for name, draw in draws.items()}, FRAMES)
-        times["least / pass-through"] = least_phong_over_pass_through(renderer, scene, FRAMES)
+        times["full-block / pass-through"] = full_block_phong_over_pass_through(renderer, scene, FRAMES)
         print(f"backend {renderer.backend}, {renderer.gl.renderer}")
     return times
 
@@ -83,7 +83,7 @@ def cold_render() -> float:
 
 def main() -> None:
     t = shader_times()
-    least = t.pop("least / pass-through")
+    full_block = t.pop("full-block / pass-through")
     for name, value in t.items():
         print(f"512² {name} (20k-triangle sphere, 4 point lights): {value:.2f} ms")
     print(f"ratio Phong / pass-through, both culled: {t['phong'] / t['passthrough']:.2f}; "
@@ -92,8 +92,8 @@ def main() -> None:
           f"{t['phong, every triangle'] / t['passthrough, every triangle']:.2f} (target ≤ 1.5)")
     print(f"the naive Phong shader / pass-through: {t['naive phong'] / t['passthrough']:.2f}; "
           f"Phong / naive Phong: {t['phong'] / t['naive phong']:.2f}")
-    print(f"the least any Phong shader could take / pass-through: {least:.2f} (the pass-through "
-          "plus the lighting of each covered pixel at the rate of full blocks of pixels)")
+    print(f"the naive Phong shader at the rate of full blocks of pixels / pass-through: "
+          f"{full_block:.2f} (an estimate of the least a Phong shader could take here)")
     colds = [cold_render() for _ in range(3)]
     print(f"lighting-demo render of the default scene, cold: median {statistics.median(colds):.2f} s "
           f"of {', '.join(f'{c:.2f}' for c in colds)} (target < 1.5 s)")

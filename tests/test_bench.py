@@ -33,7 +33,7 @@ def test_the_report_has_the_table_the_csv_and_the_plots(report):
     table = (report / "bench.md").read_text(encoding="utf-8")
     assert "GL renderer:" in table and "backend:" in table and "The oracle itself" in table
     assert "pyrender / Phong:" in table and "/ pass-through:" in table
-    assert "Phong / naive:" in table and "the least any Phong shader could take" in table
+    assert "Phong / naive:" in table and "the least a Phong shader could take" in table
     assert "uber-shader / specialised variant, ambient + diffuse:" in table
     assert table.count("\n| ") == len(rows) + 1   # a row per configuration, and the header
     for plot in ("pareto.png", "scaling.png"):

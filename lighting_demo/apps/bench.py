@@ -191,7 +191,8 @@ def baselines(renderers, standard: Configuration,
     a naive Phong shader (the same sum, one plain loop: what lighting alone costs), and
     pyrender's OffscreenRenderer on the same mesh, lights and size (time only: it shades with
     PBR). And the issue's ratios, each timed side by side, frame by frame in turn, in one
-    process: Phong / pass-through (with the least any Phong shader could take), uber-shader /
+    process: Phong / pass-through (with an estimate of the least a Phong shader could take),
+    uber-shader /
     specialised (ambient + diffuse), and pyrender / Phong (in pyrender's own process, with our
     Phong beside it)."""
     import subprocess
@@ -215,7 +216,7 @@ def baselines(renderers, standard: Configuration,
     ratios = {"phong / pass-through": ms["phong"] / ms["pass-through"],
               "naive / pass-through": ms["naive Phong"] / ms["pass-through"],
               "phong / naive": ms["phong"] / ms["naive Phong"],
-              "least / pass-through": least_phong_over_pass_through(renderer, standard.scene,
+              "full-block / pass-through": full_block_phong_over_pass_through(renderer, standard.scene,
                                                                     FRAMES)}
     specialised, uber = (next(c for c in configurations if c.label == f"{kind}: ambient+diffuse")
                          for kind in ("specialised", "uber-shader"))
@@ -233,12 +234,15 @@ def baselines(renderers, standard: Configuration,
     return out, ratios
 
 
-def least_phong_over_pass_through(renderer: Renderer, scene: Scene, frames: int) -> float:
-    """The least time any Phong shader could take for `scene` (one object), over the
-    pass-through's: the pass-through's frame plus the lighting of each pixel the object covers,
-    at the rate the naive Phong shader lights them where the rasteriser's blocks of pixels are
-    full (the same object as the 80 large triangles of the low-polygon sphere; on a fine mesh
-    a block is shared by several small triangles and shaded for each)."""
+def full_block_phong_over_pass_through(renderer: Renderer, scene: Scene, frames: int) -> float:
+    """An estimate of the least time a Phong shader could take for `scene` (one object), over
+    the pass-through's: the pass-through's frame plus the lighting of each pixel the object
+    covers, at the rate the naive Phong shader lights them where the rasteriser's blocks of
+    pixels are full (the same object as the 80 large triangles of the low-polygon sphere; on
+    a fine mesh a block is shared by several small triangles and shaded for each). An estimate,
+    not a bound: a cleverer shader than the naive one could do less arithmetic per pixel."""
+    if len(scene.objects) != 1:
+        raise ValueError("the full-block estimate is for a scene of one object")
     coarse = replace(scene, objects=(replace(scene.objects[0], mesh="sphere_lowpoly",
                                              mesh_path=bundled_path("sphere_lowpoly")),))
 
@@ -263,10 +267,11 @@ def targets(ratios: dict[str, float]) -> list[str]:
              f"  - the naive Phong shader / pass-through: {ratios['naive / pass-through']:.2f}, "
              f"what the lighting itself costs here; Phong / naive: "
              f"{ratios['phong / naive']:.2f}, what the stages' structure and the guards cost",
-             f"  - the least any Phong shader could take / pass-through: "
-             f"{ratios['least / pass-through']:.2f}: the pass-through plus the lighting of each "
-             "covered pixel at the rate of full blocks of pixels (measured on 80 large "
-             "triangles; a fine mesh shares blocks among small triangles, each shaded whole)",
+             f"  - the naive Phong shader at the rate of full blocks of pixels / pass-through: "
+             f"{ratios['full-block / pass-through']:.2f}, an estimate of the least a Phong shader "
+             "could take here: the pass-through plus the lighting of each covered pixel where "
+             "no block of pixels is shared (measured on 80 large triangles; a fine mesh shares "
+             "blocks among small triangles, each shaded whole)",
              f"uber-shader / specialised variant, ambient + diffuse: "
              f"{ratios['uber / specialised']:.2f}× (target ≥ 3)"]
     if "pyrender / phong" in ratios:
