@@ -6,9 +6,10 @@
 // x^n for a cosine x in [0, 1] and n ≥ 0, with x^0 = 1 for every x (the limit n → 0). GLSL
 // leaves pow(0, 0) undefined (llvmpipe gives 0, NumPy 1); taken literally, exp2(0·log2 0) is
 // exp2(NaN). A cosine rounded past 1 is taken as 1: (1 + 10⁻⁷)^(10¹⁰) would overflow to inf,
-// and a zero channel of k_s times inf is NaN.
+// and a zero channel of k_s times inf is NaN. (With x ≤ 1 the exact value is at most 1; GLSL
+// still lets pow(1, n) reach 2^(n·2⁻²¹), which passes float32's range beyond n ≈ 2.7·10⁸.)
 float power(float x, float n) {
-    return n == 0.0 ? 1.0 : pow(min(x, 1.0), n);   // guard: 0^0 is 1, x ≤ 1: never NaN or inf
+    return n == 0.0 ? 1.0 : pow(min(x, 1.0), n);   // guard: 0^0 is 1, and x is at most 1
 }
 
 // Ambient: I = k_a I_a

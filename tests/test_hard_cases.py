@@ -105,6 +105,20 @@ def test_ns_ten_thousand_peaks_at_the_mirror_point_and_vanishes_elsewhere(render
     assert (gpu[np.ix_(far, far)] < 1e-30).all(), "(V·R)^10⁴ is 0 well away from the peak"
 
 
+@pytest.mark.parametrize("ns", [1e3, 1e4, 1e6])
+@pytest.mark.parametrize("model", ["phong", "blinn"])
+def test_the_bound_at_the_peak_holds_what_a_conforming_pow_may_give(scene_from, model, ns):
+    """GLSL 4.60 lets log2(1) be off by 2⁻²¹, so pow(1, n_s) = exp2(n_s·log2 1) may be as large
+    as 2^(n_s·2⁻²¹): the oracle's interval must hold that, exactly, not to first order (which
+    fell short from n_s ≈ 2000 on, once a cosine past 1 was clamped; found by review)."""
+    scene = scene_from(plane(MIRROR, ns=ns, ks=0.5))
+    expected = oracle.render(scene, Features.from_scene(scene, stages=("specular",),
+                                                        specular=model), SIZE, SIZE)
+    c = SIZE // 2
+    assert expected.image[c, c, 0] == 0.5
+    assert expected.hi[c, c, 0] >= 0.5 * 2.0 ** (ns * 2.0**-21)
+
+
 def test_VoR_below_zero_with_a_large_ns_is_exactly_zero(renderer_of, scene_from):
     """The light low on the horizon: R points away from the eye over most of the plane."""
     scene = scene_from(plane('[[light]]\ntype = "directional"\ndirection = [-1.0, -0.05, 0.0]',

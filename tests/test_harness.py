@@ -147,7 +147,7 @@ def inputs_for(name: str) -> tuple[np.ndarray, ...]:
                              _around([1e-30, 1e-7, 0.5, 1.0]), np.linspace(0, 1, 41)])
         gx, gn = _grid(xs, np.array([0.0, -0.0, TINY, 1e-30, 1e-7, 1e-3, 0.5, 1.0, 7.5, 200, 1e4]))
         # a cosine rounded up to 1 + k ulp, to n = 10⁹: (1 + 2^-23)^(10⁹) overflows float32 where
-        # pow is not given min(x, 1) (the spec's pow error at 1, 2^(10⁹·2^-21), is finite)
+        # pow is not given min(x, 1), beyond the bound (2^(10⁹·2^-21) ≈ 10¹⁴³ in float64)
         near_one = np.array([1.0 + k * 2.0**-23 for k in range(-1, 6)], F32)
         # n = 0 with x < 0: the guard gives 1 without calling pow (pow(x < 0, y) is undefined)
         negative = F32([-TINY, -1e-7, -0.5, -1.0, -2.0])

@@ -32,8 +32,8 @@ interval is built by propagating error radii through the lecture's formulas:
   Each interval is then widened by the rounding of the operation that formed it.
 
 For (V·R)^n_s the interval is n_s-sensitive twice: the argument's radius e gives
-(x ± e)^n_s ≈ x^n_s (1 ± n_s e / x), and pow's own error n_s·2⁻²¹·ln 2 near x = 1 grows
-linearly with n_s (0.3 % of the peak at n_s = 10⁴).
+(x ± e)^n_s ≈ x^n_s (1 ± n_s e / x), and pow's own error near x = 1, 2^(n_s·2⁻²¹) − 1, grows
+with n_s (0.33 % of the peak at n_s = 10⁴, 39 % at 10⁶).
 """
 from __future__ import annotations
 
@@ -60,14 +60,28 @@ def unit_radius(vector_radius, length):
 
 
 def pow_relative_error(x, y):
-    """GLSL pow(x, y) = exp2(y·log2 x): its relative error at x > 0 (0 where x ≤ 0: pow → 0)."""
-    x = np.asarray(x, dtype=np.float64)
+    """GLSL pow(x, y) = exp2(y·log2 x): its relative error at x > 0 (0 where x ≤ 0: pow → 0).
+
+    log2's error (2⁻²¹ absolute in [0.5, 2], else 3 ulp) moves the exponent z = y·log2 x by
+    z_error = |y|·e + u|z|, which scales the result by up to 2^z_error, and exp2 adds
+    (3 + 2|z|) ulp. Exact, not to first order (which falls short near x = 1 from y ≈ 2000 on);
+    inf where 2^z_error passes float32's range: there pow may give anything."""
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     positive = x > 0
     log2x = np.log2(np.where(positive, x, 1.0))
     log_error = np.where((x >= 0.5) & (x <= 2.0), 2.0**-21, 3 * ULP * np.abs(log2x))
     z = y * log2x
     z_error = np.abs(y) * log_error + U * np.abs(z)
-    return np.where(positive, (3 + 2 * np.abs(z)) * ULP + np.log(2.0) * z_error, 0.0)
+    with np.errstate(over="ignore"):
+        relative = 2.0**np.minimum(z_error, 128.0) * (1 + (3 + 2 * (np.abs(z) + z_error)) * ULP) - 1
+    return np.where(positive, np.where(z_error < 128.0, relative, np.inf), 0.0)
+
+
+def grow(value, relative):
+    """value · (1 + relative), where a zero stays zero even for an infinite relative error (a
+    zero channel of k_s is 0 times a finite pow, whatever pow's error)."""
+    with np.errstate(invalid="ignore"):
+        return np.where(value == 0, 0.0, value * (1 + relative))
 
 
 def widen(lo, hi, relative):

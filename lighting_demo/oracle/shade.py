@@ -189,8 +189,8 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
             g_lo = f_angatten(x - x_radius, light.cos_cutoff, light.exponent)
             g_hi = f_angatten(np.minimum(x + x_radius, 1.0), light.cos_cutoff, light.exponent)
             g_lo, g_hi = (g_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, light.exponent), 0),
-                          g_hi * (1 + error.pow_relative_error(np.minimum(x + x_radius, 1.0),
-                                                                light.exponent)))
+                          error.grow(g_hi, error.pow_relative_error(np.minimum(x + x_radius, 1.0),
+                                                                    light.exponent)))
             terms[f"{name}.VobjoVlight"] = x
             terms[f"{name}.f_angatten"] = g
             f, f_lo, f_hi = f * g, f_lo * g_lo, f_hi * g_hi
@@ -243,6 +243,6 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
     S_hi = formula(ks, Il, NoL + NoL_radius, top, ns)
     # pow's own error, and k_s, I_l rounded with two products
     S_lo = S_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, ns) - 4 * U, 0)[:, None]
-    S_hi = S_hi * (1 + error.pow_relative_error(top, ns) + 4 * U)[:, None]
+    S_hi = error.grow(S_hi, (error.pow_relative_error(top, ns) + 4 * U)[:, None])
     terms[f"{name}.specular"] = S
     return S, S_lo, S_hi
