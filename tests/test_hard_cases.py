@@ -383,8 +383,15 @@ def test_the_normal_matrix_keeps_unit_normals_unit_under_a_uniform_scale(scene_f
     np.testing.assert_allclose(normals @ normals.T, np.eye(3), rtol=0, atol=1e-12)
     anisotropic = normal_matrix(model_matrix((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (k, 2 * k, 8 * k)))
     assert np.linalg.norm(anisotropic, 2) == pytest.approx(1.0, abs=1e-12)
+    # a scale past float64's inverse (1/10⁻³¹⁰ overflows) still has its normals: a plane
+    # squashed flat along y keeps the normal +y
+    flat = normal_matrix(model_matrix((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (4 * k, 1e-310, 4 * k)))
+    np.testing.assert_allclose(flat @ [0.0, 1.0, 0.0], [0.0, 1.0, 0.0], rtol=0, atol=1e-12)
     mesh = eye_meshes(scene_from(sphere_scaled_by(k)))[0]
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, rtol=0, atol=1e-6)
+    squashed = plane("").replace("scale = 4.0", "scale = [4.0, 1e-310, 4.0]")
+    mesh = eye_meshes(scene_from(squashed, "squashed.toml"))[0]
+    np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, rtol=0, atol=1e-12)
 
 
 EXTREMES = {   # finite in float32, far outside any lesson: (the scene's text → what, verdict)

@@ -53,12 +53,17 @@ def model_matrix(translate, rotate_degrees, scale) -> np.ndarray:
 
 
 def normal_matrix(modelview: np.ndarray) -> np.ndarray:
-    """The inverse-transpose of the upper 3×3 (normals stay perpendicular under scaling),
-    divided by its largest singular value: only a normal's direction counts, and so a unit
-    normal stays unit under a uniform scale of any size (the degenerate-normal guard's
-    |n| < 10⁻³ means the same at scale 1000), and none grows longer (nor past float32)."""
-    inverse = np.linalg.inv(modelview[:3, :3]).T
-    return inverse / np.linalg.norm(inverse, 2)
+    """The inverse-transpose of the upper 3×3 (normals stay perpendicular under scaling), up
+    to a positive factor, which is all a normal's direction needs: the cofactor matrix (det
+    times the inverse-transpose, from cross products: no division, so no overflow at any
+    scale) of the 3×3 scaled to a largest element of 1, over its largest singular value. So a
+    unit normal stays unit under a uniform scale of any size (the degenerate-normal guard's
+    |n| < 10⁻³ means the same at scale 1000), and none grows longer."""
+    r0, r1, r2 = modelview[:3, :3] / np.abs(modelview[:3, :3]).max()
+    cofactor = np.array([_cross(r1, r2), _cross(r2, r0), _cross(r0, r1)])
+    if r0 @ cofactor[0] < 0:   # det < 0, a mirroring transform: det · M⁻ᵀ points the other way
+        cofactor = -cofactor
+    return cofactor / np.linalg.norm(cofactor, 2)
 
 
 def gl_matrix(m: np.ndarray) -> bytes:

@@ -106,10 +106,7 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
         mesh = object_mesh(obj)
         modelview = view @ object_matrix(obj.translate, obj.rotate, obj.scale)
         linear, translation = modelview[:3, :3], modelview[:3, 3]
-        # the inverse-transpose over its largest singular value: a unit normal stays unit
-        # under a uniform scale of any size, and none grows longer
-        inverse_transpose = np.linalg.inv(linear).T
-        normal_matrix = inverse_transpose / np.linalg.svd(inverse_transpose, compute_uv=False)[0]
+        normal_matrix = _normal_matrix(linear)
         p = mesh.positions.astype(np.float64)
         n = mesh.normals.astype(np.float64)
         faces = mesh.faces.astype(np.int64)
@@ -119,6 +116,17 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
             np.linalg.norm(normal_matrix) * np.linalg.norm(n, axis=1),
             *_topology(obj.mesh_path, obj.mesh_path.stat().st_mtime_ns, obj.smooth, obj.fit)))
     return meshes
+
+
+def _normal_matrix(linear: np.ndarray) -> np.ndarray:
+    """M⁻ᵀ up to a positive factor: the cofactor matrix (det · M⁻ᵀ, cross products of the
+    rows, no division) of M over its largest element, signed by det, over its largest
+    singular value. A unit normal stays unit under a uniform scale of any size, none grows
+    longer, and nothing overflows at any scale."""
+    m = linear / np.abs(linear).max()
+    cofactor = np.array([np.cross(m[1], m[2]), np.cross(m[2], m[0]), np.cross(m[0], m[1])])
+    sign = 1.0 if m[0] @ cofactor[0] >= 0 else -1.0   # det, by Laplace along the first row
+    return sign * cofactor / np.linalg.svd(cofactor, compute_uv=False)[0]
 
 
 @lru_cache(maxsize=32)
