@@ -10,9 +10,14 @@ flat out vec3 g_color;
 
 void main() {
     vec3 P = (v_position[0] + v_position[1] + v_position[2]) / 3.0;
-    vec3 across = cross(v_position[1] - v_position[0], v_position[2] - v_position[0]);
-    if (dot(across, across) < 1e-30) return;   // guard: a zero-area triangle covers no pixel; no NaN normal
-    vec3 N = across * inversesqrt(dot(across, across));
+    vec3 e1 = v_position[1] - v_position[0];
+    vec3 e2 = v_position[2] - v_position[0];
+    vec3 across = cross(e1, e2);
+    float a2 = dot(across, across);
+    // guard: a zero-area triangle covers no pixel, and has no normal (never NaN); zero area as
+    // the oracle tests it, relative to the edges (sin of the angle ≤ 10⁻¹²), so at any scale
+    if (a2 <= 1e-24 * dot(e1, e1) * dot(e2, e2)) return;
+    vec3 N = across * inversesqrt(a2);
 #if STAGE_TRANSPARENCY
     if (dot(N, P) > 0.0) N = -N;   // a transparent back face is lit from the viewer's side
 #endif
