@@ -63,8 +63,13 @@ def object_mesh(obj) -> MeshData:
 
 
 def mesh_key(obj) -> tuple:
-    """What decides an object's mesh data: its file and options."""
-    return (obj.mesh_path, obj.smooth, obj.fit)
+    """What decides an object's mesh data: its file, the file's modification time (an edited
+    file is a new mesh, as in load_mesh's cache) and the options."""
+    try:
+        modified = Path(obj.mesh_path).stat().st_mtime_ns
+    except OSError:
+        modified = None   # object_mesh says why
+    return (obj.mesh_path, modified, obj.smooth, obj.fit)
 
 
 def _require_finite(vertices: np.ndarray, path: Path) -> None:

@@ -80,3 +80,26 @@ def test_many_mesh_files_keep_at_most_the_mesh_cache_on_the_gpu(tmp_path, backen
             gl_renderer.MESH_CAPACITY = original
         assert renderer.ctx.error == "GL_NO_ERROR"
     assert np.array_equal(first, again)
+
+
+def test_an_edited_mesh_file_is_drawn_anew_by_the_same_renderer(tmp_path, backend):
+    """The renderer kept the buffers of a mesh file after the file changed (a teacher editing
+    a model between renders): its cache is keyed by the file's modification time too."""
+    import os
+
+    import numpy as np
+    import trimesh
+
+    from lighting_demo.scene import SceneObject
+    path = tmp_path / "edit_me.ply"
+    trimesh.creation.icosphere(1).export(path)
+    scene = replace(default_scene(), objects=(SceneObject(path.name, path, "gold"),))
+    with Renderer(32, 32, backend=backend) as renderer:
+        sphere = renderer.render(scene)
+        trimesh.creation.box(extents=(1.5, 1.5, 1.5)).export(path)
+        modified = os.stat(path).st_mtime_ns
+        os.utime(path, ns=(modified + 10**9, modified + 10**9))   # a later time, surely
+        box = renderer.render(scene)
+    with Renderer(32, 32, backend=backend) as fresh:
+        assert np.array_equal(box, fresh.render(scene))
+    assert not np.array_equal(box, sphere)
