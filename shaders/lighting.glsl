@@ -73,8 +73,18 @@ vec3 refraction_T(vec3 N, vec3 V, float eta_i, float eta_r) {
     return cos2_r >= 0.0 ? (ratio * cos_i - sqrt(cos2_r)) * N - ratio * V : 2.0 * cos_i * N - V;
 }
 
-// Not a lecture formula: the unit normal to light with, from an interpolated (or vertex)
-// normal n and the triangle's own unit normal.
+// Not a lecture formula: a vertex normal turned into eye space, made a unit vector again. The
+// lecture's vertex normals are unit vectors; a non-uniform scale changes the turned ones'
+// lengths, which Phong's interpolation would otherwise weigh.
+vec3 unit_normal(vec3 n) {
+    float n2 = dot(n, n);
+    // guard: a zero normal (one the mesh loader could not repair) has no direction: it stays
+    // 0, never normalize(0) = NaN
+    return n2 > 0.0 ? n * inversesqrt(n2) : vec3(0.0);
+}
+
+// Not a lecture formula: the unit normal to light with, from an interpolated normal n and
+// the triangle's own unit normal.
 vec3 shading_normal(vec3 n, vec3 geometric) {
     float n2 = dot(n, n);
     // guard: opposite vertex normals cancel (n → 0) and a zero normal has no direction: use

@@ -395,6 +395,69 @@ def test_the_normal_matrix_keeps_unit_normals_unit_under_a_uniform_scale(scene_f
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, rtol=0, atol=1e-12)
 
 
+def test_a_non_uniform_scale_lights_like_the_same_mesh_scaled_in_its_file(renderer_of,
+                                                                          scene_from, tmp_path):
+    """The lecture interpolates unit vertex normals. Under scale [2, 0.5, 1] the turned normals
+    M⁻ᵀn have different lengths, which Phong's interpolation weighed (0.12 off a mesh written
+    already scaled, on both sides, and check passed; found by review): each is made unit at
+    its vertex. The file holds the scaled positions and their unit normals."""
+    import trimesh
+    from lighting_demo.models import bundled_path, load_mesh
+    mesh = load_mesh(bundled_path("sphere_lowpoly"))
+    scale = np.array([2.0, 0.5, 1.0])
+    normals = mesh.normals.astype(np.float64) / scale
+    trimesh.Trimesh(mesh.positions.astype(np.float64) * scale, mesh.faces,
+                    vertex_normals=normals / np.linalg.norm(normals, axis=1, keepdims=True),
+                    process=False).export(tmp_path / "scaled.ply")
+    base = CLOSE_SPHERE.format(x=0.0, y=0.0, z=0.0, z_eye=4.0, lx=2.0, ly=3.0, lz=4.0,
+                               sx=0.6, sy=0.8, sz=2.5).replace('"sphere"', '"sphere_lowpoly"')
+    at_origin = "translate = [0.0, 0.0, 0.0]"
+    assert at_origin in base
+    in_scene = scene_from(base.replace(at_origin, at_origin + "\n    scale = [2.0, 0.5, 1.0]"),
+                          "in_scene.toml")
+    in_file = scene_from(base.replace('"sphere_lowpoly"', '"scaled.ply"'), "in_file.toml")
+    renderer = renderer_of(96, 96)   # the sphere 50 pixels in radius: few at its silhouette
+    for shading in ("phong", "gouraud"):
+        a, b = (oracle.render(s, Features.from_scene(s, shading=shading), 96, 96)
+                for s in (in_scene, in_file))
+        np.testing.assert_allclose(a.image, b.image, rtol=0, atol=1e-6)   # float32 normals in the file
+        gpu, _, _ = rendered(renderer, in_scene, shading=shading)
+        assert np.abs(gpu - b.image).max() < 1e-4
+
+
+def test_a_long_bar_keeps_its_end_face_lit_under_gouraud(renderer_of, scene_from):
+    """A cube scaled 3000 × 1 × 1: its end face's turned normals are 1/3000 long after the
+    normal matrix, below the guard's 10⁻³, and Gouraud lit them with ambient only (0.04
+    instead of 0.8, on both sides; found by review). Made unit at each vertex, they light."""
+    scene = scene_from("""
+        ambient = 0.2
+        [render]
+        width = 48
+        height = 48
+        shading = "gouraud"
+        [camera]
+        eye = [3.0, 0.3, 0.4]
+        fov_y = 60.0
+        near = 0.1
+        far = 8.0
+        [[light]]
+        type = "point"
+        position = [3.0, 2.0, 2.0]
+        [material.m]
+        ka = 0.2
+        kd = [0.8, 0.5, 0.2]
+        ks = 0.4
+        ns = 10.0
+        [[object]]
+        mesh = "cube"
+        material = "m"
+        scale = [3000.0, 1.0, 1.0]
+        translate = [-3000.0, 0.0, 0.0]
+    """)
+    gpu, expected, _ = rendered(renderer_of(96, 96), scene)
+    assert gpu[48, 48, 0] > 0.5 and expected.image[48, 48, 0] > 0.5   # lit, not ambient only
+
+
 EXTREMES = {   # finite in float32, far outside any lesson: (the scene's text → what, verdict)
     "ns 1e10, a zero channel of ks": (("ns = 20.0", "ns = 1e10"), ("ks = 0.5", "ks = [1.0, 0.0, 0.5]"),
                                       True),

@@ -234,6 +234,8 @@ def inputs_for(name: str) -> tuple[np.ndarray, ...]:
         return tuple(_specular_inputs(rng))
     if name == "shading_normal":
         return tuple(_shading_normal_inputs(rng))
+    if name == "unit_normal":
+        return tuple(_unit_normal_inputs(rng))
     if name == "transmit":
         return tuple(_transmit_inputs(rng))
     if name == "refraction_T":
@@ -384,6 +386,19 @@ def _shading_normal_inputs(rng):
     return _rows(random, grid, axis, near, zero, cancelled)
 
 
+def _unit_normal_inputs(rng):
+    """unit_normal: vertex normals turned by a normal matrix of norm 1, so |n| ≤ 1 down to the
+    squashed axis of a strong non-uniform scale (10⁻¹⁸), along axes and random directions;
+    zero normals (±0) and components whose squares flush to 0."""
+    n = RANDOM
+    random = (_unit(rng, n) * (10 ** rng.uniform(-18, 0, n))[:, None],)
+    di, gl = _grid(np.arange(6), np.geomspace(1e-18, 1, 40))
+    axis = (AXES[di.astype(int)] * gl[:, None],)
+    zero = (F32([[0, 0, 0], [-0.0, 0, 0], [0, -0.0, 0], [0, 0, -0.0], [-0.0, -0.0, -0.0],
+                 [0, 0, 0], [1e-20, 1e-20, 1e-20], [TINY, 0, 0], [0, TINY, -TINY]]),)
+    return _rows(random, axis, zero)
+
+
 # -- every formula, both stages, both backends ---------------------------------------------
 
 @pytest.mark.parametrize("stage", ["fragment", "vertex"])
@@ -431,6 +446,8 @@ GUARDS = [
      lambda x, n: (x > 1) & (n >= 1e9), "GPU inf vs NumPy 1"),
     ("halfway_H", "s2 > 1e-12 ? s * inversesqrt(s2) : vec3(0.0)", "normalize(s)",
      lambda L, V: (L == -V).all(axis=-1), "GPU (nan, nan, nan) vs NumPy (0, 0, 0)"),
+    ("unit_normal", "n2 > 0.0 ? n * inversesqrt(n2) : vec3(0.0)", "normalize(n)",
+     lambda n: (n == 0).all(axis=-1), "GPU (nan, nan, nan) vs NumPy (0, 0, 0)"),
     ("shading_normal", "n2 >= 1e-6 ? n * inversesqrt(n2) : geometric", "normalize(n)",
      lambda n, geometric: (n == 0).all(axis=-1), "GPU (nan, nan, nan) vs NumPy ("),
     ("f_radatten", "max(a.x + a.y * d + a.z * d * d, 1e-6)", "(a.x + a.y * d + a.z * d * d)",

@@ -462,6 +462,20 @@ def _shading_normal(out, n, geometric):
                              np.asarray(geometric, np.float64))
 
 
+def _unit_normal(out, n):
+    # as _shading_normal, with the guard at 0: dot(n, n) > 0.0, else 0. Where |n|² is within
+    # dot's error of 0 (its squares may flush to 0) either side may return either branch
+    # (_guarded_unit), and the normalised one may point anywhere: a unit vector or 0, each
+    # component within 2 of NumPy's
+    n = np.asarray(n, np.float64)
+    n2 = np.sum(n**2, axis=-1, keepdims=True)
+    dv2 = _gamma(3) * n2 + 5 * TINY
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = np.where(dv2 < n2, (1 - dv2 / n2) ** -0.5 * (1 + _ulps(2)) * (1 + _ulps(2.5)) ** 2
+                            - 1, np.inf)
+        return np.minimum(_guarded_unit(n, n2, dv2, relative, TINY, 0.0, np.zeros(3)), 2.0)
+
+
 def _transmit(out, kt, I_refl, I_trans):
     # (1 − kt) I_refl + kt I_trans per channel: the I_refl term meets 3 roundings (1 − kt,
     # the product, the sum), the I_trans term 2 (the product, the sum), in any order (an
@@ -554,7 +568,7 @@ _BOUNDS = {"power": _power, "ambient": _ambient, "f_radatten": _f_radatten,
            "f_angatten": _f_angatten, "diffuse": _diffuse, "reflection_R": _reflection_R,
            "halfway_H": _halfway_H, "specular_phong": _specular, "specular_blinn": _specular,
            "transmit": _transmit, "refraction_T": _refraction_T,
-           "shading_normal": _shading_normal}
+           "unit_normal": _unit_normal, "shading_normal": _shading_normal}
 
 
 def _undefined(name: str, x: list[np.ndarray], rows: tuple[int, ...]) -> tuple[np.ndarray, str]:

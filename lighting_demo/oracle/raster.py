@@ -14,7 +14,8 @@ from functools import lru_cache
 import numpy as np
 
 from ..models import load_mesh, object_mesh
-from .error import DEPTH_PRECISION
+from .error import DEPTH_PRECISION, TRANSFORM, unit_radius
+from .terms import unit_normal
 from ..scene import Camera, Scene
 
 _CHUNK = 1 << 20   # (triangle, pixel) candidates per batch: bounds the memory in use
@@ -91,10 +92,10 @@ class View:
 class EyeMesh:
     """One object in eye space, with what the float32 error bounds need about its transform."""
     positions: np.ndarray      # (V, 3) float64 eye-space positions of the float32 mesh vertices
-    normals: np.ndarray        # (V, 3) float64, the normal matrix applied (not normalised)
+    normals: np.ndarray        # (V, 3) float64 unit normals: the normal matrix, then unit_normal
     faces: np.ndarray          # (F, 3) vertex indices
     position_scale: np.ndarray  # (V,) ‖M₃‖·‖p‖ + ‖t‖: the magnitudes summed in M·p
-    normal_scale: np.ndarray   # (V,) ‖N_m‖·‖n‖
+    normal_radius: np.ndarray  # (V,) how far the GPU's unit vertex normal may lie from it
     neighbour: np.ndarray      # (F, 3) the face across edge k (opposite vertex k), −1: a border
     seam: np.ndarray           # (F, 3) bool: attributes may jump across edge k (split vertices)
 
@@ -110,10 +111,14 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
         p = mesh.positions.astype(np.float64)
         n = mesh.normals.astype(np.float64)
         faces = mesh.faces.astype(np.int64)
+        turned = n @ normal_matrix.T
+        # the float32 product errs by TRANSFORM · ‖N_m‖‖n‖, which normalising divides by |N_m n|
+        radius = unit_radius(TRANSFORM * np.linalg.norm(normal_matrix) * np.linalg.norm(n, axis=1),
+                             np.linalg.norm(turned, axis=1))
         meshes.append(EyeMesh(
-            p @ linear.T + translation, n @ normal_matrix.T, faces,
+            p @ linear.T + translation, unit_normal(turned), faces,
             np.linalg.norm(linear) * np.linalg.norm(p, axis=1) + np.linalg.norm(translation),
-            np.linalg.norm(normal_matrix) * np.linalg.norm(n, axis=1),
+            radius,
             *_topology(obj.mesh_path, obj.mesh_path.stat().st_mtime_ns, obj.smooth, obj.fit)))
     return meshes
 

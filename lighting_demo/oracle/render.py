@@ -313,11 +313,11 @@ def _phong(scene, features, meshes, fragments, shift, maps=None):
     P_corner = _pixel_corners(meshes, fragments, "positions")
     scale = _pixel_corners(meshes, fragments, "position_scale")
     n_corner = _pixel_corners(meshes, fragments, "normals")
-    n_scale = _pixel_corners(meshes, fragments, "normal_scale")
+    n_corner_radius = _pixel_corners(meshes, fragments, "normal_radius")
     P, P_radius = _interpolate(fragments, P_corner, shift)
     P_radius += np.sum(fragments.bary * TRANSFORM * scale, axis=1)
     n, n_radius = _interpolate(fragments, n_corner, shift)
-    n_radius += np.sum(fragments.bary * TRANSFORM * n_scale, axis=1)
+    n_radius += np.sum(fragments.bary * n_corner_radius, axis=1)
     length = np.linalg.norm(n, axis=1)
     # the triangle's winding normal, which the GPU finds from cross(dFdx P, dFdy P): each
     # derivative is a difference of two interpolated positions
@@ -345,13 +345,12 @@ def _phong(scene, features, meshes, fragments, shift, maps=None):
 def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     # every vertex of every object is lit once (the vertex stage does the same)
     P = np.concatenate([m.positions for m in meshes])
-    n = np.concatenate([m.normals for m in meshes])
-    length = np.linalg.norm(n, axis=1)
     owner = np.concatenate([np.full(len(m.positions), k) for k, m in enumerate(meshes)])
-    # a vertex has no triangle: a zero normal lights nothing but the ambient term
+    # a vertex has no triangle: a zero normal (unit_normal keeps it 0) lights nothing but the
+    # ambient term
     points = Points(P, TRANSFORM * np.concatenate([m.position_scale for m in meshes]),
-                    shading_normal(n, np.zeros(3)),
-                    error.unit_radius(TRANSFORM * np.concatenate([m.normal_scale for m in meshes]), length),
+                    np.concatenate([m.normals for m in meshes]),
+                    np.concatenate([m.normal_radius for m in meshes]),
                     **_materials(scene, owner))
     if features.transparency:   # each vertex also lit with its normal turned, for back faces
         points = Points(*[np.concatenate([v, -v if name == "N" else v])

@@ -102,6 +102,15 @@ def refraction_T(N, V, eta_i, eta_r):
     return np.where((cos2_r >= 0.0)[..., None], refracted, 2.0 * cos_i[..., None] * N - V)
 
 
+def unit_normal(n):
+    """Not a lecture formula: a vertex normal turned into eye space, made a unit vector again
+    (the lecture's vertex normals are unit vectors; a non-uniform scale changes the turned
+    ones' lengths). guard: a zero normal has no direction: it stays 0."""
+    n = np.asarray(n, dtype=np.float64)
+    n2 = _dot(n, n)[..., None]
+    return np.where(n2 > 0.0, n / np.sqrt(np.where(n2 > 0.0, n2, 1.0)), 0.0)
+
+
 def shading_normal(n, geometric):
     """Not a lecture formula: the unit normal to light with, from an interpolated normal n
     (guard: where |n| < 10⁻³, opposite vertex normals or a zero normal, the triangle's own
@@ -113,4 +122,4 @@ def shading_normal(n, geometric):
 
 FORMULAS = {f.__name__: f for f in (power, ambient, f_radatten, f_angatten, diffuse,
                                       reflection_R, specular_phong, halfway_H, specular_blinn,
-                                      transmit, refraction_T, shading_normal)}
+                                      transmit, refraction_T, unit_normal, shading_normal)}
