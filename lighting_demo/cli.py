@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
 import traceback
@@ -210,6 +211,12 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         status = args.run(args)
+        sys.stdout.flush()   # inside the try: a reader gone at the last line is caught too
+    except BrokenPipeError:
+        # the reader went away (`| head`): stop quietly, with the status of a tool that
+        # SIGPIPE ended (128 + 13), not "internal error", nor check's 1
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except UserError as exc:
         print(f"{PROG}: error: {_one_line(str(exc))}", file=sys.stderr)
         return exc.exit_status

@@ -125,3 +125,16 @@ def test_a_renderer_releases_its_context_on_exit(backend):
     with Renderer(8, 8, backend=backend) as renderer:
         renderer.render(default_scene())
     assert renderer.gl.ctx is None
+
+
+def test_a_reader_that_goes_away_stops_the_output_quietly(tmp_path):
+    """`lighting-demo check | head -1`: once the reader has gone, the next line is no
+    "internal error" (nor check's status 1, "not within the bound"), but a quiet stop with
+    the status of a tool that SIGPIPE ended, 141."""
+    process = subprocess.Popen([sys.executable, "-m", "lighting_demo.cli", "render", "--explain",
+                                "--size", "16x16"], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, cwd=tmp_path)
+    process.stdout.close()   # gone before the first line: every write fails
+    _, errors = process.communicate(timeout=120)
+    assert process.returncode == 141, errors
+    assert errors == b""
