@@ -108,6 +108,15 @@ def parse_stages(text: str) -> tuple[str, ...]:
     return tuple(stage for stage in STAGES if stage in names)
 
 
+def idle_stages(scene: Scene, stages, shading=None, specular=None, viewer=None) -> list[str]:
+    """One line for each stage named in `stages` that this scene gives nothing to do (it is
+    not compiled), saying why: asked for by name, it is not left out silently."""
+    if stages is None:
+        return []
+    _, why = decide(scene, stages, shading, specular, viewer)
+    return [line for line in why if line.split(":", 1)[0] in stages and ": not compiled (" in line]
+
+
 def _shining(scene: Scene) -> list[Light]:
     return [light for light in scene.lights if max(light.intensity) > 0.0]
 
@@ -165,7 +174,8 @@ def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
     transparency = stage("transparency", any(max(m.kt) > 0 for m in materials),
                          "k_t = 0 on every object: every surface is opaque")
     refraction = stage("refraction", transparency,
-                       "nothing is transparent (transparency is off or k_t = 0 everywhere)")
+                       "it needs the transparency stage, which is off" if "transparency" not in
+                       stages else "k_t = 0 on every object: every surface is opaque")
     environment = settings.environment if refraction else None
     if environment == "scene":
         why.append("the front-most transparent surface shows the opaque scene, captured in a "

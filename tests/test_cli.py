@@ -138,3 +138,15 @@ def test_a_reader_that_goes_away_stops_the_output_quietly(tmp_path):
     _, errors = process.communicate(timeout=120)
     assert process.returncode == 141, errors
     assert errors == b""
+
+
+def test_check_says_which_stages_it_was_asked_for_but_did_not_check(tmp_path, capsys):
+    scene = tmp_path / "lesson.toml"
+    scene.write_text("ambient = 0.2\n[render]\nwidth = 128\nheight = 128\n"
+                     "[[light]]\ntype = 'point'\nposition = [2.0, 3.0, 4.0]\n"
+                     "[material.m]\nkd = 0.8\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n")
+    assert main(["check", str(scene), "--stages", "diffuse,angular"]) == 0
+    out = capsys.readouterr().out
+    assert "not checked: angular: not compiled (the scene has no lit spotlight)" in out
+    assert main(["render", str(scene), "--stages", "angular", "-o", str(tmp_path / "a.png")]) == 0
+    assert "note: angular: not compiled (the scene has no lit spotlight)" in capsys.readouterr().out

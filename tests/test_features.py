@@ -8,7 +8,7 @@ from importlib.resources import files
 import pytest
 
 from lighting_demo import Features, default_scene
-from lighting_demo.features import DEFINE_NAMES, decide, parse_stages
+from lighting_demo.features import DEFINE_NAMES, decide, idle_stages, parse_stages
 from lighting_demo.errors import UserError
 from lighting_demo.gl.programs import PROGRAMS, expand, preamble
 from lighting_demo.scene import Light
@@ -31,6 +31,17 @@ def test_no_spotlight_compiles_no_spotlight_code():
     f = Features.from_scene(only_lights(default_scene(), "point", "directional"))
     assert not f.angular and f.num_spot_lights == 0
     assert f.defines()["NUM_SPOT_LIGHTS"] == 0
+
+
+def test_stages_asked_for_by_name_with_nothing_to_do_are_named_with_the_reason():
+    """`--stages angular,refraction` on a scene with no spotlight and nothing transparent: both
+    are left out, and said to be (check once printed "within the bound" for them)."""
+    scene = only_lights(default_scene(), "point", "directional")
+    assert idle_stages(scene, ("ambient", "angular", "refraction")) == [
+        "angular: not compiled (the scene has no lit spotlight)",
+        "refraction: not compiled (it needs the transparency stage, which is off)"]
+    assert idle_stages(scene, ("ambient", "diffuse")) == []
+    assert idle_stages(scene, None) == []   # all the scene calls for: nothing was asked by name
 
 
 def test_only_directional_lights_compile_no_attenuation():

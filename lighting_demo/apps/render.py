@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from ..errors import UserError
-from ..features import decide
+from ..features import decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import npy_bytes, output_file, png_bytes, write_together
 from ..scene import Scene
@@ -15,6 +15,8 @@ def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specula
     if png and npy and png.resolve() == npy.resolve():
         raise UserError(f"-o and --npy name the same file, {png}; give each its own")
     features, reasons = decide(scene, stages, shading, specular, viewer)
+    for line in idle_stages(scene, stages, shading, specular, viewer):
+        say(f"note: {line}")
     if explain:
         say(f"features for {scene.source}:")
         for reason in reasons:
