@@ -76,6 +76,23 @@ def test_step_into_a_file_is_a_clear_error(tmp_path, capsys):
     assert target.read_text() == "keep"
 
 
+def test_a_second_run_into_the_folder_leaves_only_its_own_slides(tmp_path):
+    """The default scene's five steps, then a scene of three into the same folder: the
+    earlier run's step_4_radial.png and step_5_angular.png would sit beside the new slides
+    (found by review); they go, and a file of the user's stays."""
+    assert main(["step", "-o", str(tmp_path), "--size", "32x32"]) == 0
+    assert (tmp_path / "step_5_angular.png").exists()
+    (tmp_path / "notes.png").write_bytes(b"mine")
+    scene = tmp_path / "three.toml"
+    scene.write_text("ambient = 0.2\n[[light]]\ntype = 'directional'\ndirection = [0, -1, -1]\n"
+                     "[material.m]\nkd = 0.8\nks = 0.5\n[[object]]\nmesh = 'sphere'\n"
+                     "material = 'm'\n")
+    assert main(["step", str(scene), "-o", str(tmp_path), "--size", "32x32"]) == 0
+    slides = sorted(p.name for p in tmp_path.glob("step_*.png"))
+    assert slides == ["step_1_ambient.png", "step_2_diffuse.png", "step_3_specular.png"]
+    assert (tmp_path / "notes.png").read_bytes() == b"mine"
+
+
 # -- the page in a browser ------------------------------------------------------------------
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -20,7 +20,7 @@ from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import Image, output_folder, png_bytes, write_files
-from ..scene import Scene
+from ..scene import STAGES, Scene
 
 LANGUAGES = ("zh", "en")
 # per stage: (the lecture's name in Chinese, in English, the formula)
@@ -242,7 +242,14 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
                for k, s in enumerate(all_steps, start=1)}
     outputs["contact_sheet.png"] = contact_sheet_png(all_steps, lang)
     outputs["steps.html"] = page_html(all_steps, scene, lang).encode("utf-8")
+    # an earlier run's slides that this run does not write (it had more steps) would sit beside
+    # this run's as if they belonged to it
+    stale = [path for path in folder.glob("step_*.png") if path.name not in outputs
+             and any(path.name == f"step_{k}_{stage}.png" for k in range(1, len(STAGES) + 1)
+                     for stage in STAGES)] if folder.is_dir() else []
     write_files(folder, outputs, inputs=scene.files)
+    for path in stale:
+        path.unlink(missing_ok=True)
     say(f"wrote {folder / 'steps.html'} and {folder / 'contact_sheet.png'}: {len(all_steps)} "
         f"steps ({', '.join(s.stage for s in all_steps)})")
     return all_steps
