@@ -7,6 +7,7 @@ import os
 import signal
 import sys
 import traceback
+from pathlib import Path
 
 from .errors import UserError
 
@@ -40,8 +41,14 @@ def _stages(text: str) -> tuple[str, ...]:
 
 
 def _scene(path):
-    from .scene import default_scene, load_scene
-    return load_scene(path) if path else default_scene()
+    from .scene import default_scene, load_scene, read_toml
+    if not path:
+        return default_scene()
+    scene = load_scene(path)
+    if "figure" in read_toml(Path(path)):   # a figure file: its [figure] table is checked too
+        from .apps.figures import load_figure
+        load_figure(Path(path), 1)
+    return scene
 
 
 def _render(args) -> None:
@@ -81,7 +88,7 @@ def _view(args) -> None:
 
 def _figures(args) -> None:
     from .apps.figures import figures
-    figures(args.output, check=args.check)
+    figures(args.output, check=args.check, paths=args.files or None)
 
 
 def _bench(args) -> None:
@@ -153,6 +160,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     figures = commands.add_parser("figures", help=(
         "the lecture's twelve figures from the shipped scene files, with an index"))
+    figures.add_argument("files", nargs="*", metavar="FIGURE.toml", help=(
+        "figure files of your own (a copy of a shipped one, changed); default: the shipped "
+        "twelve"))
     figures.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder to write")
     figures.add_argument("--check", action="store_true",
                          help="first check every panel against the oracle (slower)")

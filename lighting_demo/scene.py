@@ -554,12 +554,17 @@ def load_scene(path, root=None) -> Scene:
     With `root`, mesh files must lie inside that folder (LIGHTING_DEMO_ROOT for the command
     line)."""
     path = Path(path)
-    if root is None and os.environ.get("LIGHTING_DEMO_ROOT"):
-        root = os.environ["LIGHTING_DEMO_ROOT"]
-        if not Path(root).is_dir():
-            raise UserError(f"LIGHTING_DEMO_ROOT={root}: must be an existing folder (the one "
-                            "mesh files must lie in)")
-    return parse_scene(read_toml(path), str(path), path.parent, root)
+    return parse_scene(read_toml(path), str(path), path.parent,
+                       root if root is not None else environment_root())
+
+
+def environment_root() -> str | None:
+    """LIGHTING_DEMO_ROOT, the folder mesh files must lie in, or None where it is not set."""
+    root = os.environ.get("LIGHTING_DEMO_ROOT")
+    if root and not Path(root).is_dir():
+        raise UserError(f"LIGHTING_DEMO_ROOT={root}: must be an existing folder (the one "
+                        "mesh files must lie in)")
+    return root or None
 
 
 def read_toml(path: Path) -> dict:

@@ -144,3 +144,68 @@ def test_12_more_kt_shows_more_of_the_wall_and_eta_bends_the_ray(panels):
     assert all(a > b for a, b in zip(distances, distances[1:]))
     refracted = images[4:8]
     assert all(np.abs(a - b).max() > 0.1 for a, b in zip(refracted, refracted[1:]))
+
+
+# -- a teacher's own figure files ---------------------------------------------------------------
+
+def test_a_copied_and_changed_figure_renders_from_its_own_file(tmp_path):
+    from lighting_demo.cli import main
+    mine = tmp_path / "my_spotlight.toml"
+    mine.write_text(shipped()[2].read_text(encoding="utf-8"), encoding="utf-8")
+    assert main(["figures", str(mine), "-o", str(tmp_path / "out")]) == 0
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == \
+        ["index.html", "index.md", "my_spotlight.png"]
+    shipped_one = tmp_path / "shipped"
+    figures(shipped_one, only={3}, progress=False)
+    # the same panels (only the heading's number differs: it is the first figure of this run)
+    assert Image.open(tmp_path / "out" / "my_spotlight.png").size == \
+        Image.open(shipped_one / "03_spotlight.png").size
+
+
+FIGURE_MISTAKES = {   # a mistake in a [figure] table → the field the one line names
+    "panel_size = [160, 160]": ("panel_size = [160, 'x']", "figure.panel_size"),
+    "columns = 3": ("columns = 0", "figure.columns"),
+    "title = ": ("bogus = 1\ntitle = ", "figure.bogus"),
+}
+
+
+@pytest.mark.parametrize("old", FIGURE_MISTAKES)
+@pytest.mark.parametrize("command", ["figures", "render"])
+def test_a_mistake_in_a_figure_table_is_one_line_naming_the_field(tmp_path, capsys, old, command):
+    """By `figures FILE` and by `render FILE` alike (render uses the scene alone, but a figure
+    file's table is checked all the same); exit 2, nothing written."""
+    from lighting_demo.cli import main
+    new, field = FIGURE_MISTAKES[old]
+    text = shipped()[2].read_text(encoding="utf-8")
+    assert old in text
+    mine = tmp_path / "mine.toml"
+    mine.write_text(text.replace(old, new, 1), encoding="utf-8")
+    out = tmp_path / "out"
+    argv = ["figures", str(mine), "-o", str(out)] if command == "figures" else \
+        ["render", str(mine), "-o", str(tmp_path / "out.png")]
+    assert main(argv) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and f"mine.toml: {field}: " in error
+    assert not out.exists() and not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.parametrize("panel, field, says", [
+    ("difference = [1, 9]", "figure.panel[0].difference", "two of the panels before this one"),
+    ("plot = 'radius'", "figure.panel[0].plot", "allowed: f_radatten"),
+    ("set = 3", "figure.panel[0].set", "must be a table"),
+    ("stages = ['glow']", "figure.panel[0]", "stages"),
+])
+def test_a_mistake_in_a_panel_names_the_panel(tmp_path, capsys, panel, field, says):
+    from lighting_demo.cli import main
+    text = shipped()[2].read_text(encoding="utf-8")
+    first = text.index("[[figure.panel]]") + len("[[figure.panel]]")
+    if panel.startswith("set"):   # in place of the first panel's own `set`
+        own = text.index("set = ", first)
+        text = text[:own] + panel + text[text.index("\n", own):]
+    else:
+        text = text[:first] + f"\n{panel}" + text[first:]
+    mine = tmp_path / "mine.toml"
+    mine.write_text(text, encoding="utf-8")
+    assert main(["figures", str(mine), "-o", str(tmp_path / "out")]) == 2
+    error = capsys.readouterr().err
+    assert f"mine.toml: {field}: " in error and says in error, error

@@ -20,13 +20,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CheckFailed, SceneError
+from ..errors import CheckFailed, SceneError, UserError
 from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import output_folder, write_files
-from ..scene import Scene, parse_scene, read_toml
+from ..scene import Scene, environment_root, parse_scene, read_toml
 
 SUPERSAMPLE = 4
+MAX_PANEL_SIDE = 1024   # supersampled 4 × 4: a 4096² render per panel
+PLOTS = ("f_radatten",)
 _PANEL_KEYS = {"label", "set", "stages", "shading", "specular", "viewer", "difference", "plot"}
 _FIGURE_KEYS = {"title", "caption", "formula", "columns", "panel_size", "stages", "shading",
                 "specular", "viewer", "panel"}
@@ -89,18 +91,30 @@ def _apply(data: dict, path: str, value, source: str) -> None:
                              "names nothing in this scene") from None
 
 
+def _count(value, source: str, field: str, *, at_most: int) -> int:
+    """A whole number in [1, at_most], or a SceneError naming the field."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= at_most:
+        raise SceneError(source, field, f"must be an integer in [1, {at_most}], got {value!r}")
+    return value
+
+
 def load_figure(path: Path, number: int) -> Figure:
+    """A figure file: its scene, and its [figure] table, every field checked (a teacher's own
+    copy is validated like a scene: one SceneError naming the file and the field)."""
     raw = read_toml(path)
     source = str(path)
     spec = raw.pop("figure", None)
     if not isinstance(spec, dict):
         raise SceneError(source, "figure", "a figure file needs a [figure] table")
+    panel_tables = spec.get("panel", [])
+    if not isinstance(panel_tables, list) or not all(isinstance(p, dict) for p in panel_tables):
+        raise SceneError(source, "figure.panel", "must be [[figure.panel]] tables")
     for key in spec:
         if key not in _FIGURE_KEYS:
             raise SceneError(source, f"figure.{key}", f"unknown key; allowed: {', '.join(sorted(_FIGURE_KEYS))}")
     defaults = {k: spec[k] for k in ("stages", "shading", "specular", "viewer") if k in spec}
     panels = []
-    for i, entry in enumerate(spec.get("panel", [])):
+    for i, entry in enumerate(panel_tables):
         where = f"figure.panel[{i}]"
         unknown = set(entry) - _PANEL_KEYS
         if unknown:
@@ -108,32 +122,55 @@ def load_figure(path: Path, number: int) -> Figure:
                              f"unknown key; allowed: {', '.join(sorted(_PANEL_KEYS))}")
         label = str(entry.get("label", f"{i + 1}"))
         if "difference" in entry:
-            a, b = entry["difference"]
-            panels.append(Panel(label, difference=(int(a) - 1, int(b) - 1)))
+            pair = entry["difference"]
+            if not (isinstance(pair, list) and len(pair) == 2 and i > 0):
+                raise SceneError(source, f"{where}.difference",
+                                 "must be [a, b], two of the panels before this one (from 1)")
+            a, b = (_count(k, source, f"{where}.difference", at_most=i) for k in pair)
+            if any(panels[k - 1].scene is None for k in (a, b)):
+                raise SceneError(source, f"{where}.difference", "must name two render panels")
+            panels.append(Panel(label, difference=(a - 1, b - 1)))
             continue
         if "plot" in entry:
-            panels.append(Panel(label, plot=str(entry["plot"])))
+            if entry["plot"] not in PLOTS:
+                raise SceneError(source, f"{where}.plot", f"allowed: {', '.join(PLOTS)}, "
+                                 f"got {entry['plot']!r}")
+            panels.append(Panel(label, plot=entry["plot"]))
             continue
+        settings = entry.get("set", {})
+        if not isinstance(settings, dict):
+            raise SceneError(source, f"{where}.set", 'must be a table: { "light[0].cutoff" = 30.0 }')
         data = copy.deepcopy(raw)
-        for key, value in entry.get("set", {}).items():
+        for key, value in settings.items():
             _apply(data, key, value, source)
-        scene = parse_scene(data, f"{source} ({where})", path.parent)
+        scene = parse_scene(data, f"{source} ({where})", path.parent, environment_root())
         choices = {**defaults, **{k: entry[k] for k in defaults.keys() | {"stages", "shading",
                                                                          "specular", "viewer"}
                                   if k in entry}}
         stages = choices.get("stages")
-        features = Features.from_scene(scene, tuple(stages) if stages is not None else None,
-                                       choices.get("shading"), choices.get("specular"),
-                                       choices.get("viewer"))
+        try:
+            features = Features.from_scene(
+                scene, tuple(stages) if isinstance(stages, list) else stages,
+                choices.get("shading"), choices.get("specular"), choices.get("viewer"))
+        except UserError as e:
+            raise SceneError(source, where, str(e)) from None
         panels.append(Panel(label, scene, features, dict(entry.get("set", {}))))
     if not panels:
         raise SceneError(source, "figure.panel", "a figure needs at least one [[figure.panel]]")
-    width, height = spec.get("panel_size", [raw.get("render", {}).get("width", 256),
-                                            raw.get("render", {}).get("height", 256)])
+    size = spec.get("panel_size", [raw.get("render", {}).get("width", 256),
+                                   raw.get("render", {}).get("height", 256)])
+    if not (isinstance(size, list) and len(size) == 2):
+        raise SceneError(source, "figure.panel_size", f"must be [width, height], got {size!r}")
+    width, height = (_count(side, source, "figure.panel_size", at_most=MAX_PANEL_SIDE)
+                     for side in size)
+    columns = _count(spec.get("columns", len(panels)), source, "figure.columns",
+                     at_most=len(panels))
+    for key in ("title", "caption", "formula"):
+        if not isinstance(spec.get(key, ""), str):
+            raise SceneError(source, f"figure.{key}", f"must be a string, got {spec[key]!r}")
     name = path.stem
-    return Figure(number, name, path, str(spec.get("title", name)), str(spec.get("caption", "")),
-                  str(spec.get("formula", "")), int(spec.get("columns", len(panels))),
-                  (int(width), int(height)), panels)
+    return Figure(number, name, path, spec.get("title", name), spec.get("caption", ""),
+                  spec.get("formula", ""), columns, (width, height), panels)
 
 
 def render_panels(figure: Figure, renderer: Renderer) -> None:
@@ -254,11 +291,13 @@ def index_html(figures: list[Figure]) -> str:
 """
 
 
-def figures(folder, *, check: bool = False, only=None, say=print, progress: bool = True) -> list[Figure]:
-    """Render every shipped figure (or those numbered in `only`) into `folder`."""
+def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
+            progress: bool = True) -> list[Figure]:
+    """Render every shipped figure (or those numbered in `only`, or the figure files `paths`)
+    into `folder`."""
     from tqdm import tqdm
     folder = output_folder(folder)
-    paths = shipped()
+    paths = [Path(p) for p in paths] if paths else shipped()
     all_figures = [load_figure(p, k) for k, p in enumerate(paths, start=1)
                    if only is None or k in only]
     outputs = {}
@@ -287,6 +326,6 @@ def figures(folder, *, check: bool = False, only=None, say=print, progress: bool
             renderer.release()
     outputs["index.md"] = index_markdown(all_figures).encode("utf-8")
     outputs["index.html"] = index_html(all_figures).encode("utf-8")
-    write_files(folder, outputs)
-    say(f"wrote {len(all_figures)} figures and {folder / 'index.html'}, {folder / 'index.md'}")
+    write_files(folder, outputs, inputs=paths)
+    say(f"wrote {len(all_figures)} figure{'s' if len(all_figures) != 1 else ''} and {folder / 'index.html'}, {folder / 'index.md'}")
     return all_figures
