@@ -425,6 +425,17 @@ def test_a_non_uniform_scale_lights_like_the_same_mesh_scaled_in_its_file(render
         assert np.abs(gpu - b.image).max() < 1e-4
 
 
+@pytest.mark.parametrize("scale", ["[1.0, 1.0, 1e-6]", "[1.0, 1.0, 1e-8]"])   # a disc facing the eye
+def test_a_sphere_squashed_flat_is_checked_like_a_round_one(renderer_of, scene_from, scale):
+    """At the squashed sphere's rim |M⁻ᵀn| ≪ ‖M⁻ᵀ‖‖n‖: a vertex normal's float32 radius from
+    the norms there hit its cap of 2 and the rim was excluded as undecided (11 % of the disc,
+    a failing check; found by review). The product's error is bounded component by component."""
+    scene = scene_from(sphere_scaled_by(1.0).replace("= 48", "= 128").replace(
+        "scale = 1.0", f"scale = {scale}"))
+    report = check_scene(renderer_of(128, 128), scene, shading="phong")
+    assert report.passed, [c.summary() for c in report.comparisons]
+
+
 def test_a_long_bar_keeps_its_end_face_lit_under_gouraud(renderer_of, scene_from):
     """A cube scaled 3000 × 1 × 1: its end face's turned normals are 1/3000 long after the
     normal matrix, below the guard's 10⁻³, and Gouraud lit them with ambient only (0.04

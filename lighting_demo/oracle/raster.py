@@ -112,8 +112,9 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
         n = mesh.normals.astype(np.float64)
         faces = mesh.faces.astype(np.int64)
         turned = n @ normal_matrix.T
-        # the float32 product errs by TRANSFORM · ‖N_m‖‖n‖, which normalising divides by |N_m n|
-        radius = unit_radius(TRANSFORM * np.linalg.norm(normal_matrix) * np.linalg.norm(n, axis=1),
+        # the float32 product errs per component by TRANSFORM · (|N_m| |n|)_i (a sum of three
+        # products of rounded factors), which normalising divides by |N_m n|
+        radius = unit_radius(TRANSFORM * np.linalg.norm(np.abs(n) @ np.abs(normal_matrix).T, axis=1),
                              np.linalg.norm(turned, axis=1))
         meshes.append(EyeMesh(
             p @ linear.T + translation, unit_normal(turned), faces,
