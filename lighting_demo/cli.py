@@ -7,7 +7,6 @@ import os
 import signal
 import sys
 import traceback
-from pathlib import Path
 
 from .errors import UserError
 
@@ -41,14 +40,8 @@ def _stages(text: str) -> tuple[str, ...]:
 
 
 def _scene(path):
-    from .scene import default_scene, load_scene, read_toml
-    if not path:
-        return default_scene()
-    scene = load_scene(path)
-    if "figure" in read_toml(Path(path)):   # a figure file: its [figure] table is checked too
-        from .apps.figures import load_figure
-        load_figure(Path(path), 1)
-    return scene
+    from .scene import default_scene, load_scene
+    return load_scene(path) if path else default_scene()
 
 
 def _render(args) -> None:

@@ -170,10 +170,8 @@ FIGURE_MISTAKES = {   # a mistake in a [figure] table → the field the one line
 
 
 @pytest.mark.parametrize("old", FIGURE_MISTAKES)
-@pytest.mark.parametrize("command", ["figures", "render"])
-def test_a_mistake_in_a_figure_table_is_one_line_naming_the_field(tmp_path, capsys, old, command):
-    """By `figures FILE` and by `render FILE` alike (render uses the scene alone, but a figure
-    file's table is checked all the same); exit 2, nothing written."""
+def test_a_mistake_in_a_figure_table_is_one_line_naming_the_field(tmp_path, capsys, old):
+    """Exit 2, nothing written; `render` of the same file reads its scene alone, and renders."""
     from lighting_demo.cli import main
     new, field = FIGURE_MISTAKES[old]
     text = shipped()[2].read_text(encoding="utf-8")
@@ -181,12 +179,24 @@ def test_a_mistake_in_a_figure_table_is_one_line_naming_the_field(tmp_path, caps
     mine = tmp_path / "mine.toml"
     mine.write_text(text.replace(old, new, 1), encoding="utf-8")
     out = tmp_path / "out"
-    argv = ["figures", str(mine), "-o", str(out)] if command == "figures" else \
-        ["render", str(mine), "-o", str(tmp_path / "out.png")]
-    assert main(argv) == 2
+    assert main(["figures", str(mine), "-o", str(out)]) == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and f"mine.toml: {field}: " in error
-    assert not out.exists() and not (tmp_path / "out.png").exists()
+    assert not out.exists()
+    assert main(["render", str(mine), "-o", str(tmp_path / "scene.png"), "--size", "32x32"]) == 0
+
+
+def test_two_figure_files_of_one_name_are_refused(tmp_path, capsys):
+    """Each writes NAME.png: the second would replace the first."""
+    from lighting_demo.cli import main
+    for folder in ("a", "b"):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "x.toml").write_text(shipped()[0].read_text(encoding="utf-8"),
+                                                  encoding="utf-8")
+    assert main(["figures", str(tmp_path / "a" / "x.toml"), str(tmp_path / "b" / "x.toml"),
+                 "-o", str(tmp_path / "out")]) == 2
+    assert "two figure files are named x.toml" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("panel, field, says", [

@@ -27,7 +27,7 @@ from ..images import output_folder, write_files
 from ..scene import Scene, environment_root, parse_scene, read_toml
 
 SUPERSAMPLE = 4
-MAX_PANEL_SIDE = 1024   # supersampled 4 × 4: a 4096² render per panel
+MAX_PANEL_SIDE = 2048   # supersampled 4 × 4: 8192², the largest float readback
 PLOTS = ("f_radatten",)
 _PANEL_KEYS = {"label", "set", "stages", "shading", "specular", "viewer", "difference", "plot"}
 _FIGURE_KEYS = {"title", "caption", "formula", "columns", "panel_size", "stages", "shading",
@@ -298,6 +298,11 @@ def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
     from tqdm import tqdm
     folder = output_folder(folder)
     paths = [Path(p) for p in paths] if paths else shipped()
+    names = [p.stem for p in paths]
+    twice = next((name for name in names if names.count(name) > 1), None)
+    if twice:   # each figure's PNG is named after its file
+        raise UserError(f"two figure files are named {twice}.toml; each writes {twice}.png, "
+                        "so give them different names")
     all_figures = [load_figure(p, k) for k, p in enumerate(paths, start=1)
                    if only is None or k in only]
     outputs = {}
