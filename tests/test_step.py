@@ -93,6 +93,12 @@ def test_a_second_run_into_the_folder_leaves_only_its_own_slides(tmp_path):
     assert (tmp_path / "notes.png").read_bytes() == b"mine"
 
 
+def test_a_folder_named_like_a_slide_is_left_alone(tmp_path):
+    (tmp_path / "step_7_refraction.png").mkdir()
+    assert main(["step", "-o", str(tmp_path), "--size", "32x32"]) == 0
+    assert (tmp_path / "step_7_refraction.png").is_dir()
+
+
 # -- the page in a browser ------------------------------------------------------------------
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

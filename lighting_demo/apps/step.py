@@ -245,11 +245,15 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
     # an earlier run's slides that this run does not write (it had more steps) would sit beside
     # this run's as if they belonged to it
     stale = [path for path in folder.glob("step_*.png") if path.name not in outputs
+             and (path.is_file() or path.is_symlink())
              and any(path.name == f"step_{k}_{stage}.png" for k in range(1, len(STAGES) + 1)
                      for stage in STAGES)] if folder.is_dir() else []
     write_files(folder, outputs, inputs=scene.files)
     for path in stale:
-        path.unlink(missing_ok=True)
+        try:
+            path.unlink(missing_ok=True)
+        except OSError as exc:   # the new slides are written: say so, and go on
+            say(f"note: could not remove the earlier slide {path}: {exc.strerror}")
     say(f"wrote {folder / 'steps.html'} and {folder / 'contact_sheet.png'}: {len(all_steps)} "
         f"steps ({', '.join(s.stage for s in all_steps)})")
     return all_steps
