@@ -12,6 +12,13 @@ void main() {
     vec3 P = (v_position[0] + v_position[1] + v_position[2]) / 3.0;
     vec3 e1 = v_position[1] - v_position[0];
     vec3 e2 = v_position[2] - v_position[0];
+    // each edge over its largest component, so that neither the cross product nor the squares
+    // below underflow or overflow at any scale (a repeated vertex: no area, no normal)
+    float s1 = max(max(abs(e1.x), abs(e1.y)), abs(e1.z));
+    float s2 = max(max(abs(e2.x), abs(e2.y)), abs(e2.z));
+    if (s1 == 0.0 || s2 == 0.0) return;
+    e1 /= s1;
+    e2 /= s2;
     vec3 across = cross(e1, e2);
     float a2 = dot(across, across);
     // guard: a zero-area triangle covers no pixel, and has no normal (never NaN); zero area as

@@ -354,13 +354,14 @@ def sphere_scaled_by(k: float) -> str:
     """
 
 
-@pytest.mark.parametrize("k", [2048.0, 1 / 1024, 2.0**-26])
+@pytest.mark.parametrize("k", [2048.0, 1 / 1024, 2.0**-26, 2.0**-30, 2.0**34])
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
         renderer_of, scene_from, k, shading):
     """The degenerate-normal guard (|n| < 10⁻³) must not see the scale: the inverse-transpose
     of 2048 · R is R / 2048, which once made every normal "degenerate" and the sphere faceted.
-    Nor flat shading's zero-area test: at 2⁻²⁶ an absolute one dropped every triangle.
+    Nor flat shading's zero-area test: at 2⁻²⁶ an absolute one dropped every triangle, and at
+    2⁻³⁰ and 2³⁴ its float32 squares underflowed and overflowed (the edges are now scaled).
     k is a power of two, so the oracle's float64 scaled scene is the same computation scaled
     exactly: its image equals the one at scale 1 up to a few float64 roundings (10⁻¹²)."""
     renderer = renderer_of(48, 48)

@@ -430,8 +430,10 @@ def _flat(scene, features, meshes, fragments, shift, maps=None):
     P_radius = radius.mean(axis=1) + 4 * U * np.linalg.norm(P, axis=1)
     e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
     l1, l2 = np.linalg.norm(e1, axis=1), np.linalg.norm(e2, axis=1)
-    r1 = radius[:, 0] + radius[:, 1] + U * l1
-    r2 = radius[:, 0] + radius[:, 2] + U * l2
+    # each edge: its vertices' errors, its subtraction (u), and its division by its largest
+    # component (2.5 ulp = 5u per component: flat.geom scales it so at any scale)
+    r1 = radius[:, 0] + radius[:, 1] + 6 * U * l1
+    r2 = radius[:, 0] + radius[:, 2] + 6 * U * l2
     cross = np.cross(e1, e2)
     length = np.linalg.norm(cross, axis=1)
     N = cross / np.maximum(length, 1e-300)[:, None]
