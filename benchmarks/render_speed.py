@@ -54,10 +54,11 @@ def uncull(renderer: Renderer, draw):
     return whole
 
 
-def shader_times() -> dict[str, float]:
+def shader_times() -> tuple[dict[str, float], float]:
     """Median frame times (ms): Phong, the naive Phong shader and the pass-through, with the
     renderer's culling of the closed sphere's back faces, and Phong and pass-through with
-    every triangle drawn."""
+    every triangle drawn; and the full-block estimate of the least a Phong shader could take,
+    over the pass-through."""
     scene = four_light_sphere()
     with Renderer(512, 512) as renderer:
         def framed(draw):   # ends with the float readback, which waits for the frame
@@ -68,9 +69,9 @@ def shader_times() -> dict[str, float]:
                  "passthrough": baseline, "phong, every triangle": uncull(renderer, phong),
                  "passthrough, every triangle": uncull(renderer, baseline)}
         times = side_by_side({name: framed(draw) for name, draw in draws.items()}, FRAMES)
-        times["full-block / pass-through"] = full_block_phong_over_pass_through(renderer, scene, FRAMES)
+        full_block = full_block_phong_over_pass_through(renderer, scene, FRAMES)
         print(f"backend {renderer.backend}, {renderer.gl.renderer}")
-    return times
+    return times, full_block
 
 
 def cold_render() -> float:
@@ -82,8 +83,7 @@ def cold_render() -> float:
 
 
 def main() -> None:
-    t = shader_times()
-    full_block = t.pop("full-block / pass-through")
+    t, full_block = shader_times()
     for name, value in t.items():
         print(f"512² {name} (20k-triangle sphere, 4 point lights): {value:.2f} ms")
     print(f"ratio Phong / pass-through, both culled: {t['phong'] / t['passthrough']:.2f}; "

@@ -43,11 +43,15 @@ class Comparison:
         return ~self.excluded
 
     @property
+    def excluded_covered(self) -> int:
+        """Covered pixels not compared (the band outside a silhouette, over the background, is
+        excluded too but not counted: it covers nothing)."""
+        return int(np.count_nonzero(self.excluded & self.covered))
+
+    @property
     def excluded_share(self) -> float:
-        """The share of the covered pixels that are not compared (the band outside a
-        silhouette, over the background, is excluded too but not counted: it covers nothing)."""
-        covered = np.count_nonzero(self.covered)
-        return np.count_nonzero(self.excluded & self.covered) / max(covered, 1)
+        """The share of the covered pixels that are not compared."""
+        return self.excluded_covered / max(int(np.count_nonzero(self.covered)), 1)
 
     @property
     def too_few_compared(self) -> bool:
@@ -106,9 +110,8 @@ class Comparison:
     def _why_excluded(self) -> str:
         """What most of the excluded covered pixels are: silhouettes and depth steps, or the
         oracle's doubts (coincident surfaces, edges within a sub-pixel unit)."""
-        excluded = np.count_nonzero(self.excluded & self.covered)
         doubts = 0 if self.ambiguous is None else np.count_nonzero(self.ambiguous & self.covered)
-        if 2 * doubts > excluded:
+        if 2 * doubts > self.excluded_covered:
             return ("most where the GPU may show either of two values (surfaces whose depths "
                     "tie within the depth buffer's precision, as coincident ones do, or an "
                     "edge within a sub-pixel unit of the centre)")
@@ -122,7 +125,7 @@ class Comparison:
                 f"worst error/bound {self.ratio[row, column]:.2f} at ({column}, {row})  "
                 f"compared {np.count_nonzero(self.compared & ~self.coverage_mismatch)}  "
                 f"excluded {np.count_nonzero(self.excluded)} "
-                f"({np.count_nonzero(self.excluded & self.covered)} covered: "
+                f"({self.excluded_covered} covered: "
                 f"{self.excluded_share:.1%})  "
                 f"{status}")
 

@@ -108,13 +108,13 @@ def parse_stages(text: str) -> tuple[str, ...]:
     return tuple(stage for stage in STAGES if stage in names)
 
 
-def idle_stages(scene: Scene, stages, shading=None, specular=None, viewer=None) -> list[str]:
-    """One line for each stage named in `stages` that this scene gives nothing to do (it is
-    not compiled), saying why: asked for by name, it is not left out silently."""
+def idle_stages(reasons: list[str], stages) -> list[str]:
+    """Of decide()'s reasons, those of the stages named in `stages` that the scene gives
+    nothing to do (not compiled): asked for by name, a stage is not left out silently."""
     if stages is None:
         return []
-    _, why = decide(scene, stages, shading, specular, viewer)
-    return [line for line in why if line.split(":", 1)[0] in stages and ": not compiled (" in line]
+    return [line for line in reasons
+            if line.split(":", 1)[0] in stages and ": not compiled (" in line]
 
 
 def _shining(scene: Scene) -> list[Light]:

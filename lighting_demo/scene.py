@@ -402,12 +402,24 @@ _OBJECT = {
 }
 
 
+def readback_problem(width: int, height: int, msaa: int = 0) -> str | None:
+    """Why a float32 RGBA image of width x height (with msaa samples) is larger than a
+    readback may be (READBACK_LIMIT), or None: for the scene's size and the renderer's."""
+    samples = max(msaa, 1)
+    needed = width * height * 16 * samples
+    if needed <= READBACK_LIMIT:
+        return None
+    side = int((READBACK_LIMIT / 16 / samples) ** 0.5)
+    with_msaa = f" with --msaa {msaa}" if msaa else ""
+    return (f"{width}x{height}{with_msaa}: its float32 RGBA image needs {needed / 2**30:.1f} "
+            f"GiB; at most {READBACK_LIMIT / 2**30:.0f} GiB (e.g. {side}x{side}{with_msaa})")
+
+
 def _render(value, field) -> RenderSettings:
     settings = _section(_RENDER, RenderSettings)(value, field)
-    if settings.width * settings.height * 16 > READBACK_LIMIT:
-        raise _Invalid(f"{field}.width", f"{settings.width}x{settings.height}: its float32 "
-                       f"RGBA image would need {settings.width * settings.height * 16 / 2**30:.1f}"
-                       f" GiB; at most {READBACK_LIMIT / 2**30:.0f} GiB (e.g. 8192x8192)")
+    problem = readback_problem(settings.width, settings.height)
+    if problem:
+        raise _Invalid(f"{field}.width", problem)
     return settings
 
 

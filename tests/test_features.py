@@ -37,11 +37,14 @@ def test_stages_asked_for_by_name_with_nothing_to_do_are_named_with_the_reason()
     """`--stages angular,refraction` on a scene with no spotlight and nothing transparent: both
     are left out, and said to be (check once printed "within the bound" for them)."""
     scene = only_lights(default_scene(), "point", "directional")
-    assert idle_stages(scene, ("ambient", "angular", "refraction")) == [
+
+    def idle(stages):
+        return idle_stages(decide(scene, stages)[1], stages)
+    assert idle(("ambient", "angular", "refraction")) == [
         "angular: not compiled (the scene has no lit spotlight)",
         "refraction: not compiled (it needs the transparency stage, which is off)"]
-    assert idle_stages(scene, ("ambient", "diffuse")) == []
-    assert idle_stages(scene, None) == []   # all the scene calls for: nothing was asked by name
+    assert idle(("ambient", "diffuse")) == []
+    assert idle(None) == []   # all the scene calls for: nothing was asked by name
 
 
 def test_only_directional_lights_compile_no_attenuation():

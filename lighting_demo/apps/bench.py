@@ -116,6 +116,12 @@ def _frame(renderer: Renderer, scene: Scene, features: Features):
                     renderer.ctx.finish())
 
 
+def _baseline_frame(renderer: Renderer, scene: Scene, program: str):
+    """One frame of a speed baseline (Renderer.render_baseline), bracketed the same way."""
+    return lambda: (renderer.ctx.finish(), renderer.render_baseline(scene, program),
+                    renderer.ctx.finish())
+
+
 def _row(c: Configuration, ms: float, renderer: Renderer, references: dict,
          reference_mesh: Path) -> dict:
     """A configuration's row: its frame time, its error against its own oracle render (what
@@ -192,9 +198,8 @@ def baselines(renderers, standard: Configuration,
     pyrender's OffscreenRenderer on the same mesh, lights and size (time only: it shades with
     PBR). And the issue's ratios, each timed side by side, frame by frame in turn, in one
     process: Phong / pass-through (with an estimate of the least a Phong shader could take),
-    uber-shader /
-    specialised (ambient + diffuse), and pyrender / Phong (in pyrender's own process, with our
-    Phong beside it)."""
+    uber-shader / specialised (ambient + diffuse), and pyrender / Phong (in pyrender's own
+    process, with our Phong beside it)."""
     import subprocess
     import sys
     renderer = renderers[standard.size]
@@ -204,20 +209,17 @@ def baselines(renderers, standard: Configuration,
         "height": standard.size[1], "specular": "", "ns": "", "viewer": "", "frame_ms": ms,
         "error_max": "", "error_mean": "", "error_p99": "", "vs_reference_max": "",
         "vs_reference_mean": ""}
-
-    def baseline(program: str):
-        return lambda: (renderer.ctx.finish(), renderer.render_baseline(standard.scene, program),
-                        renderer.ctx.finish())
     ms = side_by_side({"phong": _frame(renderer, standard.scene, standard.features),
-                       "pass-through": baseline("passthrough"),
-                       "naive Phong": baseline("naive_phong")}, FRAMES)
+                       "pass-through": _baseline_frame(renderer, standard.scene, "passthrough"),
+                       "naive Phong": _baseline_frame(renderer, standard.scene, "naive_phong")},
+                      FRAMES)
     out = [row("pass-through shader", ms["pass-through"]),
            row("naive Phong shader (one loop, no stages, no guards)", ms["naive Phong"])]
     ratios = {"phong / pass-through": ms["phong"] / ms["pass-through"],
               "naive / pass-through": ms["naive Phong"] / ms["pass-through"],
               "phong / naive": ms["phong"] / ms["naive Phong"],
-              "full-block / pass-through": full_block_phong_over_pass_through(renderer, standard.scene,
-                                                                    FRAMES)}
+              "full-block / pass-through":
+                  full_block_phong_over_pass_through(renderer, standard.scene, FRAMES)}
     specialised, uber = (next(c for c in configurations if c.label == f"{kind}: ambient+diffuse")
                          for kind in ("specialised", "uber-shader"))
     ms = side_by_side({name: _frame(renderers[c.size], c.scene, c.features)
@@ -246,16 +248,13 @@ def full_block_phong_over_pass_through(renderer: Renderer, scene: Scene, frames:
     coarse = replace(scene, objects=(replace(scene.objects[0], mesh="sphere_lowpoly",
                                              mesh_path=bundled_path("sphere_lowpoly")),))
 
-    def baseline(program: str, scene: Scene):
-        return lambda: (renderer.ctx.finish(), renderer.render_baseline(scene, program),
-                        renderer.ctx.finish())
-
     def covered(scene: Scene) -> int:
         renderer.render_baseline(scene)
         return int(np.count_nonzero(renderer.read_depth() < 1.0))
-    ms = side_by_side({"pass-through": baseline("passthrough", scene),
-                       "coarse pass-through": baseline("passthrough", coarse),
-                       "coarse naive Phong": baseline("naive_phong", coarse)}, frames)
+    ms = side_by_side({"pass-through": _baseline_frame(renderer, scene, "passthrough"),
+                       "coarse pass-through": _baseline_frame(renderer, coarse, "passthrough"),
+                       "coarse naive Phong": _baseline_frame(renderer, coarse, "naive_phong")},
+                      frames)
     per_pixel = (ms["coarse naive Phong"] - ms["coarse pass-through"]) / covered(coarse)
     return 1.0 + per_pixel * covered(scene) / ms["pass-through"]
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import oracle
 from ..compare import Comparison, compare
-from ..features import Features, idle_stages
+from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_file, png_bytes, write_atomically
 from ..scene import Scene
@@ -132,7 +132,7 @@ def check(scene: Scene, *, size=None, shading=None, specular=None, viewer=None, 
         diff = output_file(diff, "--diff", inputs=scene.files)
     with Renderer(width, height, backend=backend) as renderer:
         say(f"{scene.source}: {width}x{height} on {renderer.backend} ({renderer.gl.renderer})")
-        for line in idle_stages(scene, stages, shading, specular, viewer):
+        for line in idle_stages(decide(scene, stages, shading, specular, viewer)[1], stages):
             say(f"not checked: {line}")
         report = check_scene(renderer, scene, shading=shading, specular=specular,
                              viewer=viewer, stages=stages)

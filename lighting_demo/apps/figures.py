@@ -154,7 +154,7 @@ def load_figure(path: Path, number: int) -> Figure:
                 choices.get("shading"), choices.get("specular"), choices.get("viewer"))
         except UserError as e:
             raise SceneError(source, where, str(e)) from None
-        panels.append(Panel(label, scene, features, dict(entry.get("set", {}))))
+        panels.append(Panel(label, scene, features, dict(settings)))
     if not panels:
         raise SceneError(source, "figure.panel", "a figure needs at least one [[figure.panel]]")
     size = spec.get("panel_size", [raw.get("render", {}).get("width", 256),
@@ -332,5 +332,6 @@ def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
     outputs["index.md"] = index_markdown(all_figures).encode("utf-8")
     outputs["index.html"] = index_html(all_figures).encode("utf-8")
     write_files(folder, outputs, inputs=paths)
-    say(f"wrote {len(all_figures)} figure{'s' if len(all_figures) != 1 else ''} and {folder / 'index.html'}, {folder / 'index.md'}")
+    count = f"{len(all_figures)} figure{'s' if len(all_figures) != 1 else ''}"
+    say(f"wrote {count} and {folder / 'index.html'}, {folder / 'index.md'}")
     return all_figures

@@ -15,7 +15,7 @@ def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specula
     if png and npy and png.resolve() == npy.resolve():
         raise UserError(f"-o and --npy name the same file, {png}; give each its own")
     features, reasons = decide(scene, stages, shading, specular, viewer)
-    for line in idle_stages(scene, stages, shading, specular, viewer):
+    for line in idle_stages(reasons, stages):
         say(f"note: {line}")
     if explain:
         say(f"features for {scene.source}:")

@@ -244,10 +244,9 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
     outputs["steps.html"] = page_html(all_steps, scene, lang).encode("utf-8")
     # an earlier run's slides that this run does not write (it had more steps) would sit beside
     # this run's as if they belonged to it
-    stale = [path for path in folder.glob("step_*.png") if path.name not in outputs
-             and (path.is_file() or path.is_symlink())
-             and any(path.name == f"step_{k}_{stage}.png" for k in range(1, len(STAGES) + 1)
-                     for stage in STAGES)] if folder.is_dir() else []
+    slides = {f"step_{k}_{stage}.png" for k in range(1, len(STAGES) + 1) for stage in STAGES}
+    stale = [folder / name for name in sorted(slides - outputs.keys())
+             if (folder / name).is_file() or (folder / name).is_symlink()]
     write_files(folder, outputs, inputs=scene.files)
     for path in stale:
         try:

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import UserError
 from ..features import UBER_MAX_LIGHTS, Features
 from ..models import MeshData, mesh_key, object_mesh
-from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, READBACK_LIMIT, Scene
+from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, Scene, readback_problem
 from .context import GLContext, create_context
 from .programs import ProgramCache, build
 from .transparency import DepthPeeling
@@ -298,13 +298,9 @@ def _size_problem(ctx: moderngl.Context, width: int, height: int, msaa: int) -> 
     if not (1 <= width <= limit and 1 <= height <= limit):
         return (f"size {width}x{height}: each side must be in [1, {limit}] on "
                 f"{ctx.info['GL_RENDERER']}")
-    samples = max(msaa, 1)
-    if width * height * 16 * samples > READBACK_LIMIT:
-        side = int((READBACK_LIMIT / 16 / samples) ** 0.5)
-        return (f"size {width}x{height}{f' with --msaa {msaa}' if msaa else ''}: its float32 "
-                f"RGBA image needs {width * height * 16 * samples / 2**30:.1f} GiB; at most "
-                f"{READBACK_LIMIT / 2**30:.0f} GiB (e.g. {side}x{side}"
-                f"{f' with --msaa {msaa}' if msaa else ''})")
+    too_large = readback_problem(width, height, msaa)
+    if too_large:
+        return f"size {too_large}"
     counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
     if msaa not in counts:
         return f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)"
