@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import importlib.resources
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,18 +44,26 @@ def bundled_models() -> dict[str, Path]:
     return {name: bundled_path(name) for name in BUNDLED}
 
 
+def file_stamp(path: Path) -> tuple[int, int, int, int]:
+    """What tells one version of a file from the next without reading it, as git's index
+    does: its modification and change times, size and inode. The change time catches a copy
+    that keeps the modification time (`cp -p`), which no user can set back."""
+    status = os.stat(path)
+    return status.st_mtime_ns, status.st_ctime_ns, status.st_size, status.st_ino
+
+
 def load_mesh(path: Path, smooth: bool = True, fit: bool = False) -> MeshData:
-    """Load a mesh, once per (file, modification time, options): every part of the file with
+    """Load a mesh, once per (file, its file_stamp, options): every part of the file with
     its own transform, triangulated. Normals: the file's where it has them; otherwise (and for
     a zero normal) trimesh's smooth, angle-weighted ones, after merging the duplicate
     vertices that would split the smoothing. `smooth=False`: faceted, each face its own
     vertices with its face normal. `fit=True`: centred, its largest side scaled to 2."""
     path = Path(path).resolve()
     try:
-        status = path.stat()
+        stamp = file_stamp(path)
     except OSError as exc:
         raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
-    return _load(path, status.st_mtime_ns, smooth, fit)
+    return _load(path, stamp, smooth, fit)
 
 
 def object_mesh(obj) -> MeshData:
@@ -63,13 +72,13 @@ def object_mesh(obj) -> MeshData:
 
 
 def mesh_key(obj) -> tuple:
-    """What decides an object's mesh data: its file, the file's modification time (an edited
-    file is a new mesh, as in load_mesh's cache) and the options."""
+    """What decides an object's mesh data: its file, the file's stamp (an edited file is a
+    new mesh, as in load_mesh's cache) and the options."""
     try:
-        modified = Path(obj.mesh_path).stat().st_mtime_ns
+        stamp = file_stamp(obj.mesh_path)
     except OSError:
-        modified = None   # object_mesh says why
-    return (obj.mesh_path, modified, obj.smooth, obj.fit)
+        stamp = None   # object_mesh says why
+    return (obj.mesh_path, stamp, obj.smooth, obj.fit)
 
 
 def _require_finite(vertices: np.ndarray, path: Path) -> None:
@@ -91,7 +100,7 @@ def _weld_digits(vertices: np.ndarray) -> int:
 
 
 @functools.lru_cache(maxsize=64)
-def _load(path: Path, mtime: int, smooth: bool = True, fit: bool = False) -> MeshData:
+def _load(path: Path, stamp: tuple, smooth: bool = True, fit: bool = False) -> MeshData:
     try:
         with open(path, "rb") as file:   # readable, not only present (trimesh says less)
             if not file.read(1):

@@ -7,7 +7,7 @@ import pytest
 import trimesh
 
 from lighting_demo.errors import SceneError
-from lighting_demo.models import BUNDLED, bundled_path, load_mesh
+from lighting_demo.models import BUNDLED, bundled_path, load_mesh, mesh_key
 
 MODELS = Path(__file__).parent.parent / "models"
 
@@ -75,6 +75,29 @@ def test_loads_once_and_again_when_the_file_changes(tmp_path):
     assert not first.positions.flags.writeable
     os.utime(path, ns=(0, path.stat().st_mtime_ns + 10**9))
     assert load_mesh(path) is not first
+
+
+def test_a_copy_that_keeps_the_modification_time_is_a_new_mesh(tmp_path):
+    """`cp -p other.ply mesh.ply`: the same modification time, size and inode as the file it
+    replaces (two boxes of one vertex count), yet another mesh; its change time is new."""
+    import shutil
+    import time
+
+    from lighting_demo.scene import SceneObject
+    path, other = tmp_path / "mesh.ply", tmp_path / "other.ply"
+    path.write_bytes(trimesh.creation.box(extents=(1, 1, 1)).export(file_type="ply"))
+    other.write_bytes(trimesh.creation.box(extents=(2, 2, 2)).export(file_type="ply"))
+    assert path.stat().st_size == other.stat().st_size
+    same = path.stat().st_mtime_ns
+    os.utime(other, ns=(same, same))
+    obj = SceneObject(path.name, path, "m")
+    first, key = load_mesh(path), mesh_key(obj)
+    inode = path.stat().st_ino
+    time.sleep(0.05)   # past the kernel's clock tick, which stamps the change time
+    shutil.copy2(other, path)   # what cp -p does
+    assert (path.stat().st_mtime_ns, path.stat().st_ino) == (same, inode)
+    assert mesh_key(obj) != key
+    assert np.abs(load_mesh(path).positions).max() == 2 * np.abs(first.positions).max()
 
 
 def test_missing_file(tmp_path):

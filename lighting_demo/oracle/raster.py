@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..models import load_mesh, object_mesh
+from ..models import file_stamp, load_mesh, object_mesh
 from .error import DEPTH_PRECISION, TRANSFORM, unit_radius
 from .terms import unit_normal
 from ..scene import Camera, Scene
@@ -120,7 +120,7 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
             p @ linear.T + translation, unit_normal(turned), faces,
             np.linalg.norm(linear) * np.linalg.norm(p, axis=1) + np.linalg.norm(translation),
             radius,
-            *_topology(obj.mesh_path, obj.mesh_path.stat().st_mtime_ns, obj.smooth, obj.fit)))
+            *_topology(obj.mesh_path, file_stamp(obj.mesh_path), obj.smooth, obj.fit)))
     return meshes
 
 
@@ -136,7 +136,7 @@ def _normal_matrix(linear: np.ndarray) -> np.ndarray:
 
 
 @lru_cache(maxsize=32)
-def _topology(path, mtime, smooth, fit):
+def _topology(path, stamp, smooth, fit):
     mesh = load_mesh(path, smooth=smooth, fit=fit)
     return _neighbours(mesh.positions, mesh.faces.astype(np.int64))
 
