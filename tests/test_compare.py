@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from PIL import Image
 
 
@@ -18,3 +19,25 @@ def test_compare_writes_both_renders_side_by_side(tmp_path):
     left, right = picture[:, : picture.shape[1] // 2], picture[:, picture.shape[1] // 2:]
     for half in (left, right):
         assert (half < 100).mean() > 0.1 and half.std() > 20, "a render, not a blank panel"
+
+
+@pytest.mark.parametrize("width, height", [(64, 64), (128, 128), (96, 48), (512, 512)])
+def test_the_titles_fit_over_a_small_render(width, height):
+    """At 64² the two titles ran into each other: a small render is enlarged to fit them."""
+    from lighting_demo.apps.compare import side_by_side_figure
+    from lighting_demo.apps.step import _pyplot
+    pyplot = _pyplot()
+    image = np.zeros((height, width, 3))
+    figure = side_by_side_figure(pyplot, [
+        (image, "lighting_demo: the lecture's model (gouraud)\n12.3 ms a frame"),
+        (image, "pyrender: PBR (metallic-roughness), 4× MSAA\n45.6 ms a frame")])
+    figure.canvas.draw()
+    left, right = (axis.title.get_window_extent() for axis in figure.axes)
+    whole = figure.bbox
+    try:
+        assert left.x1 < right.x0, "the titles overlap"
+        assert whole.x0 <= left.x0 and right.x1 <= whole.x1, "a title runs off the figure"
+        image_box = figure.axes[0].get_window_extent()
+        assert image_box.width >= min(width, 300) - 1   # enlarged, never shrunk
+    finally:
+        pyplot.close(figure)

@@ -18,6 +18,24 @@ from ..scene import Scene
 from .timing import side_by_side
 
 FRAMES = 10
+DPI = 100
+MIN_PANEL_INCHES = 3.2   # a title's longest line at 9 pt, with a margin
+MAX_ENLARGED_INCHES = 8.0   # but a tall, thin render is not enlarged past this height
+
+
+def side_by_side_figure(pyplot, panels: list[tuple[np.ndarray, str]]):
+    """Images side by side, each with its title above. A small render is enlarged pixel for
+    pixel to MIN_PANEL_INCHES wide, so that the titles fit and do not run into each other."""
+    height, width = panels[0][0].shape[:2]
+    scale = max(1.0, min(MIN_PANEL_INCHES * DPI / width, MAX_ENLARGED_INCHES * DPI / height))
+    figure, axes = pyplot.subplots(1, len(panels), squeeze=False, figsize=(
+        len(panels) * width * scale / DPI + 0.6, height * scale / DPI + 0.9))
+    for axis, (image, title) in zip(axes[0], panels):
+        axis.imshow(image, interpolation="nearest")
+        axis.set_title(title, fontsize=9)
+        axis.set_axis_off()
+    figure.tight_layout()
+    return figure
 
 
 def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, np.ndarray]:
@@ -40,18 +58,13 @@ def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, 
     ours_ms, theirs_ms = ms["ours"], ms["theirs"]
     from .step import _pyplot
     pyplot = _pyplot()
-    figure, axes = pyplot.subplots(1, 2, figsize=(2 * width / 100 + 0.6, height / 100 + 0.9))
-    for axis, image, title in ((axes[0], np.clip(ours, 0, 1),
-                                f"lighting_demo: the lecture's model ({features.shading})\n"
-                                f"{ours_ms:.1f} ms a frame"),
-                               (axes[1], theirs, f"pyrender: PBR (metallic-roughness)\n"
-                                                 f"{theirs_ms:.1f} ms a frame")):
-        axis.imshow(image, interpolation="nearest")
-        axis.set_title(title, fontsize=9)
-        axis.set_axis_off()
-    figure.tight_layout()
+    figure = side_by_side_figure(pyplot, [
+        (np.clip(ours, 0, 1), f"lighting_demo: the lecture's model ({features.shading})\n"
+                              f"{ours_ms:.1f} ms a frame"),
+        # pyrender draws into a 4× multisampled buffer, always (its renderer fixes it)
+        (theirs, f"pyrender: PBR (metallic-roughness), 4× MSAA\n{theirs_ms:.1f} ms a frame")])
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
+    figure.savefig(buffer, format="png", dpi=DPI, metadata={"Software": None})
     pyplot.close(figure)
     write_atomically(output, buffer.getvalue())
     say(f"wrote {output}: lighting_demo {ours_ms:.1f} ms, pyrender {theirs_ms:.1f} ms a frame")
