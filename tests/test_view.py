@@ -37,6 +37,11 @@ DRIVER = textwrap.dedent("""
         viewer.draw()
         shots.append(viewer.pixels())
         print(viewer.window.caption, flush=True)
+    for symbol in (key.TAB, key.TAB, key.RIGHT, key.TAB):   # directional, spot, moved; point
+        viewer.window.dispatch_event("on_key_press", symbol, 0)
+        viewer.window.dispatch_pending_events()
+        viewer.draw()
+        print(viewer.window.caption, flush=True)
     np.save(out, np.stack(shots))
     viewer.close()
 """)
@@ -68,6 +73,12 @@ def test_keys_toggle_stages_and_the_window_shows_the_predicted_render(display, t
     assert captions[0].startswith("ambient+diffuse+specular+radial+angular | I = k_a I_a + Σ_l")
     assert captions[1].startswith("ambient+specular+radial+angular | ")
     assert " ms" in captions[0] and "gouraud" in captions[3]
+    # the light Tab selects, and where the arrows move it (default.toml's three lights)
+    assert "| light 1/3: point at (-2.00, 3.50, 3.00) |" in captions[0]
+    assert "| light 2/3: directional cannot move |" in captions[5]
+    assert "| light 3/3: spot at (1.40, 1.20, 1.50) |" in captions[6]
+    assert "| light 3/3: spot at (1.65, 1.20, 1.50) |" in captions[7]
+    assert "| light 1/3: point at (-2.00, 3.50, 3.00) |" in captions[8]
     shots = np.load(out)
     scene = default_scene()
     every = ("ambient", "diffuse", "specular", "radial", "angular")

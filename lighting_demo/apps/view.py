@@ -9,7 +9,8 @@
     mouse drag      orbit the camera about its target;  scroll: nearer, farther
     Esc             close
 
-The title shows the stages on, the lecture's sum for them and the frame time. The window's
+The title shows the stages on, the lecture's sum for them, the light that Tab selected (and
+where the arrows have moved it) and the frame time. The window's
 own OpenGL context renders through the same Renderer (and program cache: only the variants
 used are compiled, each once) as the offscreen renders.
 """
@@ -46,6 +47,16 @@ def sum_formula(features: Features) -> str:
     if features.transparency:
         text += ";  I = (1 − k_t) I_refl + k_t I_trans"
     return text
+
+
+def light_label(scene: Scene, selected: int) -> str:
+    """Which light the arrow keys move, and where it is (a directional light has no place)."""
+    if not scene.lights:
+        return "no light"
+    light = scene.lights[selected]
+    where = "cannot move" if light.position is None else \
+        "at (" + ", ".join(f"{c:.2f}" for c in light.position) + ")"
+    return f"light {selected + 1}/{len(scene.lights)}: {light.type} {where}"
 
 
 class Viewer:
@@ -89,7 +100,8 @@ class Viewer:
         self.frame_time = time.perf_counter() - start
         self.window.set_caption(f"{'+'.join(features.stages) or 'no stage'} | "
                                 f"{sum_formula(features)} | {self.shading}, {self.specular}, "
-                                f"viewer {self.viewer} | {self.frame_time * 1e3:.1f} ms")
+                                f"viewer {self.viewer} | {light_label(self.scene, self.selected)} "
+                                f"| {self.frame_time * 1e3:.1f} ms")
 
     def pixels(self) -> np.ndarray:
         """The window's (back buffer's) 8-bit pixels, (H, W, 3), row 0 at the top."""
