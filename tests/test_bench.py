@@ -27,12 +27,14 @@ def test_the_report_has_the_table_the_csv_and_the_plots(report):
     assert {r["group"] for r in rows} == {"shading × mesh", "specular", "viewer", "lights",
                                           "resolution", "baseline", "uber-shader"}
     baselines = {r["configuration"] for r in rows if r["group"] == "baseline"}
-    assert baselines == {"pass-through shader", "pyrender OffscreenRenderer (PBR)",
+    assert baselines == {"pass-through shader", "pyrender OffscreenRenderer (PBR, 4× MSAA)",
+                         "Phong at 4× MSAA, as pyrender draws",
                          "naive Phong shader (one loop, no stages, no guards)"}
     assert all(float(r["frame_ms"]) > 0 for r in rows)
     table = (report / "bench.md").read_text(encoding="utf-8")
     assert "GL renderer:" in table and "backend:" in table and "The oracle itself" in table
     assert "pyrender / Phong:" in table and "/ pass-through:" in table
+    assert "against our Phong at --msaa 4:" in table
     assert "Phong / naive:" in table and "the least a Phong shader could take" in table
     assert "uber-shader / specialised variant, ambient + diffuse:" in table
     assert table.count("\n| ") == len(rows) + 1   # a row per configuration, and the header

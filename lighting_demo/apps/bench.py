@@ -199,7 +199,7 @@ def baselines(renderers, standard: Configuration,
     PBR). And the issue's ratios, each timed side by side, frame by frame in turn, in one
     process: Phong / pass-through (with an estimate of the least a Phong shader could take),
     uber-shader / specialised (ambient + diffuse), and pyrender / Phong (in pyrender's own
-    process, with our Phong beside it)."""
+    process, with our Phong beside it, without MSAA and at pyrender's fixed 4× MSAA)."""
     import subprocess
     import sys
     renderer = renderers[standard.size]
@@ -230,9 +230,11 @@ def baselines(renderers, standard: Configuration,
                              str(standard.size[1]), str(len(standard.scene.lights)), str(FRAMES)],
                             capture_output=True, text=True)
     if result.returncode == 0:
-        ours_ms, pyrender_ms = map(float, result.stdout.split()[-2:])
-        out.append(row("pyrender OffscreenRenderer (PBR)", pyrender_ms))
+        ours_ms, multisampled_ms, pyrender_ms = map(float, result.stdout.split()[-3:])
+        out.append(row("Phong at 4× MSAA, as pyrender draws", multisampled_ms))
+        out.append(row("pyrender OffscreenRenderer (PBR, 4× MSAA)", pyrender_ms))
         ratios["pyrender / phong"] = pyrender_ms / ours_ms
+        ratios["pyrender / phong, both 4× MSAA"] = pyrender_ms / multisampled_ms
     return out, ratios
 
 
@@ -274,7 +276,9 @@ def targets(ratios: dict[str, float]) -> list[str]:
              f"uber-shader / specialised variant, ambient + diffuse: "
              f"{ratios['uber / specialised']:.2f}× (target ≥ 3)"]
     if "pyrender / phong" in ratios:
-        lines.append(f"pyrender / Phong: {ratios['pyrender / phong']:.2f}× (target ≥ 4)")
+        lines += [f"pyrender / Phong: {ratios['pyrender / phong']:.2f}× (target ≥ 4)",
+                  f"  - pyrender always draws with 4× MSAA (its renderer fixes it); against "
+                  f"our Phong at --msaa 4: {ratios['pyrender / phong, both 4× MSAA']:.2f}×"]
     else:
         lines.append("pyrender: not installed (pip install pyrender), not measured")
     return lines

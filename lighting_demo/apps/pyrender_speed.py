@@ -3,12 +3,17 @@ turn in one process (run as its own process: PyOpenGL must be told its platform,
 it is first imported, and the bench has imported moderngl's by then).
 
     python -m lighting_demo.apps.pyrender_speed MESH WIDTH HEIGHT LIGHTS FRAMES
-    → two numbers: our milliseconds and pyrender's
+    → three numbers: our milliseconds, ours at 4× MSAA, and pyrender's
+
+pyrender always draws into a 4× multisampled buffer (its renderer fixes the sample count), so
+our Phong is timed both as the issue names it (no MSAA) and at the same 4× MSAA.
 """
 from __future__ import annotations
 
 import sys
 from pathlib import Path
+
+PYRENDER_SAMPLES = 4   # pyrender's renderer.py: glRenderbufferStorageMultisample(..., 4, ...)
 
 
 def main() -> None:
@@ -39,14 +44,17 @@ def main() -> None:
                                          aspectRatio=width / height), pose=camera)
     offscreen = pyrender.OffscreenRenderer(width, height)
     try:
-        with Renderer(width, height) as renderer:
+        with Renderer(width, height) as renderer, \
+                Renderer(width, height, msaa=PYRENDER_SAMPLES) as multisampled:
             ms = side_by_side({
                 "ours": lambda: (renderer.render_features(ours, features), renderer.ctx.finish()),
+                "ours, 4× MSAA": lambda: (multisampled.render_features(ours, features),
+                                          multisampled.ctx.finish()),
                 # it returns the colour and depth images: the readback is in it
                 "pyrender": lambda: offscreen.render(scene)}, frames)
     finally:
         offscreen.delete()
-    print(ms["ours"], ms["pyrender"])
+    print(ms["ours"], ms["ours, 4× MSAA"], ms["pyrender"])
 
 
 if __name__ == "__main__":
