@@ -533,6 +533,19 @@ def _with_its_mesh(obj: SceneObject, source: str, where: str) -> SceneObject:
 
 # --- the public functions -------------------------------------------------------------------
 
+RENDER_CHOICES = ("stages", "shading", "specular", "viewer")
+
+
+def read_render_choices(table: dict, source: str, field: str) -> dict[str, Any]:
+    """The stage and shading choices present in `table` (a figure's or one of its panels'),
+    read as [render] reads them: {key: stored value}, or a SceneError naming the field."""
+    try:
+        return {key: _RENDER[key](table[key], _join(field, key))
+                for key in RENDER_CHOICES if key in table}
+    except _Invalid as e:
+        raise SceneError(source, e.field, e.message) from None
+
+
 def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
     """Validate a scene as tomllib read it; mesh paths are resolved relative to base_dir.
     `source` names the file in error messages (SceneError: "source: field: message")."""

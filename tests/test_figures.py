@@ -43,10 +43,13 @@ def test_the_index_lists_every_figure_with_caption_formula_and_parameters(checke
         assert figure.caption in markdown and f"`{figure.formula}`" in markdown
         assert f"![{figure.title}]({figure.file_name})" in markdown
         assert f'src="{figure.file_name}"' in page
-        for panel in figure.panels:
-            assert f"| {panel.label} |" in markdown
+        for panel in figure.panels:   # a bar in a label (|n|) is escaped, not a cell's end
+            assert f"| {panel.label.replace('|', chr(92) + '|')} |" in markdown
         render = next(p for p in figure.panels if p.scene is not None)
         assert f"{render.features.shading} shading" in markdown
+    rows = [line for line in markdown.splitlines() if line.startswith("| ")]
+    assert rows and all(line.replace("\\|", "").count("|") == 3 for line in rows), \
+        "every row of the panel tables has two cells"
 
 
 def lit(image, threshold=0.05):
@@ -150,15 +153,18 @@ def test_12_more_kt_shows_more_of_the_wall_and_eta_bends_the_ray(panels):
 
 def test_a_copied_and_changed_figure_renders_from_its_own_file(tmp_path):
     from lighting_demo.cli import main
-    mine = tmp_path / "my_spotlight.toml"
+    mine = tmp_path / "my spotlight#1.toml"   # a space and a # in its name, as in a URL
     mine.write_text(shipped()[2].read_text(encoding="utf-8"), encoding="utf-8")
     assert main(["figures", str(mine), "-o", str(tmp_path / "out")]) == 0
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == \
-        ["index.html", "index.md", "my_spotlight.png"]
+        ["index.html", "index.md", "my spotlight#1.png"]
+    # the indexes link to it by URL: a bare '#' would start a fragment, a space end the link
+    assert 'src="my%20spotlight%231.png"' in (tmp_path / "out" / "index.html").read_text()
+    assert "(my%20spotlight%231.png)" in (tmp_path / "out" / "index.md").read_text()
     shipped_one = tmp_path / "shipped"
     figures(shipped_one, only={3}, progress=False)
     # the same panels (only the heading's number differs: it is the first figure of this run)
-    assert Image.open(tmp_path / "out" / "my_spotlight.png").size == \
+    assert Image.open(tmp_path / "out" / "my spotlight#1.png").size == \
         Image.open(shipped_one / "03_spotlight.png").size
 
 
@@ -166,6 +172,8 @@ FIGURE_MISTAKES = {   # a mistake in a [figure] table → the field the one line
     "panel_size = [160, 160]": ("panel_size = [160, 'x']", "figure.panel_size"),
     "columns = 3": ("columns = 0", "figure.columns"),
     "title = ": ("bogus = 1\ntitle = ", "figure.bogus"),
+    'stages = ["diffuse", "angular"]': ("stages = 5", "figure.stages"),
+    "columns = ": ('shading = "smooth"\ncolumns = ', "figure.shading"),
 }
 
 
@@ -203,14 +211,18 @@ def test_two_figure_files_of_one_name_are_refused(tmp_path, capsys):
     ("difference = [1, 9]", "figure.panel[0].difference", "two of the panels before this one"),
     ("plot = 'radius'", "figure.panel[0].plot", "allowed: f_radatten"),
     ("set = 3", "figure.panel[0].set", "must be a table"),
-    ("stages = ['glow']", "figure.panel[0]", "stages"),
+    ("stages = ['glow']", "figure.panel[0].stages", "must be one of ambient"),
+    ("label = { a = 1 }", "figure.panel[0].label", "must be a string"),
+    ('set = { "light.x.cutoff" = 0.5 }', 'figure.panel[0].set.light.x.cutoff', "names nothing"),
+    ('set = { "ambient.x.y" = 0.5 }', "figure.panel[0].set.ambient.x.y", "names nothing"),
+    ('set = { "figure.title" = 5 }', "figure.panel[0].set.figure.title", "not the figure's"),
 ])
 def test_a_mistake_in_a_panel_names_the_panel(tmp_path, capsys, panel, field, says):
     from lighting_demo.cli import main
     text = shipped()[2].read_text(encoding="utf-8")
     first = text.index("[[figure.panel]]") + len("[[figure.panel]]")
-    if panel.startswith("set"):   # in place of the first panel's own `set`
-        own = text.index("set = ", first)
+    if panel.startswith(("set", "label")):   # in place of the first panel's own
+        own = text.index(panel.split()[0] + " = ", first)
         text = text[:own] + panel + text[text.index("\n", own):]
     else:
         text = text[:first] + f"\n{panel}" + text[first:]

@@ -14,6 +14,7 @@ import copy
 import html
 import io
 import re
+import urllib.parse
 from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
@@ -24,7 +25,8 @@ from ..errors import CheckFailed, SceneError, UserError
 from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import output_folder, write_files
-from ..scene import Scene, environment_root, parse_scene, read_toml
+from ..scene import (RENDER_CHOICES, Scene, environment_root, parse_scene,
+                     read_render_choices, read_toml)
 
 SUPERSAMPLE = 4
 MAX_PANEL_SIDE = 2048   # supersampled 4 × 4: 8192², the largest float readback
@@ -68,8 +70,12 @@ def shipped() -> list[Path]:
                   if p.name.endswith(".toml"))
 
 
-def _apply(data: dict, path: str, value, source: str) -> None:
-    """Set one dotted key ("light[0].cutoff", "material.m.kd", "ambient") in the raw TOML."""
+def _apply(data: dict, path: str, value, source: str, where: str) -> None:
+    """Set one dotted key ("light[0].cutoff", "material.m.kd", "ambient") in the raw TOML of
+    the scene; `where` is the panel, for the message."""
+    field = f"{where}.set.{path}"
+    if path.split(".")[0].split("[")[0] == "figure":
+        raise SceneError(source, field, "a panel sets the scene's fields, not the figure's")
     node = data
     parts = path.split(".")
     for k, part in enumerate(parts):
@@ -86,9 +92,8 @@ def _apply(data: dict, path: str, value, source: str) -> None:
                 node[part] = value
             else:
                 node = node.setdefault(part, {})
-        except (KeyError, IndexError, TypeError):
-            raise SceneError(source, f"figure.panel.set.{path}",
-                             "names nothing in this scene") from None
+        except (KeyError, IndexError, TypeError, AttributeError):   # a path through a value
+            raise SceneError(source, field, "names nothing in this scene") from None
 
 
 def _count(value, source: str, field: str, *, at_most: int) -> int:
@@ -112,7 +117,7 @@ def load_figure(path: Path, number: int) -> Figure:
     for key in spec:
         if key not in _FIGURE_KEYS:
             raise SceneError(source, f"figure.{key}", f"unknown key; allowed: {', '.join(sorted(_FIGURE_KEYS))}")
-    defaults = {k: spec[k] for k in ("stages", "shading", "specular", "viewer") if k in spec}
+    defaults = read_render_choices(spec, source, "figure")
     panels = []
     for i, entry in enumerate(panel_tables):
         where = f"figure.panel[{i}]"
@@ -120,7 +125,9 @@ def load_figure(path: Path, number: int) -> Figure:
         if unknown:
             raise SceneError(source, f"{where}.{sorted(unknown)[0]}",
                              f"unknown key; allowed: {', '.join(sorted(_PANEL_KEYS))}")
-        label = str(entry.get("label", f"{i + 1}"))
+        label = entry.get("label", f"{i + 1}")
+        if not isinstance(label, str):
+            raise SceneError(source, f"{where}.label", f"must be a string, got {label!r}")
         if "difference" in entry:
             pair = entry["difference"]
             if not (isinstance(pair, list) and len(pair) == 2 and i > 0):
@@ -142,16 +149,11 @@ def load_figure(path: Path, number: int) -> Figure:
             raise SceneError(source, f"{where}.set", 'must be a table: { "light[0].cutoff" = 30.0 }')
         data = copy.deepcopy(raw)
         for key, value in settings.items():
-            _apply(data, key, value, source)
+            _apply(data, key, value, source, where)
         scene = parse_scene(data, f"{source} ({where})", path.parent, environment_root())
-        choices = {**defaults, **{k: entry[k] for k in defaults.keys() | {"stages", "shading",
-                                                                         "specular", "viewer"}
-                                  if k in entry}}
-        stages = choices.get("stages")
+        choices = {**defaults, **read_render_choices(entry, source, where)}
         try:
-            features = Features.from_scene(
-                scene, tuple(stages) if isinstance(stages, list) else stages,
-                choices.get("shading"), choices.get("specular"), choices.get("viewer"))
+            features = Features.from_scene(scene, *(choices.get(k) for k in RENDER_CHOICES))
         except UserError as e:
             raise SceneError(source, where, str(e)) from None
         panels.append(Panel(label, scene, features, dict(settings)))
@@ -258,15 +260,20 @@ def _parameters(panel: Panel) -> str:
         f"stages {'+'.join(panel.features.stages) or 'none'}, {panel.features.shading} shading"
 
 
+def _cell(text: str) -> str:
+    """Text in a Markdown table's cell: a bar (|n|, |a − b|) would end the cell."""
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
 def index_markdown(figures: list[Figure]) -> str:
     lines = ["# The lecture's figures", "",
              "Rendered by `lighting-demo figures` from the scene files in `lighting_demo/figures/`.",
              ""]
     for f in figures:
-        lines += [f"## {f.number}. {f.title}", "", f"![{f.title}]({f.file_name})", "",
+        lines += [f"## {f.number}. {f.title}", "", f"![{f.title}]({urllib.parse.quote(f.file_name)})", "",
                   f.caption, "", f"Formula: `{f.formula}`", "",
                   f"Scene file: `{f.source.name}`", "", "| panel | parameters |", "|---|---|"]
-        lines += [f"| {p.label} | {_parameters(p)} |" for p in f.panels]
+        lines += [f"| {_cell(p.label)} | {_cell(_parameters(p))} |" for p in f.panels]
         lines.append("")
     return "\n".join(lines)
 
@@ -277,7 +284,7 @@ def index_html(figures: list[Figure]) -> str:
         rows = "".join(f"<tr><td>{html.escape(p.label)}</td><td>{html.escape(_parameters(p))}</td></tr>"
                        for p in f.panels)
         parts.append(f"""<section id="figure{f.number}"><h2>{f.number}. {html.escape(f.title)}</h2>
-<img src="{html.escape(f.file_name)}" alt="{html.escape(f.title)}">
+<img src="{html.escape(urllib.parse.quote(f.file_name))}" alt="{html.escape(f.title)}">
 <p>{html.escape(f.caption)}</p><p class="formula">{html.escape(f.formula)}</p>
 <p>scene file: <code>{html.escape(f.source.name)}</code></p>
 <table><tr><th>panel</th><th>parameters</th></tr>{rows}</table></section>""")
