@@ -336,6 +336,9 @@ def _array_of(item: Reader, most: int | None = None, why: str = "") -> Reader:
 MAX_LIGHTS = 32
 MAX_OBJECTS = 256   # an untrusted file cannot ask for unbounded work
 MAX_FAR_OVER_NEAR = 1e6   # 2^24 depth steps: beyond this, what is 1 unit away becomes depth 1.0
+MIN_DISTANCE = 1e-18   # eye to target: below it, float32 squares of distances underflow
+MAX_DISTANCE = 1e18   # from the eye (its messages say 10¹⁸): a float32 sum of three squares
+                      # of 2·10¹⁸ (a light to a point, both this far) stays finite
 READBACK_LIMIT = 2**30   # bytes of float32 RGBA a render may hold: 8192² with no MSAA
 
 
@@ -435,10 +438,13 @@ def _camera(value, field) -> Camera:
                        f"buffer cannot tell depths apart beyond that), got near = "
                        f"{cam.near:g}, far = {cam.far:g}")
     view = tuple(t - e for t, e in zip(cam.target, cam.eye))
-    # apart by more than rounding at their distance from the origin (then look-at is exact)
-    if math.hypot(*view) <= 1e-9 * max(math.hypot(*cam.eye), math.hypot(*cam.target), 1.0):
+    # apart by more than rounding at their distance from the origin (then look-at is exact),
+    # relative, so that a small scene may be seen, down to where float32 squares underflow
+    if math.hypot(*view) <= max(1e-9 * max(math.hypot(*cam.eye), math.hypot(*cam.target)),
+                                MIN_DISTANCE):
         raise _Invalid(f"{field}.target" if "target" in table else f"{field}.eye",
-                       f"eye and target must differ, got eye = {_show(list(cam.eye))}, "
+                       f"eye and target must differ by more than 10⁻⁹ of their distance from "
+                       f"the origin and by more than 10⁻¹⁸, got eye = {_show(list(cam.eye))}, "
                        f"target = {_show(list(cam.target))}")
     u, d = (tuple(x / math.hypot(*v) for x in v) for v in (cam.up, view))
     cross = (u[1] * d[2] - u[2] * d[1], u[2] * d[0] - u[0] * d[2], u[0] * d[1] - u[1] * d[0])
@@ -567,8 +573,28 @@ def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
         path = resolve_mesh(obj["mesh"], base_dir, source, f"{where}.mesh", root)
         objects.append(_with_its_mesh(SceneObject(mesh_path=path, **obj), source, where))
     sections = {"ambient": "ambient", "render": "render", "camera": "camera", "light": "lights"}
-    return Scene(**{attr: top[key] for key, attr in sections.items() if key in top},
-                 materials=materials, objects=tuple(objects), source=source)
+    scene = Scene(**{attr: top[key] for key, attr in sections.items() if key in top},
+                  materials=materials, objects=tuple(objects), source=source)
+    _check_reach(scene)
+    return scene
+
+
+def _check_reach(scene: Scene) -> None:
+    """Every light and object within MAX_DISTANCE of the eye: the shaders square eye-space
+    distances in float32, and past about 1.8·10¹⁹ the squares are inf (a point light that far
+    would light nothing, and every Gouraud vertex that far would be inf)."""
+    eye = scene.camera.eye
+    why = "must lie within 10¹⁸ of the eye (the shaders square eye-space distances in float32), got"
+    for i, light in enumerate(scene.lights):
+        if light.position is not None and math.dist(light.position, eye) > MAX_DISTANCE:
+            raise SceneError(scene.source, f"light[{i}].position",
+                             f"{why} {math.dist(light.position, eye):.3g}")
+    for i, obj in enumerate(scene.objects):
+        # at most the distance to its origin plus its largest scale times its farthest corner
+        corner = max(math.hypot(*c) for c in object_mesh(obj).box_corners)
+        reach = math.dist(obj.translate, eye) + max(abs(k) for k in obj.scale) * corner
+        if reach > MAX_DISTANCE:
+            raise SceneError(scene.source, f"object[{i}]", f"{why} points {reach:.3g} away")
 
 
 _TOML_POSITION = re.compile(r"^(?P<what>.*) \(at line (?P<line>\d+), column (?P<col>\d+)\)$")

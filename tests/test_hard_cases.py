@@ -354,7 +354,7 @@ def sphere_scaled_by(k: float) -> str:
     """
 
 
-@pytest.mark.parametrize("k", [2048.0, 1 / 1024, 2.0**-26, 2.0**-30, 2.0**34])
+@pytest.mark.parametrize("k", [2048.0, 1 / 1024, 2.0**-26, 2.0**-30, 2.0**-40, 2.0**34, 2.0**57])
 @pytest.mark.parametrize("shading", SHADINGS)
 def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
         renderer_of, scene_from, k, shading):
@@ -362,6 +362,8 @@ def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
     of 2048 · R is R / 2048, which once made every normal "degenerate" and the sphere faceted.
     Nor flat shading's zero-area test: at 2⁻²⁶ an absolute one dropped every triangle, and at
     2⁻³⁰ and 2³⁴ its float32 squares underflowed and overflowed (the edges are now scaled).
+    2⁻⁴⁰ was refused as "eye and target must differ" (an absolute 10⁻⁹); 2⁵⁷ is near the
+    largest allowed, everything within 10¹⁸ of the eye.
     k is a power of two, so the oracle's float64 scaled scene is the same computation scaled
     exactly: its image equals the one at scale 1 up to a few float64 roundings (10⁻¹²)."""
     renderer = renderer_of(48, 48)
@@ -474,7 +476,8 @@ EXTREMES = {   # finite in float32, far outside any lesson: (the scene's text �
     "ns 1e10, a zero channel of ks": (("ns = 20.0", "ns = 1e10"), ("ks = 0.5", "ks = [1.0, 0.0, 0.5]"),
                                       True),
     "scale 1e-39, denormal in float32": (("scale = 1.0", "scale = 1e-39"), None, False),
-    "translate 1e20": (("scale = 1.0", "scale = 1.0\n        translate = [1e20, 0.0, 0.0]"), None,
+    # the farthest allowed (within 10¹⁸ of the eye; 10²⁰ is refused as the scene loads)
+    "translate 9e17": (("scale = 1.0", "scale = 1.0\n        translate = [9e17, 0.0, 0.0]"), None,
                        False),
 }
 

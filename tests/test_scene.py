@@ -133,6 +133,8 @@ MISTAKES = [
      "light[0].intensity", ">= 0"),
     ("[[light]]\ntype = 'point'\nposition = [0, 1, 0]\nintensity = inf\n",
      "light[0].intensity", "finite"),
+    ("[[light]]\ntype = 'spot'\nposition = [0, 1, 2e18]\ndirection = [0, 0, -1]\n",
+     "light[0].position", "within 10¹⁸ of the eye"),
     ("[[light]]\ntype = 'spot'\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 0\n",
      "light[0].cutoff", "in (0, 90]"),
     ("[[light]]\ntype = 'spot'\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 90.5\n",
@@ -168,6 +170,12 @@ MISTAKES = [
                "translate = [nan, 0, 0]\n", "object[0].translate", "finite"),
     (PRELUDE + "[[object]]\nmesh = 'ball.ply'\nmaterial = 'red_plastic'\nrotate = 90\n",
      "object[0].rotate", "[rx, ry, rz] (3 numbers)"),
+    # past 10¹⁸ from the eye the shaders' float32 squares of distances overflow (the default
+    # eye is at (0, 1, 5); the ball's farthest corner is about 1.7 from its origin)
+    (PRELUDE + "[[object]]\nmesh = 'ball.ply'\nmaterial = 'red_plastic'\nscale = 1e18\n",
+     "object[0]", "within 10¹⁸ of the eye"),
+    (PRELUDE + "[[object]]\nmesh = 'ball.ply'\nmaterial = 'red_plastic'\n"
+               "translate = [0, 0, -2e18]\n", "object[0]", "within 10¹⁸ of the eye"),
     (PRELUDE + "[[object]]\nmesh = 'ball.ply'\nmaterial = 'red_plastic'\n"
                "[[object]]\nmesh = 'ball.ply'\nmaterial = 'blue'\n",
      "object[1].material", "no material 'blue'"),
