@@ -64,6 +64,7 @@ def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Pa
                             f"*{suffix}")
         if not path.parent.is_dir():
             raise UserError(f"{option} {path}: the folder {path.parent} does not exist")
+        _require_writable(path.parent, f"{option} {path}")
         if path.exists() and not path.is_file():
             raise UserError(f"{option} {path}: is not a regular file (a device or a pipe)")
         if _is_one_of(path, inputs):
@@ -73,6 +74,18 @@ def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Pa
         reason = getattr(exc, "strerror", None) or exc
         raise UserError(f"{option} {path!s}: not a usable file name ({reason})") from None
     return path
+
+
+def _require_writable(folder: Path, what: str) -> None:
+    """A file can be made in `folder`: tried with an empty temporary file, removed at once
+    (permission bits do not tell: root ignores them, and /proc refuses every new file)."""
+    try:
+        handle, probe = tempfile.mkstemp(dir=folder, prefix=".lighting-demo-probe.")
+    except OSError as exc:
+        raise UserError(f"{what}: cannot write in the folder {folder} "
+                        f"({exc.strerror or exc})") from None
+    os.close(handle)
+    os.unlink(probe)
 
 
 def _is_one_of(path: Path, files) -> bool:
@@ -112,7 +125,8 @@ def write_together(outputs: dict[Path, bytes]) -> None:
 
 def _temporary(path: Path, data: bytes) -> str:
     """`data` in a new temporary file beside `path`, with the mode `path` will have."""
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+    # named after the file, cut short: the name's 255 bytes must hold the rest too
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name[:32]}.",
                                          suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as file:
@@ -144,6 +158,7 @@ def output_folder(folder, option: str = "-o") -> Path:
         existing = next(p for p in (folder.absolute(), *folder.absolute().parents) if p.exists())
         if not existing.is_dir():
             raise UserError(f"{option} {folder}: {existing} is a file, not a folder")
+        _require_writable(existing, f"{option} {folder}")   # where the folder would be made
     except (OSError, ValueError) as exc:   # a name too long, a NUL byte, a symlink loop
         reason = getattr(exc, "strerror", None) or exc
         raise UserError(f"{option} {folder!s}: not a usable folder name ({reason})") from None

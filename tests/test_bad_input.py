@@ -205,6 +205,31 @@ def test_an_output_in_a_missing_folder_is_refused_before_any_work(tmp_path, caps
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("command", [
+    ["render", "-o", "/proc/out.png"],
+    ["check", "--diff", "/proc/out.png"],
+    ["step", "-o", "/proc/slides"],
+    ["figures", "-o", "/proc/figures"],
+    ["bench", "--quick", "-o", "/proc/bench"],
+])
+def test_an_output_in_a_folder_that_takes_no_files_is_refused_before_any_work(capsys, command):
+    """/proc exists and refuses every new file, even root's (whom permission bits do not
+    stop). This was found only after all the work: every figure rendered, or every check line
+    printed and then exit 2 in place of the check's verdict."""
+    status, err = cli(*command, capsys=capsys)
+    assert_one_clear_line(status, err, [f"{command[-2]} {command[-1]}: ",
+                                        "cannot write in the folder /proc"])
+    assert capsys.readouterr().out == ""   # no check line, no progress: nothing was done
+
+
+def test_an_output_with_the_longest_name_the_system_allows_is_written(tmp_path, capsys):
+    """The temporary file beside it was named after it, and too long to be made."""
+    target = tmp_path / ("a" * 251 + ".png")   # 255 bytes, the limit of a file name
+    status, err = cli("render", "-o", str(target), "--size", "16x16", capsys=capsys)
+    assert status == 0, err
+    assert [p.name for p in tmp_path.iterdir()] == [target.name]
+
+
 def test_an_output_that_is_a_folder_is_refused(tmp_path, capsys):
     status, err = cli("render", "-o", str(tmp_path), "--size", "16x16", capsys=capsys)
     assert_one_clear_line(status, err, [f"-o {tmp_path}", "is a folder"])
