@@ -38,6 +38,12 @@ def test_one_step_per_stage_and_each_difference_is_the_two_renders_apart(backend
             assert np.array_equal(step.difference, image - previous)
             previous = image
     assert step.image._repr_png_().startswith(b"\x89PNG"), "shown inline in a notebook"
+    # the difference panel says what the term did: the default scene's attenuations
+    # (a0 = 1: f ≤ 1) only take light away, the terms of the sum only add it
+    said = {s.stage: s.change("en") for s in result}
+    assert said == {"ambient": "what this term added", "diffuse": "what this term added",
+                    "specular": "what this term added", "radial": "what this term took away",
+                    "angular": "what this term took away"}
     specular = next(s for s in result if s.stage == "specular")
     assert "(V·R)^n_s" in specular.formula and any("n_s = 32" in p for p in specular.parameters)
 
@@ -57,6 +63,7 @@ def test_the_page_is_self_contained_with_every_step(written):
     assert not re.search(r'(src|href)="(https?:)?//', page), "nothing is fetched"
     for caption in ("环境光", "漫反射", "镜面反射", "辐射强度衰减", "角强度衰减"):
         assert caption in page
+    assert page.count("本项增加的光强") == 3 and page.count("本项减少的光强") == 2
     assert "I = k_a I_a" in page and "f_radatten(d) = 1 / (a0 + a1 d + a2 d²)" in page
     sheet = Image.open(written / "contact_sheet.png")
     assert sheet.size[1] > sheet.size[0] and len(list(written.glob("step_*.png"))) == n
@@ -179,3 +186,14 @@ def test_arrow_keys_step_through_the_page_in_headless_chromium(written, tmp_path
         assert browser.screenshot() == shots[n - 2], "back to the step before, pixel for pixel"
     finally:
         browser.close()
+
+
+def test_a_term_that_both_adds_and_takes_away_is_said_to_change_the_light():
+    """f_radatten = 1/(0.5 + 0.1 d²) is above 1 near the light and below it far away."""
+    from lighting_demo.apps.step import Step
+    difference = np.zeros((2, 2, 3))
+    difference[0, 0], difference[1, 1] = 0.2, -0.1
+    step = Step("radial", ("radial",), None, difference, "", [])
+    assert step.change("en") == "what this term changed" and step.change("zh") == "本项改变的光强"
+    assert Step("radial", (), None, -abs(difference), "", []).change("en") == \
+        "what this term took away"

@@ -2,8 +2,9 @@
 
 The stages the scene calls for are switched on in lecture order (ambient → diffuse →
 specular → radial → angular → transparency → refraction), accumulating. Each step has its
-render, the difference from the step before (what this formula added, in false colour with
-its scale), the formula in the lecture's notation and the parameter values it used. The
+render, the difference from the step before (what this formula added or, an attenuation,
+took away, in false colour with its scale), the formula in the lecture's notation and the
+parameter values it used. The
 steps are written as one self-contained HTML page (images embedded, arrow keys and buttons,
 nothing fetched: it works offline on a projector) and a PNG contact sheet.
 """
@@ -37,10 +38,12 @@ CAPTIONS = {
 }
 TEXT = {  # the page's own words
     "zh": {"title": "光照模型：逐步加入每一项", "step": "第 {k} 步，共 {n} 步", "added": "本项增加的光强",
+           "removed": "本项减少的光强", "changed": "本项改变的光强",
            "parameters": "参数", "previous": "上一步", "next": "下一步", "sum": "总光强"},
     "en": {"title": "The lighting model, one term at a time", "step": "step {k} of {n}",
-           "added": "what this term added", "parameters": "parameters", "previous": "previous",
-           "next": "next", "sum": "the sum so far"},
+           "added": "what this term added", "removed": "what this term took away",
+           "changed": "what this term changed", "parameters": "parameters",
+           "previous": "previous", "next": "next", "sum": "the sum so far"},
 }
 
 
@@ -57,6 +60,15 @@ class Step:
     def caption(self, lang: str) -> str:
         zh, en, _ = CAPTIONS[self.stage]
         return zh if lang == "zh" else en
+
+    def change(self, lang: str) -> str:
+        """What the difference panel shows: light added (a term of the sum), taken away (an
+        attenuation, f ≤ 1), or both (f_radatten > 1 near a light with a0 < 1; a blend)."""
+        gained = float(np.clip(self.difference, 0, None).sum())
+        lost = float(np.clip(-self.difference, 0, None).sum())
+        kind = "added" if lost <= 1e-6 * gained else "removed" if gained <= 1e-6 * lost \
+            else "changed"
+        return TEXT[lang][kind]
 
 
 def formula(stage: str, features: Features) -> str:
@@ -147,7 +159,7 @@ def difference_png(step: Step, lang: str) -> bytes:
     figure, axes = pyplot.subplots(figsize=(4.2, 3.6))
     shown = axes.imshow(magnitude, cmap="magma", vmin=0.0, vmax=max(float(magnitude.max()), 1e-6))
     axes.set_axis_off()
-    axes.set_title(TEXT[lang]["added"] + "  |ΔI_r| + |ΔI_g| + |ΔI_b|", fontsize=9)
+    axes.set_title(step.change(lang) + "  |ΔI_r| + |ΔI_g| + |ΔI_b|", fontsize=9)
     figure.colorbar(shown, ax=axes, fraction=0.046, pad=0.04)
     figure.tight_layout()
     data = _figure_png(figure)
@@ -165,7 +177,7 @@ def contact_sheet_png(all_steps: list[Step], lang: str) -> bytes:
         magnitude = np.abs(step.difference).sum(axis=2)
         shown = axes[row, 1].imshow(magnitude, cmap="magma", vmin=0,
                                     vmax=max(float(magnitude.max()), 1e-6))
-        axes[row, 1].set_title(TEXT[lang]["added"], fontsize=8)
+        axes[row, 1].set_title(step.change(lang), fontsize=8)
         figure.colorbar(shown, ax=axes[row, 1], fraction=0.046, pad=0.04)
         for axis in axes[row]:
             axis.set_axis_off()
@@ -189,7 +201,7 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
     <figure><img src="{data_uri(png_bytes(step.image.array))}" alt="{html.escape(step.stage)}">
       <figcaption>{words['sum']}: {html.escape(' + '.join(step.stages))}</figcaption></figure>
     <figure><img src="{data_uri(difference_png(step, lang))}" alt="difference">
-      <figcaption>{words['added']}</figcaption></figure>
+      <figcaption>{html.escape(step.change(lang))}</figcaption></figure>
   </div>
   <h3>{words['parameters']}</h3><ul>{rows}</ul>
 </section>""")
