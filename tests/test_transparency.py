@@ -119,6 +119,22 @@ def test_a_closed_glass_sphere_is_seen_through_itself(renderer_of, scene_from, s
     assert [s.fragments.object[SIZE // 2, SIZE // 2] for s in layers] == [1, 1, 0]
 
 
+@pytest.mark.parametrize("wall", [True, False])
+def test_glass_behind_the_camera_leaves_the_opaque_scene_to_be_checked(renderer_of, scene_from,
+                                                                         wall):
+    """No transparent surface in front of any pixel: the oracle crashed (an IndexError in
+    its layers), and with nothing in front at all it indexed an empty list of hits."""
+    text = scene_text(CLOSE_GLASS_SPHERE.replace('material = "glass"', 'material = "glass"\n'
+                                                 "    translate = [0.0, 0.0, 10.0]"))
+    if not wall:
+        text = text.replace(BACK_WALL, "")
+    report = check_scene(renderer_of(SIZE, SIZE), scene_from(text), stages=TRANSPARENCY)
+    if wall:
+        assert_passes(report)
+    else:
+        assert all("nothing is covered" in c.summary() for c in report.comparisons)
+
+
 def test_kt_one_with_no_reflection_shows_exactly_what_lies_behind(renderer_of, scene_from):
     pane = """
         [material.clear]

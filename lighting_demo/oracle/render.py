@@ -139,7 +139,8 @@ def render(scene: Scene, features: Features, width: int, height: int,
         clear = np.array([max(scene.materials[o.material].kt) > 0 for o in scene.objects])
         is_clear = clear[hits.owner[hits.triangle]]
         opaque_hit = hits.nearest(~is_clear)
-        t_opaque = np.where(opaque_hit >= 0, hits.t[np.maximum(opaque_hit, 0)], np.inf)
+        t_opaque = np.full(len(opaque_hit), np.inf)   # no opaque surface: nothing behind
+        t_opaque[opaque_hit >= 0] = hits.t[opaque_hit[opaque_hit >= 0]]
         layers, ties = _layers(hits, is_clear, t_opaque)
         flags |= ties
         if features.refraction:
@@ -194,12 +195,14 @@ def _layers(hits: Hits, is_clear: np.ndarray, t_opaque: np.ndarray):
     same_pixel = pixel[1:] == pixel[:-1]
     twice = same_pixel & (owner[1:] == owner[:-1]) & (t[1:] - t[:-1] <= 1e-9 * t[1:])
     tie = same_pixel & (t[1:] == t[:-1])
-    keep = np.concatenate([[True], ~(twice | tie)])
+    keep = np.ones(len(idx), dtype=bool)   # the first hit of each pixel, and any that differ
+    keep[1:] = ~(twice | tie)
     idx, pixel, t = idx[keep], pixel[keep], t[keep]
     depth = view.window_depth(t)
     close = (pixel[1:] == pixel[:-1]) & (depth[1:] - depth[:-1] <= DEPTH_PRECISION)
     ties[pixel[1:][close]] = True
-    start = np.concatenate([[True], pixel[1:] != pixel[:-1]])
+    start = np.ones(len(idx), dtype=bool)
+    start[1:] = pixel[1:] != pixel[:-1]
     rank = np.arange(len(idx)) - np.maximum.accumulate(np.where(start, np.arange(len(idx)), 0))
     layers = []
     for k in range(int(rank.max()) + 1 if len(rank) else 0):
