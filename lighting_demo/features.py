@@ -166,9 +166,12 @@ def decide(scene: Scene, stages=None, shading=None, specular=None, viewer=None):
     has_specular = stage("specular", bool(lights) and any(max(m.ks) > 0 for m in materials),
                          "no light shines or k_s = 0 on every object")
     lit = diffuse or has_specular
-    radial = stage("radial", lit and any(l.attenuation != NO_ATTENUATION for l in positional),
+    unlit = "diffuse and specular are off: no light's term to attenuate"
+    attenuated = any(l.attenuation != NO_ATTENUATION for l in positional)
+    radial = stage("radial", lit and attenuated, unlit if attenuated else
                    "no lit point or spot light has attenuation other than [1, 0, 0]")
-    angular = stage("angular", lit and bool(spots), "the scene has no lit spotlight")
+    angular = stage("angular", lit and bool(spots),
+                    unlit if spots else "the scene has no lit spotlight")
     if has_specular:
         why.append(f"specular model={model}, viewer={viewer}")
     transparency = stage("transparency", any(max(m.kt) > 0 for m in materials),

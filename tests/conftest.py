@@ -46,6 +46,24 @@ def scene_from(tmp_path):
     return load
 
 
+@pytest.fixture
+def broken_shaders(monkeypatch):
+    """broken_shaders(old, new): the renderer's lighting.glsl with `old` replaced by `new`
+    (a mistake a student might make), for renderers made after the call."""
+    from lighting_demo.gl import programs
+    original = programs.chunk
+
+    def install(old: str, new: str):
+        def chunk(name: str) -> str:
+            text = original(name)
+            if name == "lighting.glsl":
+                assert old in text, f"{old!r} is not in lighting.glsl"
+                text = text.replace(old, new)
+            return text
+        monkeypatch.setattr(programs, "chunk", chunk)
+    return install
+
+
 def pytest_sessionfinish(session, exitstatus):
     for renderer in _renderers.values():
         renderer.release()

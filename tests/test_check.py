@@ -20,7 +20,6 @@ from PIL import Image
 from lighting_demo import Features, Renderer, default_scene, load_scene
 from lighting_demo.apps.check import check_scene, stage_sets
 from lighting_demo.compare import MAX_EXCLUDED, Comparison
-from lighting_demo.gl import programs
 from lighting_demo.scene import SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS
 
 SIZE = 64
@@ -175,22 +174,6 @@ WRONG = {   # a mistake a student might make → the stage and term the check mu
 }
 
 
-@pytest.fixture
-def broken_shaders(monkeypatch):
-    """broken_shaders(old, new): the renderer's lighting.glsl with `old` replaced by `new`."""
-    original = programs.chunk
-
-    def install(old: str, new: str):
-        def chunk(name: str) -> str:
-            text = original(name)
-            if name == "lighting.glsl":
-                assert old in text, f"{old!r} is not in lighting.glsl"
-                text = text.replace(old, new)
-            return text
-        monkeypatch.setattr(programs, "chunk", chunk)
-    return install
-
-
 @pytest.mark.parametrize("mistake", WRONG)
 def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broken_shaders,
                                                       mistake):
@@ -205,6 +188,17 @@ def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broke
     assert f"(term {term})" in report.findings[0], report.findings
     # the stages before the one that is wrong still pass
     assert all(c.passed for c in report.comparisons[:report.comparisons.index(first)])
+
+
+def test_a_set_too_small_to_check_does_not_hide_a_wrong_formula(backend, broken_shaders):
+    """The default scene at 64²: every set excludes too many pixels (a reason to render
+    larger, and no formula's fault), and the first such was explained, so the mistake in
+    specular, with pixels outside the bound, was never named."""
+    broken_shaders("2.0 * dot(N, L) * N - L", "dot(N, L) * N - L")
+    with Renderer(64, 64, backend=backend) as renderer:
+        report = check_scene(renderer, default_scene())
+    assert report.comparisons[0].too_few_compared and not report.comparisons[0].passed
+    assert "(term specular)" in report.findings[0], report.findings
 
 
 def test_correct_shaders_pass_the_same_scene(renderer_of, scene_from):

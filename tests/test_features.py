@@ -45,6 +45,10 @@ def test_stages_asked_for_by_name_with_nothing_to_do_are_named_with_the_reason()
         "refraction: not compiled (it needs the transparency stage, which is off)"]
     assert idle(("ambient", "diffuse")) == []
     assert idle(None) == []   # all the scene calls for: nothing was asked by name
+    # the default scene has attenuation and a spotlight: without a lit term, that is why
+    unlit = "not compiled (diffuse and specular are off: no light's term to attenuate)"
+    assert idle_stages(decide(default_scene(), ("radial", "angular"))[1],
+                       ("radial", "angular")) == [f"radial: {unlit}", f"angular: {unlit}"]
 
 
 def test_only_directional_lights_compile_no_attenuation():

@@ -238,6 +238,23 @@ def test_transparency_with_msaa_is_a_clear_error(scene_from, backend):
             renderer.render(scene_from(scene_text(CLOSE_GLASS_SPHERE, size=16)))
 
 
+@pytest.mark.parametrize("old, new, term", [
+    ("kt * I_trans", "kt * kt * I_trans", "transmit"),
+    ("float ratio = eta_i / eta_r;", "float ratio = eta_r / eta_i;", "refraction_T"),
+])
+def test_a_wrong_transparency_formula_is_named(backend, scene_from, broken_shaders, old, new,
+                                               term):
+    """The check's explanation looked these stages up among the per-light terms and
+    crashed (KeyError: 'transparency'), on exactly the failure it exists to explain."""
+    broken_shaders(old, new)
+    scene = scene_from(scene_text(CLOSE_GLASS_SPHERE))
+    with Renderer(SIZE, SIZE, backend=backend) as renderer:
+        report = check_scene(renderer, scene)
+    assert not report.passed
+    assert f"(term {term})" in report.findings[0], report.findings
+    assert any(line.startswith("at pixel (") for line in report.findings)
+
+
 # -- refraction -----------------------------------------------------------------------------
 
 @pytest.mark.parametrize("shading", SHADINGS)

@@ -20,7 +20,9 @@ from ..scene import Scene
 
 # The term each stage adds, as the oracle names it per light ("light[0] (point).specular").
 STAGE_TERM = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular",
-              "radial": "f_radatten", "angular": "f_angatten"}
+              "radial": "f_radatten", "angular": "f_angatten", "transparency": "transmit",
+              "refraction": "refraction_T"}
+PER_LIGHT = ("diffuse", "specular", "radial", "angular")   # the stages in each light's term
 # The terms printed at a failing pixel, in the order the lecture forms them.
 LIGHT_TERMS = ("d", "f_radatten", "VobjoVlight", "f_angatten", "NoL", "diffuse", "R", "VoR",
                "H", "NoH", "specular")
@@ -51,13 +53,20 @@ def check_scene(renderer: Renderer, scene: Scene, *, shading=None, specular=None
     """Compare every accumulated stage set; explain the first that fails."""
     full = Features.from_scene(scene, stages, shading, specular, viewer)
     report = CheckReport([])
+    failed = []
     for subset in stage_sets(full) or [()]:
         features = Features.from_scene(scene, subset, shading, specular, viewer)
         comparison = compare_render(renderer, scene, features, "+".join(subset) or "(no stage)")
         report.comparisons.append(comparison)
-        if not comparison.passed and not report.findings:
-            report.findings = _explain(renderer, scene, features, subset, comparison,
-                                       (shading, specular, viewer))
+        if not comparison.passed:
+            failed.append((subset, features, comparison))
+    if failed:
+        # a pixel outside the bound names a formula; a set that fails only for want of
+        # pixels to compare (too small at this size) does not, and must not hide one
+        subset, features, comparison = next((f for f in failed if f[2].outside.any()),
+                                            failed[0])
+        report.findings = _explain(renderer, scene, features, subset, comparison,
+                                   (shading, specular, viewer))
     return report
 
 
@@ -73,12 +82,12 @@ def compare_render(renderer: Renderer, scene: Scene, features: Features,
 
 def _explain(renderer, scene, features, subset, comparison, choices) -> list[str]:
     stage = subset[-1] if subset else None
-    if stage is None or comparison.too_few_compared or not comparison.outside.any():
+    if stage is None or not comparison.outside.any():
         return [f"not a formula: {'; '.join(comparison.problems())}"]
     lines = [f"the difference appears when the stage `{stage}` is added "
-             f"(term {STAGE_TERM.get(stage, stage)})"]
+             f"(term {STAGE_TERM[stage]})"]
     worst = comparison
-    if stage != "ambient":
+    if stage in PER_LIGHT:
         for i, light in enumerate(scene.lights):
             alone = replace(scene, lights=(light,))
             single = Features.from_scene(alone, subset, *choices)
