@@ -181,8 +181,16 @@ def _load(path: Path, stamp: tuple, smooth: bool = True, fit: bool = False) -> M
 
 def _closed(mesh: trimesh.Trimesh) -> bool:
     """Watertight (vertices welded by position, so split normals do not open seams), its
-    winding consistent, and facing outward (positive volume)."""
+    winding consistent, and every connected part facing outward (a positive volume each: a
+    box turned inside out beside a right one shows its inside, which culling would remove;
+    a cavity, inside out within its shell, is taken as open too, which costs only speed)."""
     welded = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     welded.merge_vertices(digits_vertex=_weld_digits(welded.vertices))
+    if not (welded.is_watertight and welded.is_winding_consistent):
+        return False
+    part = trimesh.graph.connected_component_labels(welded.face_adjacency,
+                                                    node_count=len(welded.faces))
+    corners = welded.vertices[welded.faces]   # each part's volume: Σ p0 · (p1 × p2) / 6
     with np.errstate(all="ignore"):
-        return bool(welded.is_watertight and welded.is_winding_consistent and welded.volume > 0)
+        volume = np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
+        return bool((np.bincount(part, weights=volume) > 0).all())

@@ -124,3 +124,24 @@ def test_object_options_are_read_and_checked(scene_from):
     from lighting_demo import SceneError
     with pytest.raises(SceneError, match=r"object\[0\]\.smooth: must be true or false"):
         scene_from(scene_with("sphere", "smooth = 1"), "bad.toml")
+
+
+@pytest.mark.parametrize("shading", ["flat", "phong"])
+def test_a_part_turned_inside_out_is_not_culled_away(renderer_of, scene_from, tmp_path, shading):
+    """A box, and beside it a smaller one wound inside out: watertight, consistently wound,
+    of positive total volume, so it was taken as closed and its back faces culled; but the
+    eye sees the small box's inside, its back faces. Each part's volume must be positive."""
+    from lighting_demo.apps.check import check_scene
+    small = trimesh.creation.box((1.0, 1.0, 1.0))
+    small.apply_translation((1.8, 0.0, 0.0))
+    small.invert()
+    trimesh.util.concatenate([trimesh.creation.box((2.0, 2.0, 2.0)), small]).export(
+        tmp_path / "two_boxes.obj")
+    assert not load_mesh(tmp_path / "two_boxes.obj").closed
+    scene = scene_from(scene_with("two_boxes.obj").replace("[0.4, 0.6, 3.0]", "[1.0, 1.5, 4.5]"))
+    renderer = renderer_of(128, 128)
+    report = check_scene(renderer, scene, shading=shading)
+    assert report.passed, [c.summary() for c in report.comparisons]
+    inside = renderer.render(scene, shading=shading)
+    assert not np.array_equal(inside, renderer.render(scene, shading=shading, stages=())), \
+        "something is drawn"
