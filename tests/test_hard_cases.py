@@ -267,6 +267,28 @@ def test_degenerate_normals_fall_back_and_stay_finite(renderer_of, scene_from, t
     assert lit.mean() > 0.5, "the repaired and the fallback normals face the light"
 
 
+@pytest.mark.parametrize("size", [320, 400])
+@pytest.mark.parametrize("shading", ["gouraud", "phong"])
+def test_slivers_seen_edge_on_are_checked_like_any_triangle(renderer_of, scene_from, size,
+                                                             shading):
+    """The bundled cylinder from above: its sides' long triangles are seen edge-on, thinner
+    than a pixel, and their barycentrics change by up to 10 per pixel. llvmpipe interpolated
+    the constant ambient 0.3 as 0.299999, 1.5 times what the bound then allowed (32u
+    relative; now also times 1 + the barycentrics' slopes: error.py)."""
+    scene = scene_from("""
+        ambient = 1.0
+        [camera]
+        eye = [0.0, 2.5, 2.5]
+        [material.m]
+        ka = 0.3
+        [[object]]
+        mesh = "cylinder"
+        material = "m"
+    """)
+    report = check_scene(renderer_of(size, size), scene, shading=shading)
+    assert report.passed, [c.summary() for c in report.comparisons]
+
+
 def test_the_loader_repairs_a_zero_normal_from_its_triangles(tmp_path):
     from lighting_demo.models import load_mesh
     mesh = load_mesh(degenerate_mesh(tmp_path))

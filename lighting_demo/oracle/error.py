@@ -16,7 +16,11 @@ interval is built by propagating error radii through the lecture's formulas:
   (matrix rounding plus three products and three sums).
 * Interpolation. The rasteriser's plane-equation setup and evaluation and the perspective
   division take about 16 float32 operations, each ≤ 1 ulp, on attribute values no larger than
-  the largest vertex value: 32u·max|a_i|. It also samples up to one sub-pixel unit
+  the largest vertex value: 32u·max|a_i|. The plane's slopes are rounded too, and applied
+  away from where the plane is anchored, which a sliver seen edge-on (its barycentrics change
+  by more than 1 from one pixel to the next) magnifies: 32u·max|a_i|·(1 + Σ_k |∂b_k/∂x| +
+  |∂b_k/∂y|) in all (llvmpipe's error on the bundled cylinder's slivers at 320² needs about
+  a third of the added term). It also samples up to one sub-pixel unit
   δ = 2^-GL_SUBPIXEL_BITS away from the exact centre (vertices are snapped to that grid), which
   moves an interpolated attribute by δ·(|∂a/∂x| + |∂a/∂y|).
 * Underflow. GLSL lets an implementation flush denormals (below 2⁻¹²⁶) to zero, so every
@@ -46,7 +50,8 @@ NORMALIZE = 8 * U     # normalize(): per component of the unit result, absolute
 LENGTH = 8 * U        # length(): relative
 DIVIDE = 2.5 * ULP    # a / b: relative
 TRANSFORM = 6 * U     # M·p in float32 with a float32-rounded M: relative to ‖M₃‖‖p‖ + ‖t‖
-INTERPOLATE = 32 * U  # the rasteriser's interpolation: relative to the largest vertex value
+INTERPOLATE = 32 * U  # the rasteriser's interpolation: relative to the largest vertex value,
+                      # times 1 + the barycentrics' slopes (see above)
 TINY = 2.0**-126      # the smallest normal float32: anything below may be flushed to zero
 # The depth buffer holds 24 bits; float32 readback and the float32 depth computation add a
 # few ulp: two window depths closer than this may be ordered either way by the GPU.

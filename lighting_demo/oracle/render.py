@@ -298,7 +298,15 @@ def _interpolate(fragments: Fragments, corners: np.ndarray, shift: float):
     dx = np.einsum("nk,nkj->nj", fragments.bary_dx, corners)
     dy = np.einsum("nk,nkj->nj", fragments.bary_dy, corners)
     largest = np.linalg.norm(np.abs(corners).max(axis=1), axis=1)
-    return value, INTERPOLATE * largest + shift * (np.linalg.norm(dx, axis=1) + np.linalg.norm(dy, axis=1))
+    return value, _interpolation_rounding(fragments, largest) + \
+        shift * (np.linalg.norm(dx, axis=1) + np.linalg.norm(dy, axis=1))
+
+
+def _interpolation_rounding(fragments: Fragments, largest: np.ndarray) -> np.ndarray:
+    """The rounding of the GPU's interpolation at each pixel, for vertex values of at most
+    `largest` ((n,) or (n, channels)): more where the barycentrics change fast (error.py)."""
+    slopes = np.abs(fragments.bary_dx).sum(axis=1) + np.abs(fragments.bary_dy).sum(axis=1)
+    return INTERPOLATE * largest * (1.0 + slopes).reshape((-1,) + (1,) * (largest.ndim - 1))
 
 
 def _seam_ambiguity(meshes, fragments: Fragments, shift: float) -> np.ndarray:
@@ -379,7 +387,8 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     dx = np.abs(np.einsum("nk,nkc->nc", fragments.bary_dx, colours))
     dy = np.abs(np.einsum("nk,nkc->nc", fragments.bary_dy, colours))
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
-    spread = INTERPOLATE * np.abs(colours).max(axis=1) + shift * (dx + dy) + 16 * TINY
+    spread = _interpolation_rounding(fragments, np.abs(colours).max(axis=1)) + \
+        shift * (dx + dy) + 16 * TINY
     lo, hi = to_pixels(evaluation.lo) - spread, to_pixels(evaluation.hi) + spread
     # within a sub-pixel unit of an edge the GPU may interpolate in the triangle across it,
     # whose far vertex may differ a lot (a checker edge of the environment between them)
