@@ -239,6 +239,24 @@ def test_coincident_surfaces_fail_for_their_depth_ties_not_their_size(renderer_o
     assert "too small" not in comparison.summary()
 
 
+def test_a_two_sided_card_fails_for_its_depth_ties_not_a_formula(renderer_of, scene_from,
+                                                                    tmp_path):
+    """One mesh: a square facing up and the same square facing down. The oracle chose
+    between them by float64 rounding and blamed diffuse for the GPU's choice."""
+    import trimesh
+    top = [[-1, 0, -1], [-1, 0, 1], [1, 0, 1], [1, 0, -1]]
+    card = trimesh.Trimesh(top + top, [[0, 1, 2], [0, 2, 3], [4, 6, 5], [4, 7, 6]],
+                           vertex_normals=[[0, 1, 0]] * 4 + [[0, -1, 0]] * 4, process=False)
+    card.export(tmp_path / "card.ply", vertex_normal=True)
+    card_scene = FLOOR.replace('"plane_fine"', f'"{tmp_path / "card.ply"}"')
+    scene = scene_from(card_scene + LIGHTS["point"])
+    report = check_scene(renderer_of(SIZE, SIZE), scene)
+    assert not report.passed
+    assert all("depths tie within the depth buffer's precision" in c.summary()
+               for c in report.comparisons)
+    assert report.findings[0].startswith("not a formula")
+
+
 def test_the_excluded_share_counts_covered_pixels_only():
     """An 8×8 square of coverage in a 16² image, its border ring excluded along with the ring
     of background outside it: 28 of 64 covered pixels are excluded, the background's are not

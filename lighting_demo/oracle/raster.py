@@ -98,6 +98,8 @@ class EyeMesh:
     normal_radius: np.ndarray  # (V,) how far the GPU's unit vertex normal may lie from it
     neighbour: np.ndarray      # (F, 3) the face across edge k (opposite vertex k), −1: a border
     seam: np.ndarray           # (F, 3) bool: attributes may jump across edge k (split vertices)
+    closed: bool = False       # watertight, facing out: its back faces lie behind its front
+                               # ones (models.py), so the two never tie where it is seen
 
 
 def eye_meshes(scene: Scene) -> list[EyeMesh]:
@@ -120,7 +122,8 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
             p @ linear.T + translation, unit_normal(turned), faces,
             np.linalg.norm(linear) * np.linalg.norm(p, axis=1) + np.linalg.norm(translation),
             radius,
-            *_topology(obj.mesh_path, file_stamp(obj.mesh_path), obj.smooth, obj.fit)))
+            *_topology(obj.mesh_path, file_stamp(obj.mesh_path), obj.smooth, obj.fit),
+            closed=mesh.closed))
     return meshes
 
 
@@ -174,7 +177,8 @@ class Fragments:
     depth: np.ndarray          # (H, W) window depth, 1.0 where nothing is hit (the cleared value)
     depth_slope_x: np.ndarray  # (H, W) |∂depth/∂x| per pixel, from the front triangle's plane
     depth_slope_y: np.ndarray
-    rival_depth: np.ndarray    # (H, W) the nearest hit of any other object (1.0 if none)
+    rival_depth: np.ndarray    # (H, W) the nearest hit of any other object, or of a face of
+                               # the same open one facing the other way (1.0 if none)
     triangle: np.ndarray       # (n,) face index within its object
     bary: np.ndarray           # (n, 3) perspective-correct barycentrics
     bary_dx: np.ndarray        # (n, 3) their change per pixel to the right
@@ -194,6 +198,7 @@ class Hits:
     pixel: np.ndarray     # (h,) row-major pixel index
     triangle: np.ndarray  # (h,) global triangle index
     t: np.ndarray         # (h,) distance along the eye-space ray (x, y, −1): −z of the hit
+    closed: np.ndarray    # (O,) bool: each object's EyeMesh.closed
 
     def nearest(self, among: np.ndarray | None = None) -> np.ndarray:
         """The index of the nearest hit per pixel (−1: none), among the hits where `among`."""
@@ -222,7 +227,8 @@ def cast(meshes: list[EyeMesh], view: View) -> Hits:
     found = [_hits(c, volume, lo, hi, first, last, view) for first, last in _batches(lo, hi)]
     pixel, tri, t = (np.concatenate(x) for x in zip(*found)) if found else (np.zeros(0, int),) * 3
     first = np.concatenate([[0], np.cumsum([len(v) for v in vertices])]).astype(int)
-    return Hits(view, corners, c, owner, first, pixel, tri, t)
+    return Hits(view, corners, c, owner, first, pixel, tri, t,
+                np.array([m.closed for m in meshes], dtype=bool))
 
 
 def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
@@ -233,8 +239,10 @@ def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
 
 def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None) -> Fragments:
     """Fragments from one chosen hit per pixel (`chosen`: (H·W,) hit index or −1). The rival
-    depth is the nearest hit of another object than the chosen one's (of every hit, or of
-    those where `rival_of`)."""
+    depth is the nearest hit of another object than the chosen one's, or of a face of the
+    same object, if it is not closed, that faces the other way (a card's two coincident
+    sides, which the depth test orders by rounding), of every hit or of those where
+    `rival_of`."""
     view = hits.view
     H, W = view.height, view.width
     covered = chosen >= 0
@@ -242,7 +250,13 @@ def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None
     front[covered] = hits.triangle[chosen[covered]]
     obj[covered] = hits.owner[front[covered]]
     rival = np.full(H * W, np.inf)
-    other = obj[hits.pixel] != hits.owner[hits.triangle]
+    # a triangle faces the eye or away from it by the sign of det(P0, P1, P2)
+    facing = np.sign(np.einsum("ij,ij->i", hits.corners[:, 0], hits.c[:, 0]))
+    chosen_facing = np.zeros(H * W)
+    chosen_facing[covered] = facing[hits.triangle[chosen[covered]]]
+    other = (obj[hits.pixel] != hits.owner[hits.triangle]) | \
+        ((facing[hits.triangle] * chosen_facing[hits.pixel] < 0)
+         & ~hits.closed[hits.owner[hits.triangle]])
     if rival_of is not None:
         other &= rival_of
     np.minimum.at(rival, hits.pixel[other], hits.t[other])
@@ -373,8 +387,9 @@ def edges(fragments: Fragments, covered=None, depth=None) -> np.ndarray:
 
 
 def depth_ties(fragments: Fragments) -> np.ndarray:
-    """(H, W) covered pixels where another object's depth is within the depth buffer's
-    precision of the front-most one's: the GPU's depth test may keep either."""
+    """(H, W) covered pixels where another object's depth (or that of a face of the same open
+    one facing the other way) is within the depth buffer's precision of the front-most one's:
+    the GPU's depth test may keep either."""
     return fragments.covered & (np.abs(fragments.rival_depth - fragments.depth) <= DEPTH_PRECISION)
 
 
