@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .oracle import OracleImage
+from .oracle.error import DEPTH_PRECISION
 from .oracle.raster import depth_ties, edges
 
 # The most of the covered pixels that may go uncompared, so that nothing passes by being all
@@ -111,6 +112,12 @@ class Comparison:
         """What most of the excluded covered pixels are: silhouettes and depth steps, or the
         oracle's doubts (coincident surfaces, edges within a sub-pixel unit)."""
         doubts = 0 if self.ambiguous is None else np.count_nonzero(self.ambiguous & self.covered)
+        at_far = 0 if self.ambiguous is None else np.count_nonzero(
+            self.ambiguous & self.covered
+            & (self.expected.fragments.depth >= 1.0 - DEPTH_PRECISION))
+        if 2 * at_far > self.excluded_covered:   # a tie with the cleared depth, 1.0
+            return ("most lie at the far plane, within the depth buffer's precision of it, "
+                    "where the GPU may or may not draw them (set camera.far farther)")
         if 2 * doubts > self.excluded_covered:
             return ("most where the GPU may show either of two values (surfaces whose depths "
                     "tie within the depth buffer's precision, as coincident ones do, or an "

@@ -257,6 +257,31 @@ def test_a_two_sided_card_fails_for_its_depth_ties_not_a_formula(renderer_of, sc
     assert report.findings[0].startswith("not a formula")
 
 
+def test_a_wall_at_the_far_plane_is_named_as_such(renderer_of, scene_from):
+    """Within the depth buffer's precision of the far plane the GPU may or may not draw a
+    surface (it ties with the cleared depth, 1.0): the reason given was coincident surfaces."""
+    scene = scene_from("""
+        ambient = 0.5
+        [camera]
+        eye = [0.0, 0.0, 0.0]
+        target = [0.0, 0.0, -1.0]
+        near = 0.01
+        far = 1000.0
+        [material.m]
+        ka = 1.0
+        [[object]]
+        mesh = "plane"
+        material = "m"
+        translate = [0.0, 0.0, -998.0]
+        rotate = [90.0, 0.0, 0.0]
+        scale = 300.0
+    """)
+    comparison = check_scene(renderer_of(SIZE, SIZE), scene).comparisons[0]
+    assert not comparison.passed
+    assert "most lie at the far plane" in comparison.summary() and "coincident" not in \
+        comparison.summary()
+
+
 def test_the_excluded_share_counts_covered_pixels_only():
     """An 8×8 square of coverage in a 16² image, its border ring excluded along with the ring
     of background outside it: 28 of 64 covered pixels are excluded, the background's are not
