@@ -289,6 +289,34 @@ def test_slivers_seen_edge_on_are_checked_like_any_triangle(renderer_of, scene_f
     assert report.passed, [c.summary() for c in report.comparisons]
 
 
+def test_gouraud_colours_near_float32_underflow_are_checked(renderer_of, scene_from):
+    """(N·H)^360 at the plane's corners is about 10⁻³⁶: the colour changes by a denormal per
+    pixel, which llvmpipe flushes, so its plane of colour/w is flat and the pixels took the
+    far corner's colour times their own w, 9 times what the bound then allowed."""
+    scene = scene_from("""
+        ambient = 0.0
+        [render]
+        shading = "gouraud"
+        specular = "blinn"
+        [camera]
+        eye = [0.0, 3.0, 0.5]
+        [[light]]
+        type = "point"
+        position = [0.0, 1.0, 0.0]
+        [material.s]
+        ka = 0.0
+        kd = 0.0
+        ks = 1.0
+        ns = 360.0
+        [[object]]
+        mesh = "plane"
+        material = "s"
+    """)
+    report = check_scene(renderer_of(128, 128), scene)
+    assert report.passed, [c.summary() for c in report.comparisons]
+    assert 0 < report.comparisons[-1].gpu.max() < 1e-35
+
+
 def test_the_loader_repairs_a_zero_normal_from_its_triangles(tmp_path):
     from lighting_demo.models import load_mesh
     mesh = load_mesh(degenerate_mesh(tmp_path))

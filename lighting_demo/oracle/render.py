@@ -302,6 +302,9 @@ def _interpolate(fragments: Fragments, corners: np.ndarray, shift: float):
         shift * (np.linalg.norm(dx, axis=1) + np.linalg.norm(dy, axis=1))
 
 
+FLUSHABLE_COLOUR = TINY * 2.0**14   # a difference over 2¹³ pixels (8192²) below 2⁻¹²⁶, twice
+
+
 def _interpolation_rounding(fragments: Fragments, largest: np.ndarray) -> np.ndarray:
     """The rounding of the GPU's interpolation at each pixel, for vertex values of at most
     `largest` ((n,) or (n, channels)): more where the barycentrics change fast (error.py)."""
@@ -387,8 +390,16 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     dx = np.abs(np.einsum("nk,nkc->nc", fragments.bary_dx, colours))
     dy = np.abs(np.einsum("nk,nkc->nc", fragments.bary_dy, colours))
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
-    spread = _interpolation_rounding(fragments, np.abs(colours).max(axis=1)) + \
-        shift * (dx + dy) + 16 * TINY
+    largest = np.abs(colours).max(axis=1)
+    spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
+    # colours this small change by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
+    # plane of colour/w may be flat, and times the pixel's w the colour reaches the largest
+    # times the triangle's ratio of depths (none of this is visible: < 10⁻³³)
+    depth = -P[corners][..., 2]
+    ratio = np.where(depth.min(axis=1) > 0, depth.max(axis=1) / np.maximum(depth.min(axis=1),
+                                                                           1e-300), 2.0**20)
+    flat = np.minimum(ratio, 2.0**20)[:, None] * largest
+    spread = np.where(largest < FLUSHABLE_COLOUR, np.maximum(spread, flat), spread)
     lo, hi = to_pixels(evaluation.lo) - spread, to_pixels(evaluation.hi) + spread
     # within a sub-pixel unit of an edge the GPU may interpolate in the triangle across it,
     # whose far vertex may differ a lot (a checker edge of the environment between them)
