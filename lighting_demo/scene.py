@@ -576,7 +576,19 @@ def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
     scene = Scene(**{attr: top[key] for key, attr in sections.items() if key in top},
                   materials=materials, objects=tuple(objects), source=source)
     _check_reach(scene)
+    _check_brightest(scene)
     return scene
+
+
+def _check_brightest(scene: Scene) -> None:
+    """The lecture's sum finite in float32 wherever it is evaluated: with every k ≤ 1, every
+    cosine and power ≤ 1 and f_radatten ≤ 10⁶ (its guard), it is at most I_a + Σ_l 2·10⁶ I_l
+    (directional lights are not attenuated, but the bound need not be tight)."""
+    brightest = max(scene.ambient) + 2e6 * sum(max(light.intensity) for light in scene.lights)
+    if brightest > FLOAT32_MAX:
+        raise SceneError(scene.source, "light", f"the intensities are too large: the lit sum "
+                         f"could reach {brightest:.3g} (I_a + Σ 2·10⁶ I_l, with f_radatten ≤ "
+                         f"10⁶), past float32's largest, {FLOAT32_MAX:.3g}")
 
 
 def _check_reach(scene: Scene) -> None:

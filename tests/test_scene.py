@@ -135,6 +135,9 @@ MISTAKES = [
      "light[0].intensity", "finite"),
     ("[[light]]\ntype = 'spot'\nposition = [0, 1, 2e18]\ndirection = [0, 0, -1]\n",
      "light[0].position", "within 10¹⁸ of the eye"),
+    # each intensity finite, but the sum of the lights past float32's range
+    ("[[light]]\ntype = 'directional'\ndirection = [0, -1, 0]\nintensity = 3e38\n" * 2,
+     "light", "the intensities are too large"),
     ("[[light]]\ntype = 'spot'\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 0\n",
      "light[0].cutoff", "in (0, 90]"),
     ("[[light]]\ntype = 'spot'\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 90.5\n",
