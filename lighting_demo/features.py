@@ -10,8 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .errors import UserError
-from .scene import (LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS,
-                    Light, Scene)
+from .scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS, Light, Scene
 
 NO_ATTENUATION = (1.0, 0.0, 0.0)
 
@@ -89,9 +88,6 @@ _DEFINES = {
     "STAGE_TRANSPARENCY": lambda f: int(f.transparency),
     "STAGE_REFRACTION": lambda f: int(f.refraction),
     "ENVIRONMENT_SCENE": lambda f: int(f.environment == "scene"),
-    # illuminate.glsl sums each kind of light in loops of this many (short enough to be
-    # unrolled); the uber-shader in one loop, decided at run time
-    "LIGHT_BLOCK": lambda f: UBER_LIGHT_BLOCK if f.uber else LIGHT_BLOCK,
 }
 DEFINE_NAMES = frozenset(_DEFINES)  # the program builder rejects any other name
 # what the uber-shader decides at run time (the rest, transparency included, stays compiled in)
@@ -99,8 +95,6 @@ RUNTIME_SWITCHES = ("STAGE_AMBIENT", "STAGE_DIFFUSE", "STAGE_SPECULAR", "SPECULA
                     "VIEWER_INFINITE", "STAGE_RADIAL", "NUM_POINT_LIGHTS",
                     "NUM_DIRECTIONAL_LIGHTS", "NUM_SPOT_LIGHTS")
 UBER_MAX_LIGHTS = 16
-LIGHT_BLOCK = 8   # × the 8 loops of illuminate.glsl's EACH_LIGHT ≥ scene.MAX_LIGHTS
-UBER_LIGHT_BLOCK = UBER_MAX_LIGHTS   # one loop, as long as its arrays
 
 
 def parse_stages(text: str) -> tuple[str, ...]:

@@ -36,46 +36,6 @@ vec3 viewer(vec3 P) {
     return VIEWER_INFINITE != 0 ? vec3(0.0, 0.0, 1.0) : normalize(-P);
 }
 
-// Each kind of light's term at P, i its index in that kind's arrays.
-#if MAX_POINT_LIGHTS > 0
-vec3 point_light(int i, vec3 P, vec3 N, vec3 V) {
-    vec3 L;
-    float f = toward(u_point_position[i], u_point_attenuation[i], P, L);
-    return light_term(L, f, u_point_intensity[i], N, V);
-}
-#endif
-#if MAX_DIRECTIONAL_LIGHTS > 0
-vec3 directional_light(int i, vec3 P, vec3 N, vec3 V) {
-    vec3 L = -u_directional_direction[i];   // infinitely distant: f_radatten = 1
-    return light_term(L, 1.0, u_directional_intensity[i], N, V);
-}
-#endif
-#if MAX_SPOT_LIGHTS > 0
-vec3 spot_light(int i, vec3 P, vec3 N, vec3 V) {
-    vec3 L;
-    float f = toward(u_spot_position[i], u_spot_attenuation[i], P, L);
-    // V_obj = −L runs from the light to the surface point
-    f *= f_angatten(dot(-L, u_spot_direction[i]), u_spot_cos_cutoff[i], u_spot_exponent[i]);
-    return light_term(L, f, u_spot_intensity[i], N, V);
-}
-#endif
-
-// I += Σ over the `count` lights of one kind (`most`: its arrays' size), in loops of
-// LIGHT_BLOCK lights. A compiler unrolls a short loop, and its array indices become
-// constants, but Mesa keeps a loop of more than about 800 instructions (10 point lights in
-// one loop here), which then indexes the uniform arrays at run time: 1.4 times slower a
-// light on llvmpipe. Eight loops of 8 hold the most lights a scene may have, and up to 8 of
-// a kind are one loop (Features.defines; the uber-shader's one loop holds its arrays' 16,
-// decided at run time).
-#define LIGHT_LOOP(k, count, most, light) \
-    for (int i = k * LIGHT_BLOCK; i < min(count, min((k + 1) * LIGHT_BLOCK, most)); ++i) \
-        I += light(i, P, N, V);
-#define EACH_LIGHT(count, most, light) \
-    LIGHT_LOOP(0, count, most, light) LIGHT_LOOP(1, count, most, light) \
-    LIGHT_LOOP(2, count, most, light) LIGHT_LOOP(3, count, most, light) \
-    LIGHT_LOOP(4, count, most, light) LIGHT_LOOP(5, count, most, light) \
-    LIGHT_LOOP(6, count, most, light) LIGHT_LOOP(7, count, most, light)
-
 // The intensity at eye-space point P with unit normal N.
 vec3 illuminate(vec3 P, vec3 N) {
     vec3 I = vec3(0.0);
@@ -83,14 +43,26 @@ vec3 illuminate(vec3 P, vec3 N) {
         I += ambient(u_ka, u_Ia);
     }
     vec3 V = viewer(P);
+    vec3 L;
 #if MAX_POINT_LIGHTS > 0
-    EACH_LIGHT(NUM_POINT_LIGHTS, MAX_POINT_LIGHTS, point_light)
+    for (int i = 0; i < NUM_POINT_LIGHTS; ++i) {
+        float f = toward(u_point_position[i], u_point_attenuation[i], P, L);
+        I += light_term(L, f, u_point_intensity[i], N, V);
+    }
 #endif
 #if MAX_DIRECTIONAL_LIGHTS > 0
-    EACH_LIGHT(NUM_DIRECTIONAL_LIGHTS, MAX_DIRECTIONAL_LIGHTS, directional_light)
+    for (int i = 0; i < NUM_DIRECTIONAL_LIGHTS; ++i) {
+        L = -u_directional_direction[i];   // infinitely distant: f_radatten = 1
+        I += light_term(L, 1.0, u_directional_intensity[i], N, V);
+    }
 #endif
 #if MAX_SPOT_LIGHTS > 0
-    EACH_LIGHT(NUM_SPOT_LIGHTS, MAX_SPOT_LIGHTS, spot_light)
+    for (int i = 0; i < NUM_SPOT_LIGHTS; ++i) {
+        float f = toward(u_spot_position[i], u_spot_attenuation[i], P, L);
+        // V_obj = −L runs from the light to the surface point
+        f *= f_angatten(dot(-L, u_spot_direction[i]), u_spot_cos_cutoff[i], u_spot_exponent[i]);
+        I += light_term(L, f, u_spot_intensity[i], N, V);
+    }
 #endif
     return I;
 }
