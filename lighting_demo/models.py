@@ -1,15 +1,23 @@
-"""Meshes: any file trimesh reads, as float32 positions, unit vertex normals and CCW faces."""
+"""Meshes: any file trimesh reads, as float32 positions, unit vertex normals and CCW faces.
+
+A loaded mesh is kept twice: in memory for the process, and as arrays in the cache folder
+(~/.cache/lighting_demo/meshes), so that the next process draws it without importing trimesh
+and its SciPy (0.8 s of a cold `render`). Both are keyed by the file's stamp and the options;
+the folder's also by this module's own text and trimesh's version, which made the arrays.
+"""
 
 from __future__ import annotations
 
 import functools
+import hashlib
+import importlib.metadata
 import importlib.resources
 import os
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from lighting_demo.errors import SceneError
 
@@ -99,8 +107,62 @@ def _weld_digits(vertices: np.ndarray) -> int:
     return min(digits, 300)   # 10^digits stays a finite float (a mesh of denormal size)
 
 
+def cache_folder(name: str) -> Path:
+    """~/.cache/lighting_demo/NAME (XDG_CACHE_HOME if set), made if need be."""
+    root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    folder = root / "lighting_demo" / name
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+@functools.lru_cache(maxsize=1)
+def _loader_version() -> str:
+    """What made the cached arrays: this module's text and trimesh's version."""
+    return hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:16] + \
+        importlib.metadata.version("trimesh")
+
+
 @functools.lru_cache(maxsize=64)
 def _load(path: Path, stamp: tuple, smooth: bool = True, fit: bool = False) -> MeshData:
+    key = hashlib.sha256(repr((str(path), stamp, smooth, fit, _loader_version()))
+                         .encode("utf-8")).hexdigest()[:32]
+    try:
+        cached = cache_folder("meshes") / f"{key}.npz"
+    except OSError:
+        cached = None   # no cache folder (a read-only home): parse in every process
+    mesh = _read_cached(cached) if cached else None
+    if mesh is None:
+        mesh = _parse(path, smooth, fit)
+        if cached:
+            _write_cached(cached, mesh)
+    for array in (mesh.positions, mesh.normals, mesh.faces):
+        array.flags.writeable = False  # shared by every caller through the cache
+    return mesh
+
+
+def _read_cached(cached: Path) -> MeshData | None:
+    try:
+        with np.load(cached) as arrays:
+            return MeshData(arrays["positions"], arrays["normals"], arrays["faces"],
+                            closed=bool(arrays["closed"]))
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile):   # not there, or damaged
+        return None
+
+
+def _write_cached(cached: Path, mesh: MeshData) -> None:
+    temporary = cached.with_suffix(f".{os.getpid()}.tmp.npz")
+    try:
+        np.savez(temporary, positions=mesh.positions, normals=mesh.normals, faces=mesh.faces,
+                 closed=mesh.closed)
+        os.replace(temporary, cached)   # whole or not at all, for a process beside this one
+    except BaseException as exc:   # a full disk (the next process parses it again), Ctrl-C
+        temporary.unlink(missing_ok=True)
+        if not isinstance(exc, OSError):
+            raise
+
+
+def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
+    import trimesh
     try:
         with open(path, "rb") as file:   # readable, not only present (trimesh says less)
             if not file.read(1):
@@ -172,18 +234,16 @@ def _load(path: Path, stamp: tuple, smooth: bool = True, fit: bool = False) -> M
         normals[broken], length[broken] = own[broken], 1.0
     rescale = (length > 0) & (np.abs(length - 1.0) > 1e-6)
     normals = np.divide(normals, length, out=normals.copy(), where=rescale)
-    arrays = (positions.astype(np.float32), normals.astype(np.float32),
-              np.asarray(mesh.faces, dtype=np.uint32))
-    for array in arrays:
-        array.flags.writeable = False  # shared by every caller through the cache
-    return MeshData(*arrays, closed=_closed(mesh))
+    return MeshData(positions.astype(np.float32), normals.astype(np.float32),
+                    np.asarray(mesh.faces, dtype=np.uint32), closed=_closed(mesh))
 
 
-def _closed(mesh: trimesh.Trimesh) -> bool:
+def _closed(mesh) -> bool:
     """Watertight (vertices welded by position, so split normals do not open seams), its
     winding consistent, and every connected part facing outward (a positive volume each: a
     box turned inside out beside a right one shows its inside, which culling would remove;
     a cavity, inside out within its shell, is taken as open too, which costs only speed)."""
+    import trimesh
     welded = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     welded.merge_vertices(digits_vertex=_weld_digits(welded.vertices))
     if not (welded.is_watertight and welded.is_winding_consistent):

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .models import cache_folder
 from .scene import Camera, Light, Material, RenderSettings, Scene, SceneObject
 
 
@@ -42,18 +43,11 @@ def import_pyrender():
     return pyrender
 
 
-def cache_folder() -> Path:
-    root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-    folder = root / "lighting_demo" / "pyrender"
-    folder.mkdir(parents=True, exist_ok=True)
-    return folder
-
-
 def _mesh_file(positions: np.ndarray, normals: np.ndarray | None, faces: np.ndarray) -> Path:
     import trimesh
     mesh = trimesh.Trimesh(positions, faces, vertex_normals=normals, process=False)
     data = mesh.export(file_type="ply", vertex_normal=normals is not None)
-    path = cache_folder() / f"{hashlib.sha256(data).hexdigest()[:20]}.ply"
+    path = cache_folder("pyrender") / f"{hashlib.sha256(data).hexdigest()[:20]}.ply"
     if not path.exists():
         temporary = path.with_suffix(f".{os.getpid()}.tmp")
         temporary.write_bytes(data)

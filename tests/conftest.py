@@ -1,9 +1,15 @@
 """Shared fixtures. Every GL test runs on EGL and on OSMesa and never skips: CI has Mesa."""
 from __future__ import annotations
 
+import os
+import tempfile
 import textwrap
 
 import pytest
+
+# the caches (processed meshes, pyrender's PLY files) in a folder of this run's own, for
+# this process and every one it starts: nothing from a user's ~/.cache, nothing left in it
+os.environ["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="lighting_demo_test_cache_")
 
 from lighting_demo import Renderer, load_scene
 

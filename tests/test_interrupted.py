@@ -46,11 +46,15 @@ def test_a_killed_render_leaves_the_old_png_whole(tmp_path, delay):
         Image.open(out).load()
 
 
-def _interrupt_the_first_rename(monkeypatch) -> list:
-    """Ctrl-C at the first rename into place; returns the list it puts the destination in."""
+def _interrupt_the_first_rename(monkeypatch, into: Path) -> list:
+    """Ctrl-C at the first rename into the folder `into`; returns the list it puts the
+    destination in. (os.replace is the os module's, which the mesh cache renames with too.)"""
     renamed = []
+    real = images.os.replace
 
     def interrupted(source, destination):
+        if Path(destination).parent != into:
+            return real(source, destination)
         renamed.append(Path(destination))
         raise KeyboardInterrupt
     monkeypatch.setattr(images.os, "replace", interrupted)
@@ -77,20 +81,31 @@ def test_every_command_interrupted_while_writing_leaves_the_old_outputs(tmp_path
     out.mkdir()
     for name in written:
         (out / name).write_bytes(b"the previous " + name.encode())
-    renamed = _interrupt_the_first_rename(monkeypatch)
+    renamed = _interrupt_the_first_rename(monkeypatch, out)
     assert main([part.format(out=out) for part in command]) == 130
-    assert renamed[0].parent == out, "it was writing its outputs when interrupted"
+    assert renamed, "it was writing its outputs when interrupted"
     assert "interrupted" in capsys.readouterr().err
     assert sorted(p.name for p in out.iterdir()) == sorted(written)
     for name in written:
         assert (out / name).read_bytes() == b"the previous " + name.encode()
 
 
-@pytest.mark.parametrize("delay", [0.05, 0.3, 0.7])
+def _command_line_ready() -> float:
+    """Seconds until a new process has imported lighting_demo.cli (which then takes charge of
+    Ctrl-C): a SIGINT before that is the interpreter's own, a traceback from its start-up."""
+    started = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import lighting_demo.cli"], check=True)
+    return time.perf_counter() - started
+
+
+@pytest.mark.parametrize("delay", ["early", 0.3, 0.7])
 def test_ctrl_c_at_any_moment_is_one_line_and_leaves_the_old_png(tmp_path, delay):
     """Ctrl-C (SIGINT) early, while the modules are still importing (trimesh's imports would
     swallow it), or later while rendering: one line, exit status 130, the old PNG whole and
-    no temporary file. Only a run that finished first may have replaced it, whole."""
+    no temporary file. Only a run that finished first may have replaced it, whole. (Early is
+    just after the command line is ready: a fixed 0.05 s came before it on a slow moment.)"""
+    if delay == "early":
+        delay = 1.5 * _command_line_ready()
     out = tmp_path / "out.png"
     old = b"\x89PNG the previous render"
     out.write_bytes(old)

@@ -100,6 +100,59 @@ def test_a_copy_that_keeps_the_modification_time_is_a_new_mesh(tmp_path):
     assert np.abs(load_mesh(path).positions).max() == 2 * np.abs(first.positions).max()
 
 
+LOAD_AND_SAY = """
+import sys
+from lighting_demo import Renderer, default_scene
+with Renderer(16, 16) as renderer:
+    renderer.render(default_scene())
+print("trimesh" in sys.modules)
+"""
+
+
+def test_a_later_process_draws_the_meshes_without_trimesh(tmp_path):
+    """The processed arrays are kept in the cache folder: importing trimesh (and SciPy)
+    was 0.8 s of a cold render."""
+    import subprocess
+    import sys
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    said = [subprocess.run([sys.executable, "-c", LOAD_AND_SAY], env=env, capture_output=True,
+                           text=True, timeout=120).stdout.split() for _ in range(2)]
+    assert said == [["True"], ["False"]]
+    assert len(list((tmp_path / "lighting_demo" / "meshes").glob("*.npz"))) == 3
+
+
+@pytest.mark.parametrize("smooth, fit", [(True, False), (False, False), (True, True)])
+def test_the_cached_arrays_are_the_parsed_ones(tmp_path, monkeypatch, smooth, fit):
+    from lighting_demo import models
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    for name in BUNDLED:
+        models._load.cache_clear()
+        parsed = load_mesh(bundled_path(name), smooth=smooth, fit=fit)   # and written
+        models._load.cache_clear()
+        cached = load_mesh(bundled_path(name), smooth=smooth, fit=fit)   # read back
+        assert cached is not parsed and cached.closed == parsed.closed
+        for field in ("positions", "normals", "faces"):
+            a, b = getattr(cached, field), getattr(parsed, field)
+            assert a.dtype == b.dtype and np.array_equal(a, b) and not a.flags.writeable
+
+
+@pytest.mark.parametrize("how", ["damaged", "unwritable"])
+def test_a_damaged_or_unwritable_cache_parses_the_file_again(tmp_path, monkeypatch, how):
+    from lighting_demo import models
+    if how == "unwritable":
+        monkeypatch.setenv("XDG_CACHE_HOME", "/proc/lighting_demo_cache")   # makes no folder
+    else:
+        monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+        models._load.cache_clear()
+        load_mesh(bundled_path("cube"))
+        for written in (tmp_path / "lighting_demo" / "meshes").glob("*.npz"):
+            written.write_bytes(b"PK\x03\x04 not an archive")
+    models._load.cache_clear()
+    mesh = load_mesh(bundled_path("cube"))
+    assert len(mesh.faces) == 12 and mesh.closed
+    models._load.cache_clear()
+
+
 def test_missing_file(tmp_path):
     with pytest.raises(SceneError) as error:
         load_mesh(tmp_path / "nothing.ply")
