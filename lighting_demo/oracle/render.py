@@ -395,7 +395,7 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     # colours this small change by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
     # plane of colour/w may be flat, and times the pixel's w the colour reaches the largest
     # times the triangle's ratio of depths (none of this is visible: < 10⁻³³)
-    depth = -P[corners][..., 2]
+    depth = -P[corners % len(P)][..., 2]   # a turned vertex (transparency) is where it was
     ratio = np.where(depth.min(axis=1) > 0, depth.max(axis=1) / np.maximum(depth.min(axis=1),
                                                                            1e-300), 2.0**20)
     flat = np.minimum(ratio, 2.0**20)[:, None] * largest
