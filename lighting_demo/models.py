@@ -128,8 +128,8 @@ def _load(path: Path, stamp: tuple, smooth: bool = True, fit: bool = False) -> M
                          .encode("utf-8")).hexdigest()[:32]
     try:
         cached = cache_folder("meshes") / f"{key}.npz"
-    except OSError:
-        cached = None   # no cache folder (a read-only home): parse in every process
+    except (OSError, RuntimeError):   # a read-only home, or none: parse in every process
+        cached = None
     mesh = _read_cached(cached) if cached else None
     if mesh is None:
         mesh = _parse(path, smooth, fit)
