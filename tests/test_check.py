@@ -136,6 +136,31 @@ def test_floor_with_all_light_types(renderer_of, scene_from, shading):
                               shading=shading))
 
 
+@pytest.mark.parametrize("kind", ["point", "directional", "spot"])
+@pytest.mark.parametrize("shading", ["gouraud", "phong"])
+def test_every_light_of_the_most_a_scene_may_have_is_summed(renderer_of, scene_from, kind,
+                                                           shading):
+    """32 lights of one kind (the most a scene may have), each its own colour and place: a
+    light the shaders' loop leaves out, or counts twice, fails against the oracle's sum."""
+    angles = np.linspace(0.0, 2 * np.pi, 32, endpoint=False)
+    lights = ""
+    for k, a in enumerate(angles):
+        where = [float(2.0 * np.cos(a)), float(2.0 * np.sin(a)), 1.5]
+        colour = [0.01 + 0.03 * (k % 3 == c) for c in range(3)]
+        if kind == "point":
+            place = f"position = {where!r}"
+        elif kind == "directional":
+            place = f"direction = {[-x for x in where]!r}"
+        else:
+            place = f"position = {where!r}\ndirection = {[-x for x in where]!r}\ncutoff = 30.0"
+        lights += f'[[light]]\ntype = "{kind}"\n{place}\nintensity = {colour!r}\n'
+    scene = scene_from(CLOSE_SPHERE + lights)
+    features = Features.from_scene(scene)
+    assert getattr(features, f"num_{kind}_lights") == 32
+    report = check_scene(renderer_of(SIZE, SIZE), scene, shading=shading)
+    assert_passes(report)
+
+
 def test_default_scene_passes_at_its_own_size(renderer_of):
     """The README's scene: silhouettes of a sphere and a torus over a floor at 512²."""
     scene = default_scene()
