@@ -111,10 +111,10 @@ class Comparison:
     def _why_excluded(self) -> str:
         """What most of the excluded covered pixels are: silhouettes and depth steps, or the
         oracle's doubts (coincident surfaces, edges within a sub-pixel unit)."""
-        doubts = 0 if self.ambiguous is None else np.count_nonzero(self.ambiguous & self.covered)
-        at_far = 0 if self.ambiguous is None else np.count_nonzero(
+        doubted = np.zeros_like(self.covered) if self.ambiguous is None else \
             self.ambiguous & self.covered
-            & (self.expected.fragments.depth >= 1.0 - DEPTH_PRECISION))
+        doubts = np.count_nonzero(doubted)
+        at_far = np.count_nonzero(doubted & (self.expected.fragments.depth >= 1.0 - DEPTH_PRECISION))
         if 2 * at_far > self.excluded_covered:   # a tie with the cleared depth, 1.0
             return ("most lie at the far plane, within the depth buffer's precision of it, "
                     "where the GPU may or may not draw them (set camera.far farther)")

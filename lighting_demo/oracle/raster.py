@@ -198,6 +198,7 @@ class Hits:
     pixel: np.ndarray     # (h,) row-major pixel index
     triangle: np.ndarray  # (h,) global triangle index
     t: np.ndarray         # (h,) distance along the eye-space ray (x, y, −1): −z of the hit
+    facing: np.ndarray    # (T,) the sign of det(P0, P1, P2): toward the eye or away from it
     closed: np.ndarray    # (O,) bool: each object's EyeMesh.closed
 
     def nearest(self, among: np.ndarray | None = None) -> np.ndarray:
@@ -227,7 +228,7 @@ def cast(meshes: list[EyeMesh], view: View) -> Hits:
     found = [_hits(c, volume, lo, hi, first, last, view) for first, last in _batches(lo, hi)]
     pixel, tri, t = (np.concatenate(x) for x in zip(*found)) if found else (np.zeros(0, int),) * 3
     first = np.concatenate([[0], np.cumsum([len(v) for v in vertices])]).astype(int)
-    return Hits(view, corners, c, owner, first, pixel, tri, t,
+    return Hits(view, corners, c, owner, first, pixel, tri, t, np.sign(volume),
                 np.array([m.closed for m in meshes], dtype=bool))
 
 
@@ -250,12 +251,10 @@ def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None
     front[covered] = hits.triangle[chosen[covered]]
     obj[covered] = hits.owner[front[covered]]
     rival = np.full(H * W, np.inf)
-    # a triangle faces the eye or away from it by the sign of det(P0, P1, P2)
-    facing = np.sign(np.einsum("ij,ij->i", hits.corners[:, 0], hits.c[:, 0]))
     chosen_facing = np.zeros(H * W)
-    chosen_facing[covered] = facing[hits.triangle[chosen[covered]]]
+    chosen_facing[covered] = hits.facing[hits.triangle[chosen[covered]]]
     other = (obj[hits.pixel] != hits.owner[hits.triangle]) | \
-        ((facing[hits.triangle] * chosen_facing[hits.pixel] < 0)
+        ((hits.facing[hits.triangle] * chosen_facing[hits.pixel] < 0)
          & ~hits.closed[hits.owner[hits.triangle]])
     if rival_of is not None:
         other &= rival_of
