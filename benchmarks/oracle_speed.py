@@ -31,7 +31,7 @@ def main() -> None:
         for _ in range(RUNS):
             times["oracle"].append(timed(lambda: oracle.render(scene, features, 512, 512)))
             times["gpu"].append(timed(lambda: (renderer.render_features(scene, features),
-                                               renderer.ctx.finish())))
+                                               renderer.finish())))
             times["rasterise"].append(timed(lambda: rasterise(
                 eye_meshes(scene), View.of(scene.camera, 512, 512))))
         print(f"backend {renderer.backend}, {renderer.gl.renderer}")

@@ -62,7 +62,7 @@ def shader_times() -> tuple[dict[str, float], float]:
     scene = four_light_sphere()
     with Renderer(512, 512) as renderer:
         def framed(draw):   # ends with the float readback, which waits for the frame
-            return lambda: (renderer.ctx.finish(), draw(), renderer.ctx.finish())
+            return lambda: (renderer.finish(), draw(), renderer.finish())
         phong = lambda: renderer.render(scene, shading="phong")
         baseline = lambda: renderer.render_baseline(scene)
         draws = {"phong": phong, "naive phong": lambda: renderer.render_baseline(scene, "naive_phong"),

@@ -112,14 +112,14 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
 
 def _frame(renderer: Renderer, scene: Scene, features: Features):
     """One frame, ended by the float readback and bracketed by finish()."""
-    return lambda: (renderer.ctx.finish(), renderer.render_features(scene, features),
-                    renderer.ctx.finish())
+    return lambda: (renderer.finish(), renderer.render_features(scene, features),
+                    renderer.finish())
 
 
 def _baseline_frame(renderer: Renderer, scene: Scene, program: str):
     """One frame of a speed baseline (Renderer.render_baseline), bracketed the same way."""
-    return lambda: (renderer.ctx.finish(), renderer.render_baseline(scene, program),
-                    renderer.ctx.finish())
+    return lambda: (renderer.finish(), renderer.render_baseline(scene, program),
+                    renderer.finish())
 
 
 def _row(c: Configuration, ms: float, renderer: Renderer, references: dict,

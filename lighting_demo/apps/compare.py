@@ -51,7 +51,7 @@ def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, 
             ours = renderer.render_features(scene, features)
             theirs = offscreen.render(theirs_scene)[0].astype(np.float64) / 255.0
             ms = side_by_side({"ours": lambda: (renderer.render_features(scene, features),
-                                                renderer.ctx.finish()),
+                                                renderer.finish()),
                                "theirs": lambda: offscreen.render(theirs_scene)}, FRAMES)
     finally:
         offscreen.delete()

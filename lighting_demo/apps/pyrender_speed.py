@@ -47,9 +47,9 @@ def main() -> None:
         with Renderer(width, height) as renderer, \
                 Renderer(width, height, msaa=PYRENDER_SAMPLES) as multisampled:
             ms = side_by_side({
-                "ours": lambda: (renderer.render_features(ours, features), renderer.ctx.finish()),
+                "ours": lambda: (renderer.render_features(ours, features), renderer.finish()),
                 "ours, 4× MSAA": lambda: (multisampled.render_features(ours, features),
-                                          multisampled.ctx.finish()),
+                                          multisampled.finish()),
                 # it returns the colour and depth images: the readback is in it
                 "pyrender": lambda: offscreen.render(scene)}, frames)
     finally:

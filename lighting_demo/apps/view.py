@@ -96,7 +96,7 @@ class Viewer:
         start = time.perf_counter()
         features = self.features
         self.renderer.draw(self.scene, features, self.renderer.ctx.screen)
-        self.renderer.ctx.finish()
+        self.renderer.finish()
         self.frame_time = time.perf_counter() - start
         self.window.set_caption(f"{'+'.join(features.stages) or 'no stage'} | "
                                 f"{sum_formula(features)} | {self.shading}, {self.specular}, "

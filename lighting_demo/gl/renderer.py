@@ -79,6 +79,13 @@ class Renderer:
         with self.ctx:
             self._render_features(scene, features, target)
 
+    def finish(self) -> None:
+        """Wait until every command given so far has run. The context is current only inside
+        `with self.ctx` (EGL releases it on leaving), so a bare ctx.finish() reaches no
+        context and returns at once, while the frame is still being drawn."""
+        with self.ctx:
+            self.ctx.finish()
+
     def _render_features(self, scene: Scene, features: Features, target) -> None:
         view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
         if not features.transparency:
