@@ -2,8 +2,10 @@
 
 A loaded mesh is kept twice: in memory for the process, and as arrays in the cache folder
 (~/.cache/lighting_demo/meshes), so that the next process draws it without importing trimesh
-and its SciPy (0.8 s of a cold `render`). Both are keyed by the file's stamp and the options;
-the folder's also by this module's own text and trimesh's version, which made the arrays.
+and its SciPy (0.8 s of a cold `render`). The memory's is keyed by the file's stamp and the
+options. The folder holds one file per mesh file and options, which records what it was made
+from (the file's stamp, this module's own text and trimesh's version): an edited mesh
+replaces its arrays there, and the folder grows only with the meshes ever drawn.
 """
 
 from __future__ import annotations
@@ -124,36 +126,40 @@ def _loader_version() -> str:
 
 @functools.lru_cache(maxsize=64)
 def _load(path: Path, stamp: tuple, smooth: bool = True, fit: bool = False) -> MeshData:
-    key = hashlib.sha256(repr((str(path), stamp, smooth, fit, _loader_version()))
-                         .encode("utf-8")).hexdigest()[:32]
+    name = hashlib.sha256(repr((str(path), smooth, fit)).encode("utf-8")).hexdigest()[:32]
+    made_from = repr((stamp, _loader_version()))
     try:
-        cached = cache_folder("meshes") / f"{key}.npz"
+        cached = cache_folder("meshes") / f"{name}.npz"
     except (OSError, RuntimeError):   # a read-only home, or none: parse in every process
         cached = None
-    mesh = _read_cached(cached) if cached else None
+    mesh = _read_cached(cached, made_from) if cached else None
     if mesh is None:
         mesh = _parse(path, smooth, fit)
         if cached:
-            _write_cached(cached, mesh)
+            _write_cached(cached, mesh, made_from)
     for array in (mesh.positions, mesh.normals, mesh.faces):
         array.flags.writeable = False  # shared by every caller through the cache
     return mesh
 
 
-def _read_cached(cached: Path) -> MeshData | None:
+def _read_cached(cached: Path, made_from: str) -> MeshData | None:
+    """The arrays kept in `cached`, if they were made from this version of the file by this
+    loader; None if not, or if they are not there or damaged."""
     try:
         with np.load(cached) as arrays:
+            if str(arrays["made_from"]) != made_from:   # an older version of the file
+                return None
             return MeshData(arrays["positions"], arrays["normals"], arrays["faces"],
                             closed=bool(arrays["closed"]))
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile):   # not there, or damaged
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile):
         return None
 
 
-def _write_cached(cached: Path, mesh: MeshData) -> None:
+def _write_cached(cached: Path, mesh: MeshData, made_from: str) -> None:
     temporary = cached.with_suffix(f".{os.getpid()}.tmp.npz")
     try:
         np.savez(temporary, positions=mesh.positions, normals=mesh.normals, faces=mesh.faces,
-                 closed=mesh.closed)
+                 closed=mesh.closed, made_from=np.array(made_from))
         os.replace(temporary, cached)   # whole or not at all, for a process beside this one
     except BaseException as exc:   # a full disk (the next process parses it again), Ctrl-C
         temporary.unlink(missing_ok=True)

@@ -136,6 +136,25 @@ def test_the_cached_arrays_are_the_parsed_ones(tmp_path, monkeypatch, smooth, fi
             assert a.dtype == b.dtype and np.array_equal(a, b) and not a.flags.writeable
 
 
+def test_an_edited_mesh_replaces_its_cached_arrays(tmp_path, monkeypatch):
+    """One file in the cache folder per mesh file and options: an edit rewrites it, so the
+    folder does not grow with every version of a mesh being worked on."""
+    import trimesh
+    from lighting_demo import models
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    path = tmp_path / "box.ply"
+    folder = tmp_path / "cache" / "lighting_demo" / "meshes"
+    for side in (1.0, 2.0, 3.0):
+        path.write_bytes(trimesh.creation.box(extents=(side,) * 3).export(file_type="ply"))
+        models._load.cache_clear()
+        assert np.abs(load_mesh(path).positions).max() == side / 2   # this version, parsed
+        assert len(list(folder.iterdir())) == 1
+    models._load.cache_clear()
+    monkeypatch.setattr(models, "_parse", lambda *args: pytest.fail("parsed, not read back"))
+    assert np.abs(load_mesh(path).positions).max() == 1.5   # the last version, from the folder
+    models._load.cache_clear()
+
+
 @pytest.mark.parametrize("how", ["damaged", "unwritable"])
 def test_a_damaged_or_unwritable_cache_parses_the_file_again(tmp_path, monkeypatch, how):
     from lighting_demo import models
