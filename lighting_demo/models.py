@@ -173,6 +173,9 @@ def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
         with open(path, "rb") as file:   # readable, not only present (trimesh says less)
             if not file.read(1):
                 raise SceneError(str(path), "mesh", "the file is empty")
+            if path.suffix.lower() == ".obj":
+                file.seek(0)
+                _require_obj_numbering(file, path)
     except OSError as exc:
         raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
     try:
@@ -242,6 +245,21 @@ def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
     normals = np.divide(normals, length, out=normals.copy(), where=rescale)
     return MeshData(positions.astype(np.float32), normals.astype(np.float32),
                     np.asarray(mesh.faces, dtype=np.uint32), closed=_closed(mesh))
+
+
+def _require_obj_numbering(file, path: Path) -> None:
+    """OBJ numbers vertices from 1 (a negative index counts back from the last one); trimesh
+    quietly reads a face's 0, written by someone counting from 0, as some other vertex."""
+    kinds = ("vertex", "texture coordinate", "normal")   # a face's v/vt/vn
+    for number, line in enumerate(file, start=1):
+        words = line.split()
+        if words[:1] != [b"f"]:
+            continue
+        for word in words[1:]:
+            for kind, index in zip(kinds, word.split(b"/")):
+                if index in (b"0", b"-0"):
+                    raise SceneError(str(path), "mesh", f"line {number}: a face refers to "
+                                     f"{kind} 0, but OBJ numbers them from 1")
 
 
 def _closed(mesh) -> bool:

@@ -86,6 +86,10 @@ SCENE_MISTAKES = [
      ["object[0].mesh", "'flat.obj': its vertices must have 3 coordinates, these have 2"]),
     ("mesh vertex beyond float32", OBJECT.format(mesh="huge.obj"),
      ["object[0].mesh", "'huge.obj': has a vertex that is NaN or infinite (in float32)"]),
+    ("an OBJ face counting its vertices from 0", OBJECT.format(mesh="from0.obj"),
+     ["object[0].mesh", "'from0.obj': line 5: a face refers to vertex 0", "from 1"]),
+    ("an OBJ face whose normal is numbered 0", OBJECT.format(mesh="normal0.obj"),
+     ["object[0].mesh", "'normal0.obj': line 5: a face refers to normal 0", "from 1"]),
 ]
 
 
@@ -98,6 +102,10 @@ def folder(tmp_path: Path) -> Path:
         (tmp_path / name).write_text(f"v 0 0 0\nv 1 0 0\nv {value} 1 0\nf 1 2 3\n")
     (tmp_path / "flat.obj").write_text("v 0 0\nv 1 0\nv 0 1\nf 1 2 3\n")
     (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n")
+    # trimesh would read these faces quietly, as other vertices or normals
+    (tmp_path / "from0.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 0 1 2\n")
+    (tmp_path / "normal0.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n"
+                                          "f 1//1 2//0 3//1\n")
     (tmp_path / "badface.ply").write_text(
         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
         "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
