@@ -247,12 +247,32 @@ def degenerate_mesh(folder) -> str:
     return str(path)
 
 
+def shrunk(scene, k: float):
+    """The same scene k times as large (every length; no radial attenuation, so the same
+    image)."""
+    from dataclasses import replace
+    times = lambda v: tuple(k * x for x in v)
+    camera = scene.camera
+    return replace(scene, camera=replace(camera, eye=times(camera.eye),
+                                         target=times(camera.target), near=k * camera.near,
+                                         far=k * camera.far),
+                   lights=tuple(replace(light, position=times(light.position))
+                                for light in scene.lights),
+                   objects=tuple(replace(obj, translate=times(obj.translate),
+                                         scale=times(obj.scale)) for obj in scene.objects))
+
+
+# 10⁻⁹: the triangle's normal, from the derivatives of the eye-space position, was not a unit
+# vector there (their cross product's square fell below the guard's 10⁻³⁰)
+@pytest.mark.parametrize("scale", [1.0, 1e-9])
 @pytest.mark.parametrize("shading", SHADINGS)
-def test_degenerate_normals_fall_back_and_stay_finite(renderer_of, scene_from, tmp_path, shading):
+def test_degenerate_normals_fall_back_and_stay_finite(renderer_of, scene_from, tmp_path, shading,
+                                                      scale):
     size = 129
-    scene = scene_from(plane('[[light]]\ntype = "point"\nposition = [0.3, 1.0, 0.2]',
-                             mesh=degenerate_mesh(tmp_path)).replace(f"= {SIZE}", f"= {size}")
-                       .replace("scale = 4.0", "scale = 1.8"))
+    scene = shrunk(scene_from(plane('[[light]]\ntype = "point"\nposition = [0.3, 1.0, 0.2]',
+                                    mesh=degenerate_mesh(tmp_path))
+                              .replace(f"= {SIZE}", f"= {size}")
+                              .replace("scale = 4.0", "scale = 1.8")), scale)
     gpu, expected, comparison = rendered(renderer_of(size, size), scene, shading=shading)
     if shading == "phong":
         # the line where the normals cancel runs through pixel centres, which were lit with
