@@ -336,7 +336,7 @@ def _array_of(item: Reader, most: int | None = None, why: str = "") -> Reader:
 MAX_LIGHTS = 32
 MAX_OBJECTS = 256   # an untrusted file cannot ask for unbounded work
 MAX_FAR_OVER_NEAR = 1e6   # 2^24 depth steps: beyond this, what is 1 unit away becomes depth 1.0
-MIN_DISTANCE = 1e-18   # eye to target: below it, float32 squares of distances underflow
+MIN_DISTANCE = 1e-18   # eye to target, and near: below it, float32 squares of distances underflow
 MAX_DISTANCE = 1e18   # from the eye (its messages say 10¹⁸): a float32 sum of three squares
                       # of 2·10¹⁸ (a light to a point, both this far) stays finite
 READBACK_LIMIT = 2**30   # bytes of float32 RGBA a render may hold: 8192² with no MSAA
@@ -429,6 +429,9 @@ def _render(value, field) -> RenderSettings:
 def _camera(value, field) -> Camera:
     table = _as_table(value, field)
     cam = _section(_CAMERA, Camera)(table, field)
+    if cam.near < MIN_DISTANCE:   # what is seen lies past near: its distance squared stays normal
+        raise _Invalid(f"{field}.near", f"must be at least 10⁻¹⁸ (float32 squares of nearer "
+                       f"eye-space distances underflow), got {cam.near:g}")
     if not cam.far > cam.near:
         raise _Invalid(f"{field}.far" if "far" in table else f"{field}.near",
                        f"far must be > near, got near = {cam.near:g}, far = {cam.far:g}")

@@ -43,6 +43,8 @@ SCENE_MISTAKES = [
      ["camera.up", "parallel to the view direction"]),
     ("near = 0", "[camera]\nnear = 0\n", ["camera.near", "> 0"]),
     ("near < 0", "[camera]\nnear = -1\n", ["camera.near", "> 0"]),
+    ("near where squares underflow", "[camera]\nnear = 1e-24\nfar = 1e-20\n",
+     ["camera.near", "at least 10⁻¹⁸", "got 1e-24"]),
     ("far = near", "[camera]\nnear = 1\nfar = 1\n", ["camera.far", "far must be > near"]),
     ("NaN", "ambient = nan\n", ["ambient", "finite"]),
     ("infinity", LIGHT + "intensity = [1, inf, 1]\n", ["light[0].intensity", "finite"]),
