@@ -67,7 +67,7 @@ def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Pa
         _require_writable(path.parent, f"{option} {path}")
         if path.exists() and not path.is_file():
             raise UserError(f"{option} {path}: is not a regular file (a device or a pipe)")
-        if _is_one_of(path, inputs):
+        if is_one_of(path, inputs):
             raise UserError(f"{option} {path}: is an input of this run; it would be "
                             "overwritten")
     except (OSError, ValueError) as exc:   # a name too long, a NUL byte, a symlink loop
@@ -88,7 +88,7 @@ def _require_writable(folder: Path, what: str) -> None:
     os.unlink(probe)
 
 
-def _is_one_of(path: Path, files) -> bool:
+def is_one_of(path: Path, files) -> bool:
     """Whether `path` is one of `files` (links followed)."""
     return any(path.resolve() == Path(f).resolve() for f in files)
 
@@ -171,7 +171,7 @@ def write_files(folder: Path, outputs: dict[str, bytes], inputs=()) -> None:
     removed again if the writing fails."""
     paths = {folder / name: data for name, data in outputs.items()}
     for path in paths:
-        if _is_one_of(path, inputs):
+        if is_one_of(path, inputs):
             raise UserError(f"cannot write {path}: it is an input of this run (the scene)")
     made = not folder.exists()
     try:

@@ -100,6 +100,19 @@ def test_a_second_run_into_the_folder_leaves_only_its_own_slides(tmp_path):
     assert (tmp_path / "notes.png").read_bytes() == b"mine"
 
 
+def test_the_scene_file_is_never_taken_for_an_earlier_slide(tmp_path):
+    """A scene of three steps saved in the output folder as step_5_angular.png (found by
+    review: removed as an earlier run's slide, the run deleted its own input)."""
+    scene = tmp_path / "step_5_angular.png"
+    text = ("ambient = 0.2\n[[light]]\ntype = 'directional'\ndirection = [0, -1, -1]\n"
+            "[material.m]\nkd = 0.8\nks = 0.5\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n")
+    scene.write_text(text)
+    assert main(["step", str(scene), "-o", str(tmp_path), "--size", "16x16"]) == 0
+    assert scene.read_text() == text
+    assert sorted(p.name for p in tmp_path.glob("step_*.png")) == [
+        "step_1_ambient.png", "step_2_diffuse.png", "step_3_specular.png", scene.name]
+
+
 def test_a_folder_named_like_a_slide_is_left_alone(tmp_path):
     (tmp_path / "step_7_refraction.png").mkdir()
     assert main(["step", "-o", str(tmp_path), "--size", "32x32"]) == 0

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import Image, output_folder, png_bytes, write_files
+from ..images import Image, is_one_of, output_folder, png_bytes, write_files
 from ..scene import STAGES, Scene
 
 LANGUAGES = ("zh", "en")
@@ -255,16 +255,18 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
     outputs["contact_sheet.png"] = contact_sheet_png(all_steps, lang)
     outputs["steps.html"] = page_html(all_steps, scene, lang).encode("utf-8")
     # an earlier run's slides that this run does not write (it had more steps) would sit beside
-    # this run's as if they belonged to it
+    # this run's as if they belonged to it; a file this run reads is never one of them
     slides = {f"step_{k}_{stage}.png" for k in range(1, len(STAGES) + 1) for stage in STAGES}
     stale = [folder / name for name in sorted(slides - outputs.keys())
-             if (folder / name).is_file() or (folder / name).is_symlink()]
+             if ((folder / name).is_file() or (folder / name).is_symlink())
+             and not is_one_of(folder / name, scene.files)]
     write_files(folder, outputs, inputs=scene.files)
     for path in stale:
         try:
             path.unlink(missing_ok=True)
         except OSError as exc:   # the new slides are written: say so, and go on
             say(f"note: could not remove the earlier slide {path}: {exc.strerror}")
-    say(f"wrote {folder / 'steps.html'} and {folder / 'contact_sheet.png'}: {len(all_steps)} "
-        f"steps ({', '.join(s.stage for s in all_steps)})")
+    count = f"{len(all_steps)} step" + ("" if len(all_steps) == 1 else "s")
+    say(f"wrote {folder / 'steps.html'} and {folder / 'contact_sheet.png'}: {count} "
+        f"({', '.join(s.stage for s in all_steps)})")
     return all_steps
