@@ -597,8 +597,11 @@ def _check_brightest(scene: Scene) -> None:
 def _check_reach(scene: Scene) -> None:
     """Every light and object within MAX_DISTANCE of the eye: the shaders square eye-space
     distances in float32, and past about 1.8·10¹⁹ the squares are inf (a point light that far
-    would light nothing, and every Gouraud vertex that far would be inf)."""
-    eye = scene.camera.eye
+    would light nothing, and every Gouraud vertex that far would be inf). And every object
+    within MAX_FAR_OVER_NEAR · near, past which no far plane reaches: the GPU clips triangles
+    at the near plane in float32, placing the new corners to about 10⁻⁷ of the triangle's
+    size, and a floor 10⁷ times near across lost pieces of itself (holes, without an error)."""
+    eye, near = scene.camera.eye, scene.camera.near
     why = "must lie within 10¹⁸ of the eye (the shaders square eye-space distances in float32), got"
     for i, light in enumerate(scene.lights):
         if light.position is not None and math.dist(light.position, eye) > MAX_DISTANCE:
@@ -610,6 +613,12 @@ def _check_reach(scene: Scene) -> None:
         reach = math.dist(obj.translate, eye) + max(abs(k) for k in obj.scale) * corner
         if reach > MAX_DISTANCE:
             raise SceneError(scene.source, f"object[{i}]", f"{why} points {reach:.3g} away")
+        if reach > MAX_FAR_OVER_NEAR * near:
+            raise SceneError(scene.source, f"object[{i}]", f"must lie within 10⁶ × camera.near "
+                             f"= {MAX_FAR_OVER_NEAR * near:.3g} of the eye, got points "
+                             f"{reach:.3g} away (the GPU clips triangles at the near plane in "
+                             f"float32, and would misplace these: holes); make it smaller, or "
+                             f"camera.near larger")
 
 
 _TOML_POSITION = re.compile(r"^(?P<what>.*) \(at line (?P<line>\d+), column (?P<col>\d+)\)$")

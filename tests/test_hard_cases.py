@@ -542,12 +542,44 @@ def test_a_long_bar_keeps_its_end_face_lit_under_gouraud(renderer_of, scene_from
     assert gpu[48, 48, 0] > 0.5 and expected.image[48, 48, 0] > 0.5   # lit, not ambient only
 
 
+def test_a_floor_as_large_as_allowed_is_drawn_whole(renderer_of, scene_from):
+    """A plane 1400 across, as far as 10⁶ × near reaches (near = 0.001): the GPU clips its
+    triangles at the near plane in float32, and 10⁷ × near across it lost pieces (100 times
+    this floor: 9602 of the 11264 pixels below the horizon were black at 128², found by
+    review). At the limit it is whole and checked like any floor."""
+    scene = scene_from("""
+        [render]
+        width = 96
+        height = 96
+        [camera]
+        eye = [0.0, 2.0, 6.0]
+        near = 0.001
+        far = 1000.0
+        [[light]]
+        type = "directional"
+        direction = [0.0, -1.0, -0.3]
+        [material.m]
+        [[object]]
+        mesh = "plane"
+        material = "m"
+        translate = [0.0, -1.0, 0.0]
+        scale = 700.0
+    """)
+    renderer = renderer_of(96, 96)
+    report = check_scene(renderer, scene)
+    assert report.passed, [c.summary() for c in report.comparisons]
+    below_horizon = report.comparisons[-1].gpu[48:]
+    assert (below_horizon.max(axis=2) > 0).all()
+
+
 EXTREMES = {   # finite in float32, far outside any lesson: (the scene's text → what, verdict)
     "ns 1e10, a zero channel of ks": (("ns = 20.0", "ns = 1e10"), ("ks = 0.5", "ks = [1.0, 0.0, 0.5]"),
                                       True),
     "scale 1e-39, denormal in float32": (("scale = 1.0", "scale = 1e-39"), None, False),
-    # the farthest allowed (within 10¹⁸ of the eye; 10²⁰ is refused as the scene loads)
-    "translate 9e17": (("scale = 1.0", "scale = 1.0\n        translate = [9e17, 0.0, 0.0]"), None,
+    # the farthest allowed (within 10¹⁸ of the eye, and 10⁶ × near; 10²⁰ is refused as the
+    # scene loads)
+    "translate 9e17": (("scale = 1.0", "scale = 1.0\n        translate = [9e17, 0.0, 0.0]"),
+                       ("near = 0.05\n        far = 10.0", "near = 1e12\n        far = 1e18"),
                        False),
 }
 

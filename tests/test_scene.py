@@ -179,6 +179,10 @@ MISTAKES = [
      "object[0]", "within 10¹⁸ of the eye"),
     (PRELUDE + "[[object]]\nmesh = 'ball.ply'\nmaterial = 'red_plastic'\n"
                "translate = [0, 0, -2e18]\n", "object[0]", "within 10¹⁸ of the eye"),
+    # a floor 10⁷ times near across lost pieces of itself on the GPU (its near-plane clipping
+    # in float32): refused past 10⁶ × near, here 0.1 (the default eye is 5.1 from the origin)
+    (PRELUDE + "[[object]]\nmesh = 'ball.ply'\nmaterial = 'red_plastic'\nscale = 6e4\n",
+     "object[0]", "within 10⁶ × camera.near = 1e+05 of the eye"),
     (PRELUDE + "[[object]]\nmesh = 'ball.ply'\nmaterial = 'red_plastic'\n"
                "[[object]]\nmesh = 'ball.ply'\nmaterial = 'blue'\n",
      "object[1].material", "no material 'blue'"),
