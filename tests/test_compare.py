@@ -41,3 +41,21 @@ def test_the_titles_fit_over_a_small_render(width, height):
         assert image_box.width >= min(width, 300) - 1   # enlarged, never shrunk
     finally:
         pyplot.close(figure)
+
+
+def test_the_lights_pyrender_leaves_out_are_named(tmp_path):
+    """pyrender draws at most 4 lights of each type (found by review: of four faint lights
+    and a strong one, its picture was black, silently)."""
+    lights = "".join(f"[[light]]\ntype = 'point'\nposition = [{x}, 0, -1.5]\nintensity = 0.01\n"
+                     for x in (-1.5, -0.5, 0.5, 1.5))
+    scene = tmp_path / "five.toml"
+    scene.write_text(lights + "[[light]]\ntype = 'point'\nposition = [0, 0, 6]\n"
+                     "[[light]]\ntype = 'directional'\ndirection = [0, -1, 0]\n"
+                     "[material.m]\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n")
+    result = subprocess.run([sys.executable, "-m", "lighting_demo.cli", "compare", str(scene),
+                             "-o", str(tmp_path / "five.png"), "--size", "32x32"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    notes = [line for line in result.stdout.splitlines() if line.startswith("note:")]
+    assert notes == ["note: pyrender draws at most 4 point lights: 1 of the 5 is missing from "
+                     "pyrender's picture"]

@@ -56,16 +56,30 @@ def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, 
     finally:
         offscreen.delete()
     ours_ms, theirs_ms = ms["ours"], ms["theirs"]
+    left_out = lights_left_out(scene, pyrender.constants.MAX_N_LIGHTS)
+    for line in left_out:
+        say(f"note: {line} from pyrender's picture")
     from .step import _pyplot
     pyplot = _pyplot()
     figure = side_by_side_figure(pyplot, [
         (np.clip(ours, 0, 1), f"lighting_demo: the lecture's model ({features.shading})\n"
                               f"{ours_ms:.1f} ms a frame"),
         # pyrender draws into a 4× multisampled buffer, always (its renderer fixes it)
-        (theirs, f"pyrender: PBR (metallic-roughness), 4× MSAA\n{theirs_ms:.1f} ms a frame")])
+        (theirs, f"pyrender: PBR (metallic-roughness), 4× MSAA\n{theirs_ms:.1f} ms a frame"
+                 + "".join(f"\n{line}" for line in left_out))])
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=DPI, metadata={"Software": None})
     pyplot.close(figure)
     write_atomically(output, buffer.getvalue())
     say(f"wrote {output}: lighting_demo {ours_ms:.1f} ms, pyrender {theirs_ms:.1f} ms a frame")
     return ours, theirs
+
+
+def lights_left_out(scene: Scene, most: int) -> list[str]:
+    """What pyrender does not draw: at most `most` lights of each type (its MAX_N_LIGHTS), the
+    ones nearest each mesh; a scene may have 32."""
+    counts = {kind: sum(light.type == kind for light in scene.lights)
+              for kind in ("point", "directional", "spot")}
+    return [f"pyrender draws at most {most} {kind} lights: {count - most} of the {count} "
+            f"{'is' if count - most == 1 else 'are'} missing"
+            for kind, count in counts.items() if count > most]
