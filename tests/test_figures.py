@@ -231,3 +231,56 @@ def test_a_mistake_in_a_panel_names_the_panel(tmp_path, capsys, panel, field, sa
     assert main(["figures", str(mine), "-o", str(tmp_path / "out")]) == 2
     error = capsys.readouterr().err
     assert f"mine.toml: {field}: " in error and says in error, error
+
+
+PLOTS_ONLY = """
+[figure]
+panel_size = [32, 32]
+[[figure.panel]]
+plot = "f_radatten"
+[[light]]
+type = "point"
+position = [0.0, 1.0, 0.0]
+attenuation = [1.0, 0.5, 0.0]
+[material.m]
+[[object]]
+mesh = "sphere"
+material = "m"
+"""
+
+
+@pytest.mark.parametrize("mistake, field", [
+    (("[[light]]", "[[light]]\ncutoff = 30.0"), "light[0].cutoff"),
+    (('material = "m"', 'material = "nope"'), "object[0].material"),
+    (("[figure]", "render = 5\n[figure]"), "render"),
+])
+def test_a_figure_of_plots_alone_still_has_its_scene_checked(tmp_path, capsys, mistake, field):
+    """No panel renders the scene, but its mistakes are found as `render` would find them
+    (found by review: written without a word; `render = 5` was an internal error)."""
+    from lighting_demo.cli import main
+    mine = tmp_path / "plots.toml"
+    mine.write_text(PLOTS_ONLY.replace(*mistake), encoding="utf-8")
+    assert main(["figures", str(mine), "-o", str(tmp_path / "out")]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and f"plots.toml: {field}" in error, error
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_figure_of_plots_alone_plots_its_own_scenes_light(tmp_path):
+    import warnings
+
+    from lighting_demo.apps.figures import _plot_radatten
+    from lighting_demo.apps.step import _pyplot
+    mine = tmp_path / "plots.toml"
+    mine.write_text(PLOTS_ONLY, encoding="utf-8")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # once: "No artists with labels found to put in legend"
+        (figure,) = figures(tmp_path / "out", paths=[mine], progress=False)
+    assert "Formula" not in (tmp_path / "out" / "index.md").read_text()   # it has none
+    pyplot = _pyplot()
+    drawn, axis = pyplot.subplots()
+    try:
+        _plot_radatten(axis, figure)
+        assert [line.get_label() for line in axis.get_lines()] == ["a = [1.0, 0.5, 0.0]"]
+    finally:
+        pyplot.close(drawn)

@@ -58,6 +58,7 @@ class Figure:
     columns: int
     size: tuple[int, int]
     panels: list[Panel]
+    scene: Scene   # the file's own, before any panel's `set`
 
     @property
     def file_name(self) -> str:
@@ -118,6 +119,8 @@ def load_figure(path: Path, number: int) -> Figure:
         if key not in _FIGURE_KEYS:
             raise SceneError(source, f"figure.{key}", f"unknown key; allowed: {', '.join(sorted(_FIGURE_KEYS))}")
     defaults = read_render_choices(spec, source, "figure")
+    # the file's own scene is valid, whether or not a panel renders it (a figure of plots)
+    own = parse_scene(copy.deepcopy(raw), source, path.parent, environment_root())
     panels = []
     for i, entry in enumerate(panel_tables):
         where = f"figure.panel[{i}]"
@@ -172,7 +175,7 @@ def load_figure(path: Path, number: int) -> Figure:
             raise SceneError(source, f"figure.{key}", f"must be a string, got {spec[key]!r}")
     name = path.stem
     return Figure(number, name, path, spec.get("title", name), spec.get("caption", ""),
-                  spec.get("formula", ""), columns, (width, height), panels)
+                  spec.get("formula", ""), columns, (width, height), panels, own)
 
 
 def render_panels(figure: Figure, renderer: Renderer) -> None:
@@ -236,18 +239,21 @@ def figure_png(figure: Figure) -> bytes:
 
 
 def _plot_radatten(axis, figure: Figure) -> None:
-    """f_radatten(d) = 1/(a0 + a1 d + a2 d²) for the first light of each render panel."""
+    """f_radatten(d) = 1/(a0 + a1 d + a2 d²) for the first light of each render panel (of
+    the file's own scene in a figure of plots alone)."""
     from ..oracle.terms import f_radatten
     axis.set_axis_on()
     d = np.linspace(0.0, 10.0, 401)
-    for panel in figure.panels:
-        if panel.scene is not None and panel.scene.lights:
-            a = panel.scene.lights[0].attenuation
+    scenes = [panel.scene for panel in figure.panels if panel.scene is not None] or [figure.scene]
+    for scene in scenes:
+        if scene.lights:
+            a = scene.lights[0].attenuation
             axis.plot(d, f_radatten(d, np.array(a)), label=f"a = {list(a)}")
     axis.set_xlabel("d", fontsize=8)
     axis.set_ylabel("f_radatten(d)", fontsize=8)
     axis.tick_params(labelsize=7)
-    axis.legend(fontsize=6)
+    if axis.get_lines():   # a scene without lights has no curve to name
+        axis.legend(fontsize=6)
 
 
 def _parameters(panel: Panel) -> str:
@@ -267,11 +273,10 @@ def _cell(text: str) -> str:
 
 def index_markdown(figures: list[Figure]) -> str:
     lines = ["# The lecture's figures", "",
-             "Rendered by `lighting-demo figures` from the scene files in `lighting_demo/figures/`.",
-             ""]
+             "Rendered by `lighting-demo figures`, each from the scene file named under it.", ""]
     for f in figures:
         lines += [f"## {f.number}. {f.title}", "", f"![{f.title}]({urllib.parse.quote(f.file_name)})", "",
-                  f.caption, "", f"Formula: `{f.formula}`", "",
+                  f.caption, ""] + ([f"Formula: `{f.formula}`", ""] if f.formula else []) + [
                   f"Scene file: `{f.source.name}`", "", "| panel | parameters |", "|---|---|"]
         lines += [f"| {_cell(p.label)} | {_cell(_parameters(p))} |" for p in f.panels]
         lines.append("")
