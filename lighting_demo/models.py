@@ -14,7 +14,9 @@ import functools
 import hashlib
 import importlib.metadata
 import importlib.resources
+import json
 import os
+import urllib.parse
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,12 +56,34 @@ def bundled_models() -> dict[str, Path]:
     return {name: bundled_path(name) for name in BUNDLED}
 
 
-def file_stamp(path: Path) -> tuple[int, int, int, int]:
-    """What tells one version of a file from the next without reading it, as git's index
+def file_stamp(path: Path) -> tuple[int, ...]:
+    """What tells one version of a mesh file from the next without reading it, as git's index
     does: its modification and change times, size and inode. The change time catches a copy
-    that keeps the modification time (`cp -p`), which no user can set back."""
+    that keeps the modification time (`cp -p`), which no user can set back. A glTF's buffers
+    in files of their own hold its vertices: their stamps are part of its stamp."""
+    stamp = _own_stamp(path)
+    if Path(path).suffix.lower() == ".gltf":
+        for buffer in _gltf_buffer_files(Path(path), stamp):
+            stamp += _own_stamp(buffer)
+    return stamp
+
+
+def _own_stamp(path: Path) -> tuple[int, int, int, int]:
     status = os.stat(path)
     return status.st_mtime_ns, status.st_ctime_ns, status.st_size, status.st_ino
+
+
+@functools.lru_cache(maxsize=64)
+def _gltf_buffer_files(path: Path, stamp: tuple) -> tuple[Path, ...]:
+    """The files a glTF's buffers name (not those inside it, as data: URIs), read once per
+    version of it; none if it is not JSON that says so (trimesh then says what is wrong)."""
+    try:
+        buffers = json.loads(path.read_bytes()).get("buffers", [])
+        uris = [b["uri"] for b in buffers if isinstance(b, dict) and isinstance(b.get("uri"), str)]
+    except (OSError, ValueError, AttributeError):
+        return ()
+    return tuple(path.parent / urllib.parse.unquote(uri) for uri in uris
+                 if not uri.startswith("data:"))
 
 
 def load_mesh(path: Path, smooth: bool = True, fit: bool = False) -> MeshData:
@@ -72,7 +96,10 @@ def load_mesh(path: Path, smooth: bool = True, fit: bool = False) -> MeshData:
     try:
         stamp = file_stamp(path)
     except OSError as exc:
-        raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
+        other = exc.filename is not None and Path(exc.filename) != path   # a glTF's buffer
+        raise SceneError(str(path), "mesh", f"cannot read {Path(exc.filename).name!r}, a file "
+                         f"it refers to ({exc.strerror})" if other else
+                         f"cannot read the file ({exc.strerror})") from None
     return _load(path, stamp, smooth, fit)
 
 

@@ -283,3 +283,32 @@ def test_scene_transforms_turn_file_normals(tmp_path):
     assert len(mesh.faces) == 2
     assert np.allclose(mesh.normals, [0, 1, 0], atol=1e-6)
     assert np.allclose(np.sort(np.unique(mesh.positions[:, 2])), [-3, -1, 1, 3])
+
+
+def test_a_gltf_is_a_new_mesh_when_its_buffer_files_change(tmp_path, monkeypatch):
+    """Its vertices are in .bin files beside it (found by review: an edited buffer, or none at
+    all, still drew the cached arrays)."""
+    import trimesh
+    from lighting_demo import models
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+
+    def files(side: float) -> dict[str, bytes]:
+        box = trimesh.creation.box(extents=(side,) * 3)
+        return trimesh.exchange.gltf.export_gltf(trimesh.Scene(box))
+    for name, data in files(1.0).items():
+        (tmp_path / name).write_bytes(data)
+    path = tmp_path / "model.gltf"
+    stamp = path.stat()
+    assert np.abs(load_mesh(path).positions).max() == 0.5
+    for name, data in files(2.0).items():   # the buffers only: the .gltf stays as it was
+        if name.endswith(".bin"):
+            (tmp_path / name).write_bytes(data)
+    assert (path.stat().st_mtime_ns, path.stat().st_ctime_ns) == (stamp.st_mtime_ns,
+                                                                  stamp.st_ctime_ns)
+    assert np.abs(load_mesh(path).positions).max() == 1.0
+    models._load.cache_clear()
+    for buffer in tmp_path.glob("*.bin"):
+        buffer.unlink()
+    with pytest.raises(SceneError) as error:
+        load_mesh(path)
+    assert error.value.field == "mesh" and "cannot read 'gltf_buffer_" in str(error.value)
