@@ -414,8 +414,12 @@ def readback_problem(width: int, height: int, msaa: int = 0) -> str | None:
         return None
     side = int((READBACK_LIMIT / 16 / samples) ** 0.5)
     with_msaa = f" with --msaa {msaa}" if msaa else ""
-    return (f"{width}x{height}{with_msaa}: its float32 RGBA image needs {needed / 2**30:.1f} "
-            f"GiB; at most {READBACK_LIMIT / 2**30:.0f} GiB (e.g. {side}x{side}{with_msaa})")
+    # in MiB, where GiB to one decimal would read as the limit itself (8193² needs 1.0002 GiB)
+    amounts = (f"{needed / 2**30:.1f} GiB", f"{READBACK_LIMIT / 2**30:.0f} GiB") \
+        if needed >= 1.05 * READBACK_LIMIT else \
+        (f"{needed / 2**20:.1f} MiB", f"{READBACK_LIMIT / 2**20:.0f} MiB")
+    return (f"{width}x{height}{with_msaa}: its float32 RGBA image needs {amounts[0]}; at most "
+            f"{amounts[1]} (e.g. {side}x{side}{with_msaa})")
 
 
 def _render(value, field) -> RenderSettings:

@@ -179,6 +179,10 @@ def test_an_unreadable_mesh_file_is_one_line(folder, capsys, monkeypatch):
     (["--size", "8192x8192", "--msaa", "4"], ["size 8192x8192", "4.0 GiB"]),
     (["--stages", "ambient,difuse"], ["--stages", "unknown stage 'difuse'"]),
     (["--msaa", "3"], ["--msaa 3", "allowed 0, 2, 4"]),
+    # the sample count is named, not a smaller size (which no count 99999 fits)
+    (["--msaa", "99999"], ["--msaa 99999", "allowed 0, 2, 4"]),
+    # 1.0002 GiB, not "1.0 GiB; at most 1 GiB"
+    (["--size", "8193x8193"], ["size 8193x8193", "1024.3 MiB; at most 1024 MiB"]),
     (["--shading", "smooth"], ["--shading", "invalid choice: 'smooth'", "see lighting-demo "
                                                                          "render --help"]),
     (["--stages", "ambient,ambient"], ["--stages", "'ambient' is listed twice"]),

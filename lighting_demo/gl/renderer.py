@@ -305,12 +305,12 @@ def _size_problem(ctx: moderngl.Context, width: int, height: int, msaa: int) -> 
     if not (1 <= width <= limit and 1 <= height <= limit):
         return (f"size {width}x{height}: each side must be in [1, {limit}] on "
                 f"{ctx.info['GL_RENDERER']}")
+    counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
+    if msaa not in counts:   # before the size it would need: no other size makes it right
+        return f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)"
     too_large = readback_problem(width, height, msaa)
     if too_large:
         return f"size {too_large}"
-    counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
-    if msaa not in counts:
-        return f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)"
     return None
 
 
