@@ -210,3 +210,22 @@ def test_a_term_that_both_adds_and_takes_away_is_said_to_change_the_light():
     assert step.change("en") == "what this term changed" and step.change("zh") == "本项改变的光强"
     assert Step("radial", (), None, -abs(difference), "", []).change("en") == \
         "what this term took away"
+
+
+@pytest.mark.parametrize("chosen, says", [
+    (None, "the scene calls for none (nothing is lit)"),
+    ("[]", "render.stages = [] chooses none that the scene calls for"),
+    ('["angular"]', "render.stages = ['angular'] chooses none that the scene calls for"),
+])
+def test_a_scene_with_no_stage_to_step_through_says_why(tmp_path, capsys, chosen, says):
+    """The stages the file chose are named (found by review: with lights in the scene,
+    "nothing is lit" misled)."""
+    text = "[material.m]\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n"
+    if chosen is not None:   # lit, but by no stage that was chosen
+        text = (f"ambient = 0.2\n[render]\nstages = {chosen}\n[[light]]\ntype = 'point'\n"
+                f"position = [0, 2, 2]\n") + text
+    scene = tmp_path / "unlit.toml"
+    scene.write_text(text)
+    assert main(["step", str(scene), "-o", str(tmp_path / "out"), "--size", "16x16"]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "no stage to step through: " + says in error, error

@@ -110,7 +110,10 @@ def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
     """The accumulating steps, for the command line and for notebooks alike."""
     full = Features.from_scene(scene, None, shading, specular, viewer)
     if not full.stages:
-        raise UserError(f"{scene.source}: the scene calls for no stage (nothing is lit)")
+        chosen = scene.render.stages
+        raise UserError(f"{scene.source}: no stage to step through: " + (
+            f"render.stages = {list(chosen)} chooses none that the scene calls for"
+            if chosen is not None else "the scene calls for none (nothing is lit)"))
     width, height = size or (scene.render.width, scene.render.height)
     own = renderer is None
     renderer = renderer or Renderer(width, height, backend=backend)
