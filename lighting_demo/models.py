@@ -16,6 +16,7 @@ import importlib.metadata
 import importlib.resources
 import json
 import os
+import re
 import urllib.parse
 import zipfile
 from dataclasses import dataclass
@@ -202,12 +203,18 @@ def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
                 raise SceneError(str(path), "mesh", "the file is empty")
             if path.suffix.lower() == ".obj":
                 file.seek(0)
-                _require_obj_numbering(file, path)
+                _require_obj_numbering(file.read(), path)
     except OSError as exc:
         raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
     try:
         scene = trimesh.load_scene(path, process=False)
     except Exception as exc:
+        past = _PAST_THE_END.fullmatch(str(exc)) if isinstance(exc, IndexError) else None
+        if past and path.suffix.lower() == ".obj":   # counted from 0: the file's own numbers
+            index, size = int(past[1]), int(past[2])
+            raise SceneError(str(path), "mesh", f"a face refers to vertex (or texture "
+                             f"coordinate, normal) {index + 1 if index >= 0 else index}, but "
+                             f"the file has {size} (numbered from 1)") from None
         raise SceneError(str(path), "mesh", f"trimesh cannot read it ({exc})") from None
     # Not trimesh.load(force="mesh"): it bakes the scene with copies that drop the vertex normals
     # read from the file (trimesh 5.2). copy(include_cache=True) keeps them, apply_transform
@@ -274,19 +281,23 @@ def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
                     np.asarray(mesh.faces, dtype=np.uint32), closed=_closed(mesh))
 
 
-def _require_obj_numbering(file, path: Path) -> None:
-    """OBJ numbers vertices from 1 (a negative index counts back from the last one); trimesh
-    quietly reads a face's 0, written by someone counting from 0, as some other vertex."""
-    kinds = ("vertex", "texture coordinate", "normal")   # a face's v/vt/vn
-    for number, line in enumerate(file, start=1):
-        words = line.split()
-        if words[:1] != [b"f"]:
-            continue
-        for word in words[1:]:
-            for kind, index in zip(kinds, word.split(b"/")):
-                if index in (b"0", b"-0"):
-                    raise SceneError(str(path), "mesh", f"line {number}: a face refers to "
-                                     f"{kind} 0, but OBJ numbers them from 1")
+# a 0 as a face corner's v, vt or vn, anywhere on an `f` line
+_OBJ_ZERO_INDEX = re.compile(rb"^[ \t]*f(?=[ \t])[^\r\n]*?[ \t/]-?0+(?=[ \t/\r\n]|$)",
+                             re.MULTILINE)
+# numpy's words for trimesh's faces past the vertices: "index 6 is out of bounds for axis 0
+# with size 6"
+_PAST_THE_END = re.compile(r"index (-?\d+) is out of bounds for axis 0 with size (\d+)")
+
+
+def _require_obj_numbering(data: bytes, path: Path) -> None:
+    """OBJ numbers vertices (texture coordinates, normals) from 1, and a negative index counts
+    back from the last one. trimesh quietly reads a 0, written by someone counting from 0,
+    as some other vertex (past the end, it raises an IndexError: _parse words it)."""
+    zero = _OBJ_ZERO_INDEX.search(data)
+    if zero:
+        line = data.count(b"\n", 0, zero.start()) + 1
+        raise SceneError(str(path), "mesh", f"line {line}: a face refers to index 0, but OBJ "
+                         "numbers vertices (texture coordinates, normals) from 1")
 
 
 def _closed(mesh) -> bool:

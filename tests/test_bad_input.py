@@ -89,9 +89,16 @@ SCENE_MISTAKES = [
     ("mesh vertex beyond float32", OBJECT.format(mesh="huge.obj"),
      ["object[0].mesh", "'huge.obj': has a vertex that is NaN or infinite (in float32)"]),
     ("an OBJ face counting its vertices from 0", OBJECT.format(mesh="from0.obj"),
-     ["object[0].mesh", "'from0.obj': line 5: a face refers to vertex 0", "from 1"]),
+     ["object[0].mesh", "'from0.obj': line 5: a face refers to index 0", "from 1"]),
     ("an OBJ face whose normal is numbered 0", OBJECT.format(mesh="normal0.obj"),
-     ["object[0].mesh", "'normal0.obj': line 5: a face refers to normal 0", "from 1"]),
+     ["object[0].mesh", "'normal0.obj': line 5: a face refers to index 0", "from 1"]),
+    # trimesh's own message was "index 6 is out of bounds", counted from 0
+    ("an OBJ face past its vertices", OBJECT.format(mesh="past.obj"),
+     ["object[0].mesh", "'past.obj': a face refers to vertex (or texture coordinate, normal) 7, "
+                        "but the file has 6 (numbered from 1)"]),
+    ("an OBJ face counting back past its first vertex", OBJECT.format(mesh="back.obj"),
+     ["object[0].mesh", "'back.obj': a face refers to vertex (or texture coordinate, normal) -4, "
+                        "but the file has 3"]),
 ]
 
 
@@ -106,6 +113,9 @@ def folder(tmp_path: Path) -> Path:
     (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n")
     # trimesh would read these faces quietly, as other vertices or normals
     (tmp_path / "from0.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 0 1 2\n")
+    (tmp_path / "past.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 0\n"
+                                       "v 1 0 1\nf 1 2 7\n")
+    (tmp_path / "back.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n")
     (tmp_path / "normal0.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n"
                                           "f 1//1 2//0 3//1\n")
     (tmp_path / "badface.ply").write_text(
