@@ -486,7 +486,10 @@ def _materials(value, field) -> dict[str, Material]:
     """[material.NAME] tables: {NAME: Material(name=NAME, ...)}."""
     if isinstance(value, list):
         raise _Invalid(field, "must be named tables: write [material.NAME], not [[material]]")
-    table = _as_table(value, field)
+    if not isinstance(value, dict):
+        raise _Invalid(field, f"must be named tables: write [material.NAME] with its keys "
+                              f"below it; got {_show(value)}")
+    table = value
     materials = {}
     for name, body in table.items():
         where = _join(field, name)
@@ -525,6 +528,10 @@ def resolve_mesh(name: str, base_dir: Path, source, field: str, root=None) -> Pa
             raise SceneError(source, field, f"'{name}' is outside the allowed folder {root}")
         if candidate.is_file():
             return candidate.resolve()
+        if candidate.exists():   # a folder, a FIFO, a device: nothing a mesh can be read from
+            what = "a folder" if candidate.is_dir() else "a pipe, socket or device"
+            raise SceneError(source, field, f"'{name}' is {what}, not a mesh file "
+                                            f"(looked for {candidate})")
     except (OSError, RuntimeError, ValueError) as exc:   # too long, a link loop, a NUL byte
         reason = getattr(exc, "strerror", None) or exc
         raise SceneError(source, field, f"{name!r} is not a usable file name ({reason})") from None

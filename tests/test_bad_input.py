@@ -88,6 +88,10 @@ SCENE_MISTAKES = [
      ["object[0].mesh", "'flat.obj': its vertices must have 3 coordinates, these have 2"]),
     ("mesh vertex beyond float32", OBJECT.format(mesh="huge.obj"),
      ["object[0].mesh", "'huge.obj': has a vertex that is NaN or infinite (in float32)"]),
+    ("a mesh that is a folder", OBJECT.format(mesh="meshes.obj"),
+     ["object[0].mesh", "'meshes.obj' is a folder, not a mesh file"]),
+    ("a mesh that is a pipe", OBJECT.format(mesh="pipe.obj"),
+     ["object[0].mesh", "'pipe.obj' is a pipe, socket or device, not a mesh file"]),
     ("an OBJ face counting its vertices from 0", OBJECT.format(mesh="from0.obj"),
      ["object[0].mesh", "'from0.obj': line 5: a face refers to index 0", "from 1"]),
     ("an OBJ face whose normal is numbered 0", OBJECT.format(mesh="normal0.obj"),
@@ -111,6 +115,8 @@ def folder(tmp_path: Path) -> Path:
         (tmp_path / name).write_text(f"v 0 0 0\nv 1 0 0\nv {value} 1 0\nf 1 2 3\n")
     (tmp_path / "flat.obj").write_text("v 0 0\nv 1 0\nv 0 1\nf 1 2 3\n")
     (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "meshes.obj").mkdir()
+    os.mkfifo(tmp_path / "pipe.obj")
     # trimesh would read these faces quietly, as other vertices or normals
     (tmp_path / "from0.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 0 1 2\n")
     (tmp_path / "past.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 0\n"

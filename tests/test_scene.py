@@ -76,6 +76,7 @@ MISTAKES = [
     ("[light]\ntype = 'point'\n", "light", "[[light]]"),
     ("[[material]]\nka = 0.1\n", "material", "[material.NAME]"),
     ("material = { red = 0.5 }\n", "material.red", "must be a table"),
+    ("material = 5\n", "material", "must be named tables: write [material.NAME]"),
     # numbers that are not finite (TOML has inf and nan)
     ("ambient = nan\n", "ambient", "finite"),
     ("[camera]\nfov_y = inf\n", "camera.fov_y", "finite"),
