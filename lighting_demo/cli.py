@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.metadata
 import os
 import signal
 import sys
@@ -103,6 +104,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description=(
         "The lighting-model lecture rendered with OpenGL, one formula per switchable stage."))
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    parser.add_argument("--version", action="version",
+                        version=f"{PROG} {importlib.metadata.version('lighting_demo')}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     info = commands.add_parser("info", help="the OpenGL backend, GL_RENDERER and GL_VERSION")
@@ -174,6 +177,9 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("-o", "--output", required=True, metavar="OUT.png")
     compare.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
     compare.set_defaults(run=_compare)
+    for command in commands.choices.values():   # `render --debug` too; absent, the top's stands
+        command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                             help="show tracebacks of internal errors")
     return parser
 
 

@@ -306,11 +306,21 @@ def test_an_internal_failure_is_one_line_and_the_traceback_is_behind_debug(folde
     assert status == 1 and err.count("\n") == 1, err
     assert "internal error: RuntimeError: a bug, not the user's mistake" in err
     assert "--debug shows the traceback" in err and "Traceback" not in err
-    status, err = cli("--debug", "render", "-o", str(folder / "out.png"), "--size", "8x8",
-                      capsys=capsys)
-    assert status == 1 and err.startswith("Traceback") and "def broken" not in err
-    assert "in broken" in err and "RuntimeError: a bug, not the user's mistake" in err
+    for where in ("before", "after"):   # --debug before the command or among its options
+        debug = ["--debug", "render"] if where == "before" else ["render", "--debug"]
+        status, err = cli(*debug, "-o", str(folder / "out.png"), "--size", "8x8", capsys=capsys)
+        assert status == 1 and err.startswith("Traceback") and "def broken" not in err
+        assert "in broken" in err and "RuntimeError: a bug, not the user's mistake" in err
     assert snapshot(folder) == before
+
+
+def test_version(capsys):
+    import importlib.metadata
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0
+    assert capsys.readouterr().out == \
+        f"lighting-demo {importlib.metadata.version('lighting_demo')}\n"
 
 
 def test_the_png_and_the_array_may_not_be_the_same_file(folder, capsys):
