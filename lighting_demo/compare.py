@@ -129,7 +129,7 @@ class Comparison:
         column, row = self.worst
         status = "ok" if self.passed else "FAIL: " + "; ".join(self.problems())
         return (f"{self.label:<40} max {self.max_error:.1e}  mean {self.mean_error:.1e}  "
-                f"worst error/bound {self.ratio[row, column]:.2f} at ({column}, {row})  "
+                f"worst error/bound {ratio_text(self.ratio[row, column])} at ({column}, {row})  "
                 f"compared {np.count_nonzero(self.compared & ~self.coverage_mismatch)}  "
                 f"excluded {np.count_nonzero(self.excluded)} "
                 f"({self.excluded_covered} covered: "
@@ -158,3 +158,8 @@ def compare(gpu: np.ndarray, gpu_depth: np.ndarray, expected: OracleImage,
     covered = gpu_covered | fragments.covered
     return Comparison(label, gpu, expected, error, bound, excluded, outside, mismatch, covered,
                       finite, expected.ambiguous | depth_ties(fragments))
+
+
+def ratio_text(ratio: float) -> str:
+    """An error/bound for a line of text: 0.24, 13.08, or 1.1e+37 (not 38 digits)."""
+    return f"{ratio:.2f}" if ratio < 1e4 else f"{ratio:.1e}"

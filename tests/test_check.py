@@ -418,3 +418,10 @@ def test_the_uber_shader_renders_what_the_variant_does(renderer_of, scene_from, 
     assert comparison.passed, comparison.summary()
     with renderer.ctx:
         assert renderer.programs.get(uber)[0] is not renderer.programs.get(features)[0]
+
+
+def test_a_huge_error_over_its_bound_is_written_short():
+    """A squashed sphere's tie once printed 10748241459717651989286314644858732544.00."""
+    from lighting_demo.compare import ratio_text
+    assert [ratio_text(r) for r in (0.2449, 13.081, 9999.0, 1.0748e37)] == \
+        ["0.24", "13.08", "9999.00", "1.1e+37"]

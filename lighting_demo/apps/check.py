@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .. import oracle
-from ..compare import Comparison, compare
+from ..compare import Comparison, compare, ratio_text
 from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_file, png_bytes, write_atomically
@@ -99,7 +99,7 @@ def _explain(renderer, scene, features, subset, comparison, choices) -> list[str
                 lines.append(f"light[{i}] ({light.type}) alone fails: term "
                              f"light[{i}] ({light.type}).{STAGE_TERM[stage]}, "
                              f"{np.count_nonzero(c.outside)} pixels outside the bound, "
-                             f"worst error/bound {c.ratio[row, column]:.2f}")
+                             f"worst error/bound {ratio_text(c.ratio[row, column])}")
                 worst = worst if worst is not comparison else c
     column, row = worst.worst
     lines.append(f"at pixel ({column}, {row}): GPU {_rgb(worst.gpu[row, column])}, oracle "
