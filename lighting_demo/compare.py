@@ -114,7 +114,11 @@ class Comparison:
         doubted = np.zeros_like(self.covered) if self.ambiguous is None else \
             self.ambiguous & self.covered
         doubts = np.count_nonzero(doubted)
-        at_far = np.count_nonzero(doubted & (self.expected.fragments.depth >= 1.0 - DEPTH_PRECISION))
+        # the front surface, or a transparent one behind it (with no opaque one behind)
+        layers = [self.expected.fragments] + [s.fragments for s in self.expected.surfaces]
+        far = np.logical_or.reduce([f.covered & (f.depth >= 1.0 - DEPTH_PRECISION)
+                                    for f in layers])
+        at_far = np.count_nonzero(doubted & far)
         if 2 * at_far > self.excluded_covered:   # a tie with the cleared depth, 1.0
             return ("most lie at the far plane, within the depth buffer's precision of it, "
                     "where the GPU may or may not draw them (set camera.far farther)")

@@ -307,6 +307,41 @@ def test_a_wall_at_the_far_plane_is_named_as_such(renderer_of, scene_from):
         comparison.summary()
 
 
+def test_glass_at_the_far_plane_with_nothing_behind_is_named_as_such(renderer_of, scene_from):
+    """A pane at the far plane seen through another, nothing opaque behind them: the GPU's
+    depth there rounds to the cleared 1.0, and the peeling drops it as drawn. The oracle
+    took "nothing behind" for the depth of ∞, f/(f − n), past 1.0, saw no tie, and blamed
+    transmit (error/bound 479349; found by review)."""
+    scene = scene_from("""
+        ambient = 1.0
+        [camera]
+        eye = [0.0, 0.0, 5.0]
+        far = 5.0000001
+        [material.glass]
+        ka = 1.0
+        kt = 0.5
+        [material.far_glass]
+        ka = [1.0, 0.0, 0.0]
+        kt = 0.5
+        [[object]]
+        mesh = "plane"
+        material = "glass"
+        translate = [0.0, 0.0, 1.0]
+        rotate = [90.0, 0.0, 0.0]
+        scale = 3.0
+        [[object]]
+        mesh = "plane"
+        material = "far_glass"
+        rotate = [90.0, 0.0, 0.0]
+        scale = 3.0
+    """)
+    report = check_scene(renderer_of(SIZE, SIZE), scene, stages=("ambient", "transparency"))
+    assert not report.passed
+    assert not report.comparisons[-1].outside.any()
+    assert "most lie at the far plane" in report.comparisons[-1].summary()
+    assert report.findings[0].startswith("not a formula")
+
+
 def test_the_excluded_share_counts_covered_pixels_only():
     """An 8×8 square of coverage in a 16² image, its border ring excluded along with the ring
     of background outside it: 28 of 64 covered pixels are excluded, the background's are not

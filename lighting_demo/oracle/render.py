@@ -183,7 +183,10 @@ def _layers(hits: Hits, is_clear: np.ndarray, t_opaque: np.ndarray):
     of two objects at exactly the same depth only the first listed is kept, as the GPU's depth
     test keeps the one drawn first."""
     view = hits.view
-    opaque_depth = view.window_depth(t_opaque[hits.pixel[is_clear]])
+    behind = t_opaque[hits.pixel[is_clear]]
+    # nothing opaque behind: the depth buffer's cleared 1.0 (window_depth(∞) is f/(f − n)),
+    # which a layer at the far plane may round to, and be peeled away as already drawn
+    opaque_depth = np.where(np.isfinite(behind), view.window_depth(behind), 1.0)
     ties = np.zeros(view.width * view.height, dtype=bool)
     ties[hits.pixel[is_clear][np.abs(view.window_depth(hits.t[is_clear]) - opaque_depth)
                               <= DEPTH_PRECISION]] = True
