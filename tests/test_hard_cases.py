@@ -175,6 +175,35 @@ def test_a_light_just_above_the_surface_is_bright_but_finite(renderer_of, scene_
     assert to_8bit(gpu)[c, c, 0] == 255
 
 
+def test_a_light_on_a_vertex_is_checked_under_gouraud(renderer_of, scene_from):
+    """The light on a corner of the cube (d = 0 there: the corner's colour may be anything in
+    [k_a I_a, 10⁶ k_s]). The GPU lit it at 10⁶ and interpolated 56089.0 where the bound ended
+    at 56088.97: the interpolation's rounding had been sized from the oracle's own value,
+    0.01, not from 10⁶ (found by review)."""
+    scene = scene_from("""
+        ambient = 0.1
+        [render]
+        width = 96
+        height = 96
+        [camera]
+        eye = [0.3, 1.5, 4.0]
+        [[light]]
+        type = "point"
+        position = [1.0, 1.0, 1.0]
+        attenuation = [0.0, 0.0, 1.0]
+        [material.box]
+        kd = [1.0, 0.0, 0.5]
+        ks = 1.0
+        ns = 0.0
+        [[object]]
+        mesh = "cube"
+        material = "box"
+    """)
+    report = check_scene(renderer_of(96, 96), scene, shading="gouraud")
+    assert report.passed, [c.summary() for c in report.comparisons]
+    assert report.comparisons[-1].gpu.max() > 1e4   # the corner's 10⁶, interpolated
+
+
 def test_all_zero_attenuation_is_rejected_when_the_scene_loads(scene_from):
     with pytest.raises(SceneError, match=r"light\[0\]\.attenuation: must not be all zero"):
         scene_from(plane('[[light]]\ntype = "point"\nposition = [0.0, 1.0, 0.0]\n'

@@ -388,12 +388,15 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
         b = fragments.bary.reshape(fragments.bary.shape + (1,) * (v.ndim - 2))
         return np.sum(b * v, axis=1)
 
-    # per channel: the interpolation's rounding and the sub-pixel shift of the colour
-    colours = evaluation.value[corners]
-    dx = np.abs(np.einsum("nk,nkc->nc", fragments.bary_dx, colours))
-    dy = np.abs(np.einsum("nk,nkc->nc", fragments.bary_dy, colours))
+    # per channel: the interpolation's rounding and the sub-pixel shift of the colour, for
+    # vertex colours anywhere in their bounds (a light at a vertex: 10⁶ there, where the
+    # value is 0.01, and the rounding of 10⁶'s interpolation was not allowed for)
+    colours, widths = evaluation.value[corners], (evaluation.hi - evaluation.lo)[corners]
+    dx, dy = (np.abs(np.einsum("nk,nkc->nc", slope, colours))
+              + np.einsum("nk,nkc->nc", np.abs(slope), widths)
+              for slope in (fragments.bary_dx, fragments.bary_dy))
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
-    largest = np.abs(colours).max(axis=1)
+    largest = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners].max(axis=1)
     spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
     # colours this small change by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
     # plane of colour/w may be flat, and times the pixel's w the colour reaches the largest
