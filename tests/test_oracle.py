@@ -226,3 +226,38 @@ def test_a_fine_sphere_has_the_exact_normals_within_its_tessellation(scene_from)
     L = np.ones(3) / np.sqrt(3)                           # the view is not rotated: eye = world axes
     lambert = 0.7 * np.maximum(exact @ L, 0.0)
     assert (np.abs(image.image[covered][:, 0] - lambert)[checked] <= 0.7 * bound[checked]).all()
+
+
+def test_each_pixels_distance_to_its_triangles_edges_is_the_projected_one(scene_from):
+    """The distance in pixels from a centre to each edge of its triangle, which decides where
+    the GPU may take the triangle across (flat shading, split-normal seams): here measured on
+    the projected triangle itself. It had been found from screen-space barycentrics taken as
+    the perspective-correct ones divided by w (λ_k ∝ b_k w_k), up to 5 times off on a floor
+    seen at a slant (found by review)."""
+    from lighting_demo.oracle.raster import View, cast, eye_meshes, fragments
+    scene = scene_from("""
+        [camera]
+        eye = [0.3, 1.2, 3.0]
+        target = [0.0, -0.5, -2.0]
+        fov_y = 70.0
+        [material.m]
+        [[object]]
+        mesh = "plane_fine"
+        material = "m"
+        scale = 3.0
+    """)
+    view = View.of(scene.camera, 64, 48)
+    hits = cast(eye_meshes(scene), view)
+    front = fragments(hits, hits.nearest())
+    index = np.flatnonzero(front.covered)
+    corners = hits.corners[hits.first[front.object.ravel()[index]] + front.triangle]
+    assert (corners[..., 2] < 0).all()   # every vertex in front of the eye: projectable
+    # pixel coordinates of each vertex and of each centre (x right, y down, centres at k + ½)
+    u = (corners[..., 0] / -corners[..., 2] - view.x[0]) / view.dx + 0.5
+    v = (corners[..., 1] / -corners[..., 2] - view.y[0]) / view.dy + 0.5
+    centre_u, centre_v = index % view.width + 0.5, index // view.width + 0.5
+    for k in range(3):
+        i, j = (k + 1) % 3, (k + 2) % 3   # the edge opposite vertex k
+        eu, ev = u[:, j] - u[:, i], v[:, j] - v[:, i]
+        exact = np.abs(eu * (centre_v - v[:, i]) - ev * (centre_u - u[:, i])) / np.hypot(eu, ev)
+        np.testing.assert_allclose(front.edge_distance[:, k], exact, rtol=1e-9, atol=1e-9)

@@ -285,7 +285,7 @@ def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None
                      slope_x.reshape(shape), slope_y.reshape(shape),
                      np.where(np.isinf(rival), 1.0, view.window_depth(rival)).reshape(shape),
                      local, bary, bary_dx, bary_dy,
-                     _edge_distances(bary, hits.corners[T], view))
+                     _edge_distances(s, ds_x, ds_y))
 
 
 def _pixel_boxes(corners: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarray]:
@@ -340,23 +340,15 @@ def _hits(c, volume, lo, hi, first, last, view: View):
     return (row * view.width + col)[inside], tri[inside], t[inside]
 
 
-def _edge_distances(bary, corners, view: View) -> np.ndarray:
-    """Distance in pixels from each pixel centre to the three edges of its triangle.
-
-    Screen-space barycentrics are the perspective-correct ones divided by w and renormalised;
-    the distance to edge k is λ_k times the triangle's height over that edge."""
-    w = -corners[..., 2]
-    if len(w) == 0:
-        return np.zeros((0, 3))
-    safe = np.where(w > 0, w, np.nan)   # a triangle through the eye's plane: no distance
-    screen = np.stack([corners[..., 0] / safe / view.dx, corners[..., 1] / safe / view.dy], -1)
-    lam = bary / safe
-    lam /= lam.sum(axis=1, keepdims=True)
-    e = [screen[:, (k + 2) % 3] - screen[:, (k + 1) % 3] for k in range(3)]   # edge k
-    area2 = np.abs(e[0][:, 0] * e[1][:, 1] - e[0][:, 1] * e[1][:, 0])
-    heights = np.stack([area2 / np.linalg.norm(e[k], axis=1) for k in range(3)], axis=1)
-    distance = np.abs(lam) * heights
-    return np.where(np.isnan(distance), np.inf, distance)
+def _edge_distances(s: np.ndarray, ds_x: np.ndarray, ds_y: np.ndarray) -> np.ndarray:
+    """Distance in pixels from each pixel centre to the three edges of its triangle: edge k
+    (opposite vertex k) lies in the plane through the eye with normal c_k, which the image
+    plane cuts in the line r·c_k = 0, and r·c_k changes by (ds_x, ds_y) a pixel. Any
+    triangle, also one through the eye's plane. (Screen-space barycentrics were once taken
+    as the perspective-correct ones divided by w, where λ_k ∝ b_k w_k: up to 5 times off.)"""
+    slope = np.hypot(ds_x, ds_y)
+    with np.errstate(divide="ignore", invalid="ignore"):   # an edge seen end on: a point
+        return np.where(slope > 0, np.abs(s) / slope, np.inf)
 
 
 # (row, column) steps to the neighbours whose boundary with a pixel is within one pixel
