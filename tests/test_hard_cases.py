@@ -601,6 +601,56 @@ def test_a_floor_as_large_as_allowed_is_drawn_whole(renderer_of, scene_from):
     assert (below_horizon.max(axis=2) > 0).all()
 
 
+@pytest.mark.parametrize("shading", ["gouraud", "phong"])
+def test_a_floor_seen_at_a_grazing_angle_is_checked(renderer_of, scene_from, shading):
+    """Ambient alone, constant 0.3, on a floor seen from 0.05 above it: llvmpipe evaluates
+    each plane a/w from the framebuffer's origin, and toward the horizon 1/w changes fast
+    there, so Gouraud's 0.3 came out 0.300001, 159u off, 1.95 times the bound of its
+    interpolation then (found by review; now 8u times the planes' lever at the origin)."""
+    scene = scene_from("""
+        ambient = 1.0
+        [render]
+        width = 160
+        height = 160
+        [camera]
+        eye = [0.0, 0.05, 9.0]
+        fov_y = 90.0
+        [material.m]
+        ka = 0.3
+        [[object]]
+        mesh = "plane"
+        material = "m"
+        scale = 10.0
+    """)
+    report = check_scene(renderer_of(160, 160), scene, shading=shading)
+    assert report.passed, [c.summary() for c in report.comparisons]
+
+
+def test_a_denormal_highlight_times_f_radatten_may_have_been_flushed(renderer_of, scene_from):
+    """k_s (V·R)^n_s at the highlight's far edge is about 10⁻³⁸, a denormal the GPU flushes
+    to 0 before f_radatten = 100 multiplies it: the oracle's 8.8·10⁻³⁷ allowed no 0 there
+    (found by review; invisible, but a failing check)."""
+    scene = scene_from("""
+        [render]
+        width = 128
+        height = 112
+        [camera]
+        eye = [3.2772, -0.0559, -1.1475]
+        [[light]]
+        type = "point"
+        position = [3.035, 4.226, -4.112]
+        attenuation = [0.01, 0.0, 0.0]
+        [material.shiny_black]
+        kd = 0.0
+        ks = 0.4321
+        [[object]]
+        mesh = "sphere_lowpoly"
+        material = "shiny_black"
+    """)
+    report = check_scene(renderer_of(128, 112), scene, viewer="infinite")
+    assert report.passed, [c.summary() for c in report.comparisons]
+
+
 EXTREMES = {   # finite in float32, far outside any lesson: (the scene's text → what, verdict)
     "ns 1e10, a zero channel of ks": (("ns = 20.0", "ns = 1e10"), ("ks = 0.5", "ks = [1.0, 0.0, 0.5]"),
                                       True),

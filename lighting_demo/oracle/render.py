@@ -16,7 +16,7 @@ from ..errors import UserError
 from ..features import Features
 from ..scene import Scene
 from . import error
-from .error import DEPTH_PRECISION, INTERPOLATE, TINY, TRANSFORM, U
+from .error import DEPTH_PRECISION, INTERPOLATE, ORIGIN_INTERPOLATE, TINY, TRANSFORM, U
 from ..models import object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE
 from .environment import FACE_COORDINATES, CubeMap
@@ -310,9 +310,12 @@ FLUSHABLE_COLOUR = TINY * 2.0**14   # a difference over 2¹³ pixels (8192²) be
 
 def _interpolation_rounding(fragments: Fragments, largest: np.ndarray) -> np.ndarray:
     """The rounding of the GPU's interpolation at each pixel, for vertex values of at most
-    `largest` ((n,) or (n, channels)): more where the barycentrics change fast (error.py)."""
+    `largest` ((n,) or (n, channels)): more where the barycentrics change fast, and more
+    where the planes' terms are large at the framebuffer's origin, from which llvmpipe
+    evaluates them (error.py)."""
     slopes = np.abs(fragments.bary_dx).sum(axis=1) + np.abs(fragments.bary_dy).sum(axis=1)
-    return INTERPOLATE * largest * (1.0 + slopes).reshape((-1,) + (1,) * (largest.ndim - 1))
+    relative = INTERPOLATE * (1.0 + slopes) + ORIGIN_INTERPOLATE * fragments.origin_lever
+    return largest * relative.reshape((-1,) + (1,) * (largest.ndim - 1))
 
 
 def _seam_ambiguity(meshes, fragments: Fragments, shift: float) -> np.ndarray:

@@ -15,7 +15,7 @@ import numpy as np
 from ..features import Features
 from ..scene import Scene
 from . import error
-from .error import DOT, LENGTH, U
+from .error import DOT, LENGTH, TINY, U
 from .raster import view_matrix
 from .environment import HIGHEST, LOWEST, environment, near_an_edge
 from .terms import (ambient, diffuse, f_angatten, f_radatten, halfway_H, reflection_R,
@@ -188,7 +188,9 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
             g = f_angatten(x, light.cos_cutoff, light.exponent)
             g_lo = f_angatten(x - x_radius, light.cos_cutoff, light.exponent)
             g_hi = f_angatten(np.minimum(x + x_radius, 1.0), light.cos_cutoff, light.exponent)
-            g_lo, g_hi = (g_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, light.exponent), 0),
+            # (a denormal power may be flushed to 0, before f_radatten multiplies it)
+            g_lo, g_hi = (np.maximum(g_lo * (1 - error.pow_relative_error(x - x_radius,
+                                                                          light.exponent)) - TINY, 0),
                           error.grow(g_hi, error.pow_relative_error(np.minimum(x + x_radius, 1.0),
                                                                     light.exponent)))
             terms[f"{name}.VobjoVlight"] = x
@@ -241,8 +243,10 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
     top = np.minimum(x + x_radius, 1.0)    # power() takes a cosine past 1 as 1
     S_lo = formula(ks, Il, NoL - NoL_radius, x - x_radius, ns)
     S_hi = formula(ks, Il, NoL + NoL_radius, top, ns)
-    # pow's own error, and k_s, I_l rounded with two products
-    S_lo = S_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, ns) - 4 * U, 0)[:, None]
+    # pow's own error, and k_s, I_l rounded with two products; a denormal power or product
+    # may be flushed to 0, before f_radatten (up to 10⁶) multiplies it
+    S_lo = np.maximum(S_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, ns) - 4 * U,
+                                        0)[:, None] - TINY, 0)
     S_hi = error.grow(S_hi, (error.pow_relative_error(top, ns) + 4 * U)[:, None])
     terms[f"{name}.specular"] = S
     return S, S_lo, S_hi
