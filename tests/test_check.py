@@ -9,6 +9,7 @@ excluded at silhouettes and a small image is a strict test.
 from __future__ import annotations
 
 import itertools
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -460,3 +461,37 @@ def test_a_huge_error_over_its_bound_is_written_short():
     from lighting_demo.compare import ratio_text
     assert [ratio_text(r) for r in (0.2449, 13.081, 9999.0, 1.0748e37)] == \
         ["0.24", "13.08", "9999.00", "1.1e+37"]
+
+
+def test_a_light_too_small_to_check_alone_is_not_the_one_explained(backend, scene_from,
+                                                                    broken_shaders):
+    """Diffuse 10 % too dim, seen at 48²: every set excludes too many pixels, and light[0],
+    behind the sphere, lights none of them. Alone it failed only for want of pixels, yet it
+    was taken as the light to explain, at a pixel inside the bound (found by review)."""
+    broken_shaders("NoL > 0.0 ? kd * Il * NoL : vec3(0.0)", "NoL > 0.0 ? 0.9 * kd * Il * NoL : vec3(0.0)")
+    scene = scene_from("""
+        [render]
+        width = 48
+        height = 48
+        [[light]]
+        type = "directional"
+        direction = [0.0, 0.0, 1.0]
+        [[light]]
+        type = "directional"
+        direction = [0.0, -0.5, -1.0]
+        [material.m]
+        kd = 0.8
+        ks = 0.0
+        [[object]]
+        mesh = "sphere"
+        material = "m"
+    """)
+    with Renderer(48, 48, backend=backend) as renderer:
+        report = check_scene(renderer, scene)
+    findings = "\n".join(report.findings)
+    assert "light[0] (directional) alone cannot be checked" in findings, findings
+    assert "light[1] (directional) alone fails: term light[1] (directional).diffuse" in findings
+    pixel = re.search(r"at pixel \((\d+), (\d+)\)", findings)
+    column, row = int(pixel[1]), int(pixel[2])
+    lit = report.comparisons[-1].gpu[row, column]
+    assert lit.max() > 0, "the pixel explained is lit by the light that is wrong"

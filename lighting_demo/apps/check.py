@@ -94,13 +94,16 @@ def _explain(renderer, scene, features, subset, comparison, choices) -> list[str
             if stage not in single.stages:
                 continue   # this light gives the stage nothing to do
             c = compare_render(renderer, alone, single, f"light[{i}] alone")
-            if not c.passed:
+            if c.outside.any():
                 column, row = c.worst
                 lines.append(f"light[{i}] ({light.type}) alone fails: term "
                              f"light[{i}] ({light.type}).{STAGE_TERM[stage]}, "
                              f"{np.count_nonzero(c.outside)} pixels outside the bound, "
                              f"worst error/bound {ratio_text(c.ratio[row, column])}")
                 worst = worst if worst is not comparison else c
+            elif not c.passed:   # too little of its light to compare: it names no formula
+                lines.append(f"light[{i}] ({light.type}) alone cannot be checked: "
+                             f"{'; '.join(c.problems())}")
     column, row = worst.worst
     lines.append(f"at pixel ({column}, {row}): GPU {_rgb(worst.gpu[row, column])}, oracle "
                  f"{_rgb(worst.expected.image[row, column])}, allowed "
