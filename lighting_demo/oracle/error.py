@@ -21,12 +21,11 @@ interval is built by propagating error radii through the lecture's formulas:
   by more than 1 from one pixel to the next) magnifies: 32u·max|a_i|·(1 + Σ_k |∂b_k/∂x| +
   |∂b_k/∂y|) in all (llvmpipe's error on the bundled cylinder's slivers at 320² needs about
   a third of the added term). llvmpipe evaluates each plane a·q (q = 1/w) from the
-  framebuffer's origin, not from the triangle: there its terms reach
-  (|a| |∂q/∂x| + q |∂a/∂x|) x + (the same in y), x and y the pixel's distance from the
+  framebuffer's origin, not from the triangle: there its terms reach |a| q times a lever,
+  (|∂q/∂x|/q + Σ_k |∂b_k/∂x|) x + (the same in y), x and y the pixel's distance from the
   origin; about 4 operations of the plane a·q and 4 of q round on that scale, and the
-  division by q adds them: 8u·(max|a_i| (|∂q/∂x|/q x + |∂q/∂y|/q y) + |∂a/∂x| x + |∂a/∂y| y)
-  (a floor seen at a grazing angle at 160², ambient only, needed a quarter of it at its
-  worst pixel). It also samples up to one sub-pixel unit
+  division a·q / q adds them: 8u·max|a_i|·lever (a floor seen at a grazing angle at 160²,
+  ambient only, needed 1.9u·lever at its worst pixel). It also samples up to one sub-pixel unit
   δ = 2^-GL_SUBPIXEL_BITS away from the exact centre (vertices are snapped to that grid), which
   moves an interpolated attribute by δ·(|∂a/∂x| + |∂a/∂y|).
 * Underflow. GLSL lets an implementation flush denormals (below 2⁻¹²⁶) to zero, so every

@@ -184,9 +184,8 @@ class Fragments:
     bary_dx: np.ndarray        # (n, 3) their change per pixel to the right
     bary_dy: np.ndarray        # (n, 3) and per pixel downwards
     edge_distance: np.ndarray  # (n, 3) distance in pixels to edge k (opposite vertex k)
-    origin: np.ndarray         # (n, 2) x, y: the pixel's distance from the framebuffer's
-                               # origin, which llvmpipe's planes start from (_origin)
-    q_lever: np.ndarray        # (n,) |∂q/∂x| x + |∂q/∂y| y over q, for q = 1/w
+    origin_lever: np.ndarray   # (n,) how far the planes a·q (q = 1/w) reach, relative to
+                               # a·q here, at the framebuffer's origin (_origin_lever)
 
 
 @dataclass(frozen=True)
@@ -288,7 +287,8 @@ def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None
                      slope_x.reshape(shape), slope_y.reshape(shape),
                      np.where(np.isinf(rival), 1.0, view.window_depth(rival)).reshape(shape),
                      local, bary, bary_dx, bary_dy,
-                     _edge_distances(s, ds_x, ds_y), *_origin(index, view, total, ds_x, ds_y))
+                     _edge_distances(s, ds_x, ds_y), _origin_lever(index, view, total, ds_x, ds_y,
+                                                                  bary_dx, bary_dy))
 
 
 def _pixel_boxes(corners: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarray]:
@@ -354,19 +354,20 @@ def _edge_distances(s: np.ndarray, ds_x: np.ndarray, ds_y: np.ndarray) -> np.nda
         return np.where(slope > 0, np.abs(s) / slope, np.inf)
 
 
-def _origin(index, view: View, total, ds_x, ds_y) -> tuple[np.ndarray, np.ndarray]:
+def _origin_lever(index, view: View, total, ds_x, ds_y, bary_dx, bary_dy) -> np.ndarray:
     """llvmpipe evaluates each attribute's plane a·q (q = 1/w, affine in the window) from the
     framebuffer's origin, not from the triangle (Mesa's lp_state_setup.c: "interpolation is
-    always done wrt fb origin (0/0)"): its terms there, and their rounding, reach
-    (|a| |∂q/∂x| + q |∂a/∂x|) x + (the same in y), x and y the pixel's distances from the
-    origin. Those distances, and q's part relative to q (q = r·Σc_k / volume changes by Σ ds
-    over the volume a pixel). Which corner is the origin (GL's bottom left, or the top left)
-    is left open: the farther."""
+    always done wrt fb origin (0/0)"), so its terms there, and their rounding, reach
+    |a| q (|∂q/∂x|/q + Σ|∂b_k/∂x|) x + (the same in y) for vertex values |a_k| ≤ |a|: q
+    changes by Σ ds over the triangle's volume a pixel (q = r·Σc_k / volume), and a by at
+    most |a| Σ|∂b_k|. x and y are the pixel's distances from the origin; which corner it is
+    (GL's bottom left, or the top left) is left open: the farther."""
     x = index % view.width + 0.5
     row = index // view.width + 0.5
     y = np.maximum(row, view.height - row)
-    q_lever = (np.abs(ds_x.sum(axis=1)) * x + np.abs(ds_y.sum(axis=1)) * y) / np.abs(total[:, 0])
-    return np.stack([x, y], axis=1), q_lever
+    q_x = np.abs(ds_x.sum(axis=1) / total[:, 0])
+    q_y = np.abs(ds_y.sum(axis=1) / total[:, 0])
+    return ((q_x + np.abs(bary_dx).sum(axis=1)) * x + (q_y + np.abs(bary_dy).sum(axis=1)) * y)
 
 
 # (row, column) steps to the neighbours whose boundary with a pixel is within one pixel

@@ -301,24 +301,21 @@ def _interpolate(fragments: Fragments, corners: np.ndarray, shift: float):
     dx = np.einsum("nk,nkj->nj", fragments.bary_dx, corners)
     dy = np.einsum("nk,nkj->nj", fragments.bary_dy, corners)
     largest = np.linalg.norm(np.abs(corners).max(axis=1), axis=1)
-    dx, dy = np.linalg.norm(dx, axis=1), np.linalg.norm(dy, axis=1)
-    return value, _interpolation_rounding(fragments, largest, dx, dy) + shift * (dx + dy)
+    return value, _interpolation_rounding(fragments, largest) + \
+        shift * (np.linalg.norm(dx, axis=1) + np.linalg.norm(dy, axis=1))
 
 
 FLUSHABLE_COLOUR = TINY * 2.0**14   # a difference over 2¹³ pixels (8192²) below 2⁻¹²⁶, twice
 
 
-def _interpolation_rounding(fragments: Fragments, largest: np.ndarray, dx: np.ndarray,
-                            dy: np.ndarray) -> np.ndarray:
+def _interpolation_rounding(fragments: Fragments, largest: np.ndarray) -> np.ndarray:
     """The rounding of the GPU's interpolation at each pixel, for vertex values of at most
-    `largest` that change by dx, dy a pixel ((n,) or (n, channels)): more where the
-    barycentrics change fast, and more where the planes' terms are large at the
-    framebuffer's origin, from which llvmpipe evaluates them (error.py)."""
-    per_pixel = (-1,) + (1,) * (largest.ndim - 1)
+    `largest` ((n,) or (n, channels)): more where the barycentrics change fast, and more
+    where the planes' terms are large at the framebuffer's origin, from which llvmpipe
+    evaluates them (error.py)."""
     slopes = np.abs(fragments.bary_dx).sum(axis=1) + np.abs(fragments.bary_dy).sum(axis=1)
-    x, y = (fragments.origin[:, k].reshape(per_pixel) for k in (0, 1))
-    return largest * (INTERPOLATE * (1.0 + slopes)).reshape(per_pixel) + ORIGIN_INTERPOLATE * (
-        largest * fragments.q_lever.reshape(per_pixel) + dx * x + dy * y)
+    relative = INTERPOLATE * (1.0 + slopes) + ORIGIN_INTERPOLATE * fragments.origin_lever
+    return largest * relative.reshape((-1,) + (1,) * (largest.ndim - 1))
 
 
 def _seam_ambiguity(meshes, fragments: Fragments, shift: float) -> np.ndarray:
@@ -403,7 +400,7 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
               for slope in (fragments.bary_dx, fragments.bary_dy))
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
     largest = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners].max(axis=1)
-    spread = _interpolation_rounding(fragments, largest, dx, dy) + shift * (dx + dy) + 16 * TINY
+    spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
     # colours this small change by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
     # plane of colour/w may be flat, and times the pixel's w the colour reaches the largest
     # times the triangle's ratio of depths (none of this is visible: < 10⁻³³)
