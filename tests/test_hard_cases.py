@@ -606,7 +606,7 @@ def test_a_floor_seen_at_a_grazing_angle_is_checked(renderer_of, scene_from, sha
     """Ambient alone, constant 0.3, on a floor seen from 0.05 above it: llvmpipe evaluates
     each plane a/w from the framebuffer's origin, and toward the horizon 1/w changes fast
     there, so Gouraud's 0.3 came out 0.300001, 159u off, 1.95 times the bound of its
-    interpolation then (found by review; now 8u times the planes' lever at the origin)."""
+    interpolation then (found by review; now 16u times the planes' lever at the origin)."""
     scene = scene_from("""
         ambient = 1.0
         [render]

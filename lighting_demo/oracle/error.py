@@ -23,9 +23,10 @@ interval is built by propagating error radii through the lecture's formulas:
   a third of the added term). llvmpipe evaluates each plane a·q (q = 1/w) from the
   framebuffer's origin, not from the triangle: there its terms reach |a| q times a lever,
   (|∂q/∂x|/q + Σ_k |∂b_k/∂x|) x + (the same in y), x and y the pixel's distance from the
-  origin; about 4 operations of the plane a·q and 4 of q round on that scale, and the
-  division a·q / q adds them: 8u·max|a_i|·lever (a floor seen at a grazing angle at 160²,
-  ambient only, needed 1.9u·lever at its worst pixel). It also samples up to one sub-pixel unit
+  origin; each of the two planes, a·q and q, is set up there with 3 roundings and evaluated
+  at the pixel with 4 more on that scale, and the division adds them: 16u·max|a_i|·lever (a
+  floor seen at a grazing angle at 160², ambient only, needed 1.9u·lever at its worst pixel;
+  a steep triangle clipped at the near plane, 13.5u·lever). It also samples up to one sub-pixel unit
   δ = 2^-GL_SUBPIXEL_BITS away from the exact centre (vertices are snapped to that grid), which
   moves an interpolated attribute by δ·(|∂a/∂x| + |∂a/∂y|).
 * Underflow. GLSL lets an implementation flush denormals (below 2⁻¹²⁶) to zero, so every
@@ -57,7 +58,7 @@ DIVIDE = 2.5 * ULP    # a / b: relative
 TRANSFORM = 6 * U     # M·p in float32 with a float32-rounded M: relative to ‖M₃‖‖p‖ + ‖t‖
 INTERPOLATE = 32 * U  # the rasteriser's interpolation: relative to the largest vertex value,
                       # times 1 + the barycentrics' slopes (see above)
-ORIGIN_INTERPOLATE = 8 * U   # and times the planes' lever at the framebuffer's origin (above)
+ORIGIN_INTERPOLATE = 16 * U  # and times the planes' lever at the framebuffer's origin (above)
 TINY = 2.0**-126      # the smallest normal float32: anything below may be flushed to zero
 # The depth buffer holds 24 bits; float32 readback and the float32 depth computation add a
 # few ulp: two window depths closer than this may be ordered either way by the GPU.

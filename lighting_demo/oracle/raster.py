@@ -360,14 +360,18 @@ def _origin_lever(index, view: View, total, ds_x, ds_y, bary_dx, bary_dy) -> np.
     always done wrt fb origin (0/0)"), so its terms there, and their rounding, reach
     |a| q (|∂q/∂x|/q + Σ|∂b_k/∂x|) x + (the same in y) for vertex values |a_k| ≤ |a|: q
     changes by Σ ds over the triangle's volume a pixel (q = r·Σc_k / volume), and a by at
-    most |a| Σ|∂b_k|. x and y are the pixel's distances from the origin; which corner it is
-    (GL's bottom left, or the top left) is left open: the farther."""
-    x = index % view.width + 0.5
-    row = index // view.width + 0.5
-    y = np.maximum(row, view.height - row)
+    most |a| Σ|∂b_k|. x and y are the pixel's distances from the origin (origin_distances)."""
+    x, y = origin_distances(index, view)
     q_x = np.abs(ds_x.sum(axis=1) / total[:, 0])
     q_y = np.abs(ds_y.sum(axis=1) / total[:, 0])
     return ((q_x + np.abs(bary_dx).sum(axis=1)) * x + (q_y + np.abs(bary_dy).sum(axis=1)) * y)
+
+
+def origin_distances(index: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarray]:
+    """x, y in pixels of the pixels `index` (row-major) from the framebuffer's origin, which
+    llvmpipe's planes start from: GL's bottom left, or the top left, whichever is farther."""
+    row = index // view.width + 0.5
+    return index % view.width + 0.5, np.maximum(row, view.height - row)
 
 
 # (row, column) steps to the neighbours whose boundary with a pixel is within one pixel

@@ -21,7 +21,7 @@ from ..models import object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE
 from .environment import FACE_COORDINATES, CubeMap
 from .raster import (EyeMesh, Fragments, Hits, View, cast, edges, eye_meshes, fragments,
-                     object_matrix, view_matrix)
+                     object_matrix, origin_distances, view_matrix)
 from .shade import Evaluation, Points, eye_lights, illuminate, refracted
 from .terms import NORMAL_FLOOR, shading_normal, transmit
 
@@ -403,11 +403,14 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
     # colours this small change by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
     # plane of colour/w may be flat, and times the pixel's w the colour reaches the largest
-    # times the triangle's ratio of depths (none of this is visible: < 10⁻³³)
+    # times the triangle's ratio of depths; or the plane's slope may be off by 2⁻¹²⁶ a pixel
+    # from the framebuffer's origin, times the pixel's w (none of this is visible: < 10⁻³⁰)
     depth = -P[corners % len(P)][..., 2]   # a turned vertex (transparency) is where it was
-    ratio = np.where(depth.min(axis=1) > 0, depth.max(axis=1) / np.maximum(depth.min(axis=1),
-                                                                           1e-300), 2.0**20)
-    flat = np.minimum(ratio, 2.0**20)[:, None] * largest
+    ratio = np.minimum(np.where(depth.min(axis=1) > 0, depth.max(axis=1) /
+                                np.maximum(depth.min(axis=1), 1e-300), 2.0**20), 2.0**20)
+    x, y = origin_distances(np.flatnonzero(fragments.covered), fragments.view)
+    w = np.abs(np.sum(fragments.bary * depth, axis=1))   # eye-space depth is linear in b
+    flat = ratio[:, None] * largest + (TINY * (x + y) * w)[:, None]
     spread = np.where(largest < FLUSHABLE_COLOUR, np.maximum(spread, flat), spread)
     lo, hi = to_pixels(evaluation.lo) - spread, to_pixels(evaluation.hi) + spread
     # within a sub-pixel unit of an edge the GPU may interpolate in the triangle across it,
@@ -425,23 +428,28 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
         vertex = np.concatenate([meshes[m].faces[f][None] for m, f in zip(owners, across)]) \
             + offsets[owners][:, None]
         corners_P = P[vertex]
-        b = _barycentrics(corners_P, fragments, rows)
+        b, b_dx, b_dy = _barycentrics(corners_P, fragments, rows)
         if features.transparency:
             vertex = vertex + np.where(_back_facing(corners_P), len(P), 0)[:, None]
+        # its colour, too, at a sample up to a sub-pixel unit from the centre
+        moved = shift * sum(np.abs(np.einsum("nk,nkc->nc", slope, evaluation.value[vertex]))
+                            + np.einsum("nk,nkc->nc", np.abs(slope),
+                                        (evaluation.hi - evaluation.lo)[vertex])
+                            for slope in (b_dx, b_dy))
         for bound, pick in ((lo, np.minimum), (hi, np.maximum)):
             low = np.einsum("nk,nkc->nc", b, np.where(b[..., None] >= 0, evaluation.lo[vertex],
                                                       evaluation.hi[vertex]))
             high = np.einsum("nk,nkc->nc", b, np.where(b[..., None] >= 0, evaluation.hi[vertex],
                                                        evaluation.lo[vertex]))
             bound[rows] = pick(bound[rows], (low if pick is np.minimum else high)
-                               + (-1 if pick is np.minimum else 1) * spread[rows])
+                               + (-1 if pick is np.minimum else 1) * (spread[rows] + moved))
     return evaluation, to_pixels, lo, hi, _seam_ambiguity(meshes, fragments, shift)
 
 
-def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray) -> np.ndarray:
+def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray):
     """(n, 3) perspective-correct barycentrics of the covered pixels `rows` in the eye-space
     triangles `corners` (n, 3, 3): those of the ray through each pixel centre, outside the
-    triangle too (a negative weight)."""
+    triangle too (a negative weight); and their change per pixel in x and in y."""
     view = fragments.view
     pixel = np.flatnonzero(fragments.covered)[rows]
     r = np.stack([view.x[pixel % view.width], view.y[pixel // view.width],
@@ -449,7 +457,10 @@ def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray) -
     c = np.stack([np.cross(corners[:, 1], corners[:, 2]), np.cross(corners[:, 2], corners[:, 0]),
                   np.cross(corners[:, 0], corners[:, 1])], axis=1)
     s = np.einsum("nj,nkj->nk", r, c)
-    return s / s.sum(axis=1, keepdims=True)
+    total = s.sum(axis=1, keepdims=True)
+    b = s / total
+    ds_x, ds_y = view.dx * c[:, :, 0], view.dy * c[:, :, 1]   # r changes in x, or in y
+    return b, *((ds - b * ds.sum(axis=1, keepdims=True)) / total for ds in (ds_x, ds_y))
 
 
 def _flat(scene, features, meshes, fragments, shift, maps=None):

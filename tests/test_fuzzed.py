@@ -1,0 +1,37 @@
+"""Scenes a fuzzer of random scenes found false alarms in (the GPU right, the check saying a
+formula was wrong), kept as it wrote them: under the choices that raised each, no pixel may
+lie outside the bound. (Most of them have too many excluded pixels to pass at their size,
+which is no formula's fault and not what is tested here.)"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lighting_demo.apps.check import check_scene
+from lighting_demo.scene import load_scene
+
+FOLDER = Path(__file__).parent / "fuzzed"
+
+FOUND = {   # scene → (shading, specular, viewer), and what the bound had left out
+    # a constant colour 0.01 px from an edge of a steep triangle clipped at the near plane,
+    # 164 pixels' lever from the framebuffer's origin: 1.69 times 8u of it (now 16u)
+    "s198": ("gouraud", "phong", "infinite"),
+    # within a sub-pixel unit of an edge, the neighbour's colour at a sample off the centre
+    "t1133": ("gouraud", "phong", "infinite"),
+    "s1044": ("gouraud", "phong", "local"),
+    # colours of 10⁻³⁸: a flushed plane slope, 2⁻¹²⁶ a pixel from the origin, times w
+    "t25": ("gouraud", "blinn", "local"),
+}
+
+
+@pytest.mark.parametrize("name", FOUND)
+def test_a_scene_the_fuzzer_found_has_no_pixel_outside_the_bound(renderer_of, name):
+    scene = load_scene(FOLDER / f"{name}.toml")
+    shading, specular, viewer = FOUND[name]
+    report = check_scene(renderer_of(scene.render.width, scene.render.height), scene,
+                         shading=shading, specular=specular, viewer=viewer)
+    for comparison in report.comparisons:
+        assert np.isfinite(comparison.gpu).all()
+        assert not comparison.outside.any(), comparison.summary()
