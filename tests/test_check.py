@@ -495,3 +495,7 @@ def test_a_light_too_small_to_check_alone_is_not_the_one_explained(backend, scen
     column, row = int(pixel[1]), int(pixel[2])
     lit = report.comparisons[-1].gpu[row, column]
     assert lit.max() > 0, "the pixel explained is lit by the light that is wrong"
+    # its terms under the scene's name for it (alone, it was its own scene's light[0])
+    terms = report.findings[-1]
+    assert terms.startswith("oracle terms there: ") and "light[1] (directional).NoL" in terms
+    assert "light[0]" not in terms, terms
