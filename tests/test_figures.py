@@ -284,3 +284,14 @@ def test_a_figure_of_plots_alone_plots_its_own_scenes_light(tmp_path):
         assert [line.get_label() for line in axis.get_lines()] == ["a = [1.0, 0.5, 0.0]"]
     finally:
         pyplot.close(drawn)
+
+
+def test_a_panel_that_computes_no_stage_says_why(tmp_path):
+    """stages = ["angular"] without a spotlight: the panel shows only the background, which
+    `render` would have explained (found by review: silent). The index says why."""
+    mine = tmp_path / "dark.toml"
+    mine.write_text(PLOTS_ONLY.replace('plot = "f_radatten"', 'stages = ["angular"]'),
+                    encoding="utf-8")
+    figures(tmp_path / "out", paths=[mine], progress=False)
+    assert "stages none (angular: not compiled (the scene has no lit spotlight)), phong shading" in \
+        (tmp_path / "out" / "index.md").read_text(encoding="utf-8")

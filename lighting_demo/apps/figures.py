@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CheckFailed, SceneError, UserError
-from ..features import Features
+from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_folder, write_files
 from ..scene import (RENDER_CHOICES, Scene, environment_root, parse_scene,
@@ -45,6 +45,7 @@ class Panel:
     difference: tuple[int, int] | None = None     # 0-based panels
     plot: str | None = None
     image: np.ndarray | None = None
+    idle: list[str] = field(default_factory=list)  # why it shows only the background
 
 
 @dataclass
@@ -156,10 +157,12 @@ def load_figure(path: Path, number: int) -> Figure:
         scene = parse_scene(data, f"{source} ({where})", path.parent, environment_root())
         choices = {**defaults, **read_render_choices(entry, source, where)}
         try:
-            features = Features.from_scene(scene, *(choices.get(k) for k in RENDER_CHOICES))
+            features, reasons = decide(scene, *(choices.get(k) for k in RENDER_CHOICES))
         except UserError as e:
             raise SceneError(source, where, str(e)) from None
-        panels.append(Panel(label, scene, features, dict(settings)))
+        # a panel that computes no stage at all shows the background: the index says why
+        idle = [] if features.stages else idle_stages(reasons, choices.get("stages"))
+        panels.append(Panel(label, scene, features, dict(settings), idle=idle))
     if not panels:
         raise SceneError(source, "figure.panel", "a figure needs at least one [[figure.panel]]")
     size = spec.get("panel_size", [raw.get("render", {}).get("width", 256),
@@ -262,8 +265,9 @@ def _parameters(panel: Panel) -> str:
     if panel.plot:
         return f"a plot of {panel.plot}(d)"
     settings = ", ".join(f"{k} = {v}" for k, v in panel.settings.items())
+    idle = "".join(f" ({line})" for line in panel.idle)   # why it shows only the background
     return (f"{settings}; " if settings else "") + \
-        f"stages {'+'.join(panel.features.stages) or 'none'}, {panel.features.shading} shading"
+        f"stages {'+'.join(panel.features.stages) or 'none'}{idle}, {panel.features.shading} shading"
 
 
 def _cell(text: str) -> str:
