@@ -467,7 +467,8 @@ def test_a_light_too_small_to_check_alone_is_not_the_one_explained(backend, scen
                                                                     broken_shaders):
     """Diffuse 10 % too dim, seen at 48²: every set excludes too many pixels, and light[0],
     behind the sphere, lights none of them. Alone it failed only for want of pixels, yet it
-    was taken as the light to explain, at a pixel inside the bound (found by review)."""
+    was taken as the light to explain, at a pixel inside the bound (found by review). light[2]
+    is behind too: the one explained is not the last looked at."""
     broken_shaders("NoL > 0.0 ? kd * Il * NoL : vec3(0.0)", "NoL > 0.0 ? 0.9 * kd * Il * NoL : vec3(0.0)")
     scene = scene_from("""
         [render]
@@ -479,6 +480,10 @@ def test_a_light_too_small_to_check_alone_is_not_the_one_explained(backend, scen
         [[light]]
         type = "directional"
         direction = [0.0, -0.5, -1.0]
+        [[light]]
+        type = "directional"
+        direction = [0.0, 0.0, 1.0]
+        intensity = 0.5
         [material.m]
         kd = 0.8
         ks = 0.0
@@ -490,6 +495,7 @@ def test_a_light_too_small_to_check_alone_is_not_the_one_explained(backend, scen
         report = check_scene(renderer, scene)
     findings = "\n".join(report.findings)
     assert "light[0] (directional) alone cannot be checked" in findings, findings
+    assert "light[2] (directional) alone cannot be checked" in findings, findings
     assert "light[1] (directional) alone fails: term light[1] (directional).diffuse" in findings
     pixel = re.search(r"at pixel \((\d+), (\d+)\)", findings)
     column, row = int(pixel[1]), int(pixel[2])

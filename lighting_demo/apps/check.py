@@ -86,7 +86,7 @@ def _explain(renderer, scene, features, subset, comparison, choices) -> list[str
         return [f"not a formula: {'; '.join(comparison.problems())}"]
     lines = [f"the difference appears when the stage `{stage}` is added "
              f"(term {STAGE_TERM[stage]})"]
-    worst, alone = comparison, None   # alone: the light whose scene of its own is explained
+    worst, explained = comparison, None   # the light whose scene of its own is explained
     if stage in PER_LIGHT:
         for i, light in enumerate(scene.lights):
             alone = replace(scene, lights=(light,))
@@ -101,7 +101,7 @@ def _explain(renderer, scene, features, subset, comparison, choices) -> list[str
                              f"{np.count_nonzero(c.outside)} pixels outside the bound, "
                              f"worst error/bound {ratio_text(c.ratio[row, column])}")
                 if worst is comparison:
-                    worst, alone = c, i
+                    worst, explained = c, i
             elif not c.passed:   # too little of its light to compare: it names no formula
                 lines.append(f"light[{i}] ({light.type}) alone cannot be checked: "
                              f"{'; '.join(c.problems())}")
@@ -110,8 +110,8 @@ def _explain(renderer, scene, features, subset, comparison, choices) -> list[str
                  f"{_rgb(worst.expected.image[row, column])}, allowed "
                  f"[{_rgb(worst.expected.lo[row, column])}, {_rgb(worst.expected.hi[row, column])}]")
     terms = worst.expected.terms_at(column, row)
-    if alone is not None:   # its scene's light[0] is the scene's light[alone]
-        terms = {name.replace("light[0] ", f"light[{alone}] ", 1): value
+    if explained is not None:   # its own scene's light[0] is the scene's light[explained]
+        terms = {name.replace("light[0] ", f"light[{explained}] ", 1): value
                  for name, value in terms.items()}
     shown = [f"{name} = {_value(terms[name])}" for name in terms
              if name in ("ambient", "N", "V") or name.rsplit(".", 1)[-1] in LIGHT_TERMS]
