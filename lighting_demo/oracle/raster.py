@@ -220,7 +220,7 @@ def cast(meshes: list[EyeMesh], view: View) -> Hits:
     corners = np.concatenate(vertices) if vertices else np.zeros((0, 3, 3))
     owner = np.concatenate([np.full(len(v), k) for k, v in enumerate(vertices)] or [[]]).astype(int)
     P0, P1, P2 = corners[:, 0], corners[:, 1], corners[:, 2]
-    c = np.stack([np.cross(P1, P2), np.cross(P2, P0), np.cross(P0, P1)], axis=1)   # (T, 3, 3)
+    c = edge_planes(corners)
     volume = np.einsum("ij,ij->i", P0, c[:, 0])                         # det(P0, P1, P2)
     lo, hi = _pixel_boxes(corners, view)
     # a zero-area triangle covers no pixel centre (its plane through the eye is undefined)
@@ -264,15 +264,7 @@ def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None
 
     index = np.flatnonzero(covered)
     T = front[index]
-    c = hits.c
-    r = np.stack([view.x[index % W], view.y[index // W], -np.ones(len(index))], axis=1)
-    s = np.einsum("nj,nkj->nk", r, c[T])          # r·c_k, k = 0, 1, 2
-    total = s.sum(axis=1, keepdims=True)
-    bary = s / total
-    ds_x = view.dx * c[T][:, :, 0]                # d(r·c_k)/dx: r changes only in x
-    ds_y = view.dy * c[T][:, :, 1]
-    bary_dx = (ds_x - bary * ds_x.sum(axis=1, keepdims=True)) / total
-    bary_dy = (ds_y - bary * ds_y.sum(axis=1, keepdims=True)) / total
+    s, total, bary, ds_x, ds_y, bary_dx, bary_dy = ray_weights(view, index, hits.c[T])
     t_front = hits.t[chosen[index]]
     slope = view.depth_per_t(t_front) * t_front / total[:, 0]
     depth = np.ones(H * W)
@@ -289,6 +281,29 @@ def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None
                      local, bary, bary_dx, bary_dy,
                      _edge_distances(s, ds_x, ds_y), _origin_lever(index, view, total, ds_x, ds_y,
                                                                   bary_dx, bary_dy))
+
+
+def edge_planes(corners: np.ndarray) -> np.ndarray:
+    """(T, 3, 3) c_k = P_j × P_k of each eye-space triangle (T, 3, 3): the normal of the plane
+    through the eye and edge k, the one opposite vertex k."""
+    P0, P1, P2 = corners[:, 0], corners[:, 1], corners[:, 2]
+    return np.stack([np.cross(P1, P2), np.cross(P2, P0), np.cross(P0, P1)], axis=1)
+
+
+def ray_weights(view: View, pixel: np.ndarray, c: np.ndarray):
+    """For the rays r through the pixel centres `pixel` (row-major) and triangles of edge
+    planes `c` (n, 3, 3): s_k = r·c_k, their sum, the perspective-correct barycentrics
+    s_k / Σs (outside the triangle too: a negative weight), the change of s per pixel in x
+    and in y (r changes only in that coordinate), and the barycentrics' change."""
+    r = np.stack([view.x[pixel % view.width], view.y[pixel // view.width],
+                  -np.ones(len(pixel))], axis=1)
+    s = np.einsum("nj,nkj->nk", r, c)
+    total = s.sum(axis=1, keepdims=True)
+    bary = s / total
+    ds_x, ds_y = view.dx * c[:, :, 0], view.dy * c[:, :, 1]
+    bary_dx, bary_dy = ((ds - bary * ds.sum(axis=1, keepdims=True)) / total
+                        for ds in (ds_x, ds_y))
+    return s, total, bary, ds_x, ds_y, bary_dx, bary_dy
 
 
 def _pixel_boxes(corners: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarray]:

@@ -20,8 +20,8 @@ from .error import DEPTH_PRECISION, INTERPOLATE, ORIGIN_INTERPOLATE, TINY, TRANS
 from ..models import object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE
 from .environment import FACE_COORDINATES, CubeMap
-from .raster import (EyeMesh, Fragments, Hits, View, cast, edges, eye_meshes, fragments,
-                     object_matrix, origin_distances, view_matrix)
+from .raster import (EyeMesh, Fragments, Hits, View, cast, edge_planes, edges, eye_meshes,
+                     fragments, object_matrix, origin_distances, ray_weights, view_matrix)
 from .shade import Evaluation, Points, eye_lights, illuminate, refracted
 from .terms import NORMAL_FLOOR, shading_normal, transmit
 
@@ -448,19 +448,11 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
 
 def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray):
     """(n, 3) perspective-correct barycentrics of the covered pixels `rows` in the eye-space
-    triangles `corners` (n, 3, 3): those of the ray through each pixel centre, outside the
-    triangle too (a negative weight); and their change per pixel in x and in y."""
-    view = fragments.view
+    triangles `corners` (n, 3, 3), outside the triangle too (a negative weight); and their
+    change per pixel in x and in y."""
     pixel = np.flatnonzero(fragments.covered)[rows]
-    r = np.stack([view.x[pixel % view.width], view.y[pixel // view.width],
-                  -np.ones(len(pixel))], axis=1)
-    c = np.stack([np.cross(corners[:, 1], corners[:, 2]), np.cross(corners[:, 2], corners[:, 0]),
-                  np.cross(corners[:, 0], corners[:, 1])], axis=1)
-    s = np.einsum("nj,nkj->nk", r, c)
-    total = s.sum(axis=1, keepdims=True)
-    b = s / total
-    ds_x, ds_y = view.dx * c[:, :, 0], view.dy * c[:, :, 1]   # r changes in x, or in y
-    return b, *((ds - b * ds.sum(axis=1, keepdims=True)) / total for ds in (ds_x, ds_y))
+    _, _, bary, _, _, bary_dx, bary_dy = ray_weights(fragments.view, pixel, edge_planes(corners))
+    return bary, bary_dx, bary_dy
 
 
 def _flat(scene, features, meshes, fragments, shift, maps=None):
