@@ -391,13 +391,15 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
         b = fragments.bary.reshape(fragments.bary.shape + (1,) * (v.ndim - 2))
         return np.sum(b * v, axis=1)
 
-    # per channel: the interpolation's rounding and the sub-pixel shift of the colour, for
-    # vertex colours anywhere in their bounds (a light at a vertex: 10⁶ there, where the
-    # value is 0.01, and the rounding of 10⁶'s interpolation was not allowed for)
-    colours, widths = evaluation.value[corners], (evaluation.hi - evaluation.lo)[corners]
-    dx, dy = (np.abs(np.einsum("nk,nkc->nc", slope, colours))
-              + np.einsum("nk,nkc->nc", np.abs(slope), widths)
-              for slope in (fragments.bary_dx, fragments.bary_dy))
+    def change(slope, vertex):
+        """|∂colour| a pixel, given the barycentrics' slope, for vertex colours anywhere in
+        their bounds (a light at a vertex: 10⁶ there, where the value is 0.01)."""
+        return (np.abs(np.einsum("nk,nkc->nc", slope, evaluation.value[vertex]))
+                + np.einsum("nk,nkc->nc", np.abs(slope), (evaluation.hi - evaluation.lo)[vertex]))
+
+    # per channel: the interpolation's rounding and the sub-pixel shift of the colour, both
+    # for vertex colours anywhere in their bounds
+    dx, dy = change(fragments.bary_dx, corners), change(fragments.bary_dy, corners)
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
     largest = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners].max(axis=1)
     spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
@@ -432,10 +434,7 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
         if features.transparency:
             vertex = vertex + np.where(_back_facing(corners_P), len(P), 0)[:, None]
         # its colour, too, at a sample up to a sub-pixel unit from the centre
-        moved = shift * sum(np.abs(np.einsum("nk,nkc->nc", slope, evaluation.value[vertex]))
-                            + np.einsum("nk,nkc->nc", np.abs(slope),
-                                        (evaluation.hi - evaluation.lo)[vertex])
-                            for slope in (b_dx, b_dy))
+        moved = shift * (change(b_dx, vertex) + change(b_dy, vertex))
         for bound, pick in ((lo, np.minimum), (hi, np.maximum)):
             low = np.einsum("nk,nkc->nc", b, np.where(b[..., None] >= 0, evaluation.lo[vertex],
                                                       evaluation.hi[vertex]))
