@@ -124,8 +124,9 @@ class Comparison:
                     "where the GPU may or may not draw them (set camera.far farther)")
         if 2 * doubts > self.excluded_covered:
             return ("most where the GPU may show either of two values (surfaces whose depths "
-                    "tie within the depth buffer's precision, as coincident ones do, or an "
-                    "edge within a sub-pixel unit of the centre)")
+                    "tie within the depth buffer's precision, as coincident ones do, an "
+                    "edge within a sub-pixel unit of the centre, or a normal too short in "
+                    "float32 to be sure of its direction)")
         return "the objects are too small at this size to be checked (render larger)"
 
     def summary(self) -> str:

@@ -14,7 +14,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..models import file_stamp, load_mesh, object_mesh
-from .error import DEPTH_PRECISION, TRANSFORM, unit_radius
+from .error import DEPTH_PRECISION, TINY, TRANSFORM, unit_radius
 from .terms import unit_normal
 from ..scene import Camera, Scene
 
@@ -116,8 +116,12 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
         turned = n @ normal_matrix.T
         # the float32 product errs per component by TRANSFORM · (|N_m| |n|)_i (a sum of three
         # products of rounded factors), which normalising divides by |N_m n|
+        length = np.linalg.norm(turned, axis=1)
         radius = unit_radius(TRANSFORM * np.linalg.norm(np.abs(n) @ np.abs(normal_matrix).T, axis=1),
-                             np.linalg.norm(turned, axis=1))
+                             length)
+        # |n|² below float32's smallest normal may be flushed to 0 (llvmpipe does): the GPU's
+        # unit normal is then 0, or anything; twice the threshold leaves room for rounding
+        radius[length < 2.0 * np.sqrt(TINY)] = 2.0
         meshes.append(EyeMesh(
             p @ linear.T + translation, unit_normal(turned), faces,
             np.linalg.norm(linear) * np.linalg.norm(p, axis=1) + np.linalg.norm(translation),
@@ -202,11 +206,17 @@ class Hits:
     t: np.ndarray         # (h,) distance along the eye-space ray (x, y, −1): −z of the hit
     facing: np.ndarray    # (T,) the sign of det(P0, P1, P2): toward the eye or away from it
     closed: np.ndarray    # (O,) bool: each object's EyeMesh.closed
+    hidden: np.ndarray    # (h,) bool: a back face of a closed mesh wholly beyond the near plane
 
     def nearest(self, among: np.ndarray | None = None) -> np.ndarray:
-        """The index of the nearest hit per pixel (−1: none), among the hits where `among`."""
+        """The index of the nearest hit per pixel (−1: none), among the hits where `among`.
+
+        Hidden back faces never win: a ray meets such a mesh first where it enters it, through
+        a front face. Only a mesh of no thickness (squashed flat) puts a back face at the same
+        depth, where a tie would otherwise pick whichever is listed first (the GPU culls it)."""
         H, W = self.view.height, self.view.width
-        chosen = np.arange(len(self.t)) if among is None else np.flatnonzero(among)
+        visible = ~self.hidden if among is None else among & ~self.hidden
+        chosen = np.flatnonzero(visible)
         best = np.full(H * W, np.inf)
         np.minimum.at(best, self.pixel[chosen], self.t[chosen])
         winners = chosen[self.t[chosen] == best[self.pixel[chosen]]]
@@ -230,8 +240,13 @@ def cast(meshes: list[EyeMesh], view: View) -> Hits:
     found = [_hits(c, volume, lo, hi, first, last, view) for first, last in _batches(lo, hi)]
     pixel, tri, t = (np.concatenate(x) for x in zip(*found)) if found else (np.zeros(0, int),) * 3
     first = np.concatenate([[0], np.cumsum([len(v) for v in vertices])]).astype(int)
+    # a closed mesh with every vertex beyond the near plane has the eye outside it, and no
+    # ray reaches its inside before entering it; det(P0, P1, P2) > 0: the face looks away
+    beyond = np.array([m.closed and m.positions[:, 2].max() <= -view.near for m in meshes],
+                      dtype=bool)
+    hidden = beyond[owner[tri]] & (volume[tri] > 0) if len(meshes) else np.zeros(0, bool)
     return Hits(view, corners, c, owner, first, pixel, tri, t, np.sign(volume),
-                np.array([m.closed for m in meshes], dtype=bool))
+                np.array([m.closed for m in meshes], dtype=bool), hidden)
 
 
 def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
