@@ -50,14 +50,14 @@ def _render(args) -> None:
     png = "render.png" if args.output is None and args.npy is None else args.output
     render(_scene(args.scene), png=png, npy=args.npy, size=args.size, shading=args.shading,
            specular=args.specular, viewer=args.viewer, stages=args.stages, msaa=args.msaa,
-           explain=args.explain)
+           explain=args.explain, say=_say)
 
 
 def _check(args) -> int:
     from .apps.check import check
     passed = check(_scene(args.scene), size=args.size, shading=args.shading,
                    specular=args.specular, viewer=args.viewer, stages=args.stages,
-                   diff=args.diff)
+                   diff=args.diff, say=_say)
     return 0 if passed else 1
 
 
@@ -65,13 +65,13 @@ def _explain(args) -> None:
     from .apps.explain import explain
     column, row = args.pixel
     explain(_scene(args.scene), column, row, size=args.size, shading=args.shading,
-            specular=args.specular, viewer=args.viewer, stages=args.stages)
+            specular=args.specular, viewer=args.viewer, stages=args.stages, say=_say)
 
 
 def _step(args) -> None:
     from .apps.step import step
     step(_scene(args.scene), args.output, lang=args.lang, size=args.size, shading=args.shading,
-         specular=args.specular, viewer=args.viewer)
+         specular=args.specular, viewer=args.viewer, say=_say)
 
 
 def _view(args) -> None:
@@ -82,22 +82,22 @@ def _view(args) -> None:
 
 def _figures(args) -> None:
     from .apps.figures import figures
-    figures(args.output, check=args.check, paths=args.files or None)
+    figures(args.output, check=args.check, paths=args.files or None, say=_say)
 
 
 def _bench(args) -> None:
     from .apps.bench import bench
-    bench(args.output, quick=args.quick)
+    bench(args.output, quick=args.quick, say=_say)
 
 
 def _compare(args) -> None:
     from .apps.compare import compare
-    compare(_scene(args.scene), args.output, size=args.size)
+    compare(_scene(args.scene), args.output, size=args.size, say=_say)
 
 
 def _info(args) -> None:
     from .apps.info import info
-    info()
+    info(say=_say)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -199,6 +199,11 @@ def _one_line(text: str) -> str:
     """The message with control characters (a newline in a file name) escaped, so that it
     stays one line."""
     return "".join(c if c.isprintable() else c.encode("unicode_escape").decode() for c in text)
+
+
+def _say(line: str) -> None:
+    """A command's line of output, kept one line (a file name may hold a newline)."""
+    print(_one_line(line))
 
 
 def _import_the_work() -> bool:

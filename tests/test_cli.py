@@ -37,6 +37,14 @@ def test_info_names_backend_renderer_and_version(backend):
     assert "GL_RENDERER:" in result.stdout and "GL_VERSION:" in result.stdout
 
 
+def test_a_newline_in_an_output_name_stays_one_line_of_output(tmp_path, capsys):
+    """Errors were kept one line; the success line printed the name raw, over two lines."""
+    out = tmp_path / "a\nb.png"
+    assert main(["render", "-o", str(out), "--size", "16x16"]) == 0
+    assert out.exists()
+    assert capsys.readouterr().out == f"wrote {tmp_path}/a\\nb.png (16x16, phong shading)\n"
+
+
 def test_explain_says_what_was_compiled_and_why(tmp_path, capsys):
     assert main(["render", "-o", str(tmp_path / "x.png"), "--size", "16x16",
                  "--stages", "ambient,diffuse", "--explain"]) == 0
