@@ -192,7 +192,7 @@ def _choices(command, stages: bool = True) -> None:
     command.add_argument("--viewer", choices=VIEWERS, help="local V, or the fixed V = (0, 0, 1)")
     if stages:
         command.add_argument("--stages", type=_stages, metavar="LIST",
-                             help="comma-separated: ambient,diffuse,specular,radial,angular,...")
+                             help="comma-separated: ambient,diffuse,specular,radial,angular,... ('' for none)")
 
 
 def _one_line(text: str) -> str:

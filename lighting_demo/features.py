@@ -98,7 +98,10 @@ UBER_MAX_LIGHTS = 16
 
 
 def parse_stages(text: str) -> tuple[str, ...]:
-    """`ambient,diffuse` → a tuple in lecture order; an unknown name is a UserError."""
+    """`ambient,diffuse` → a tuple in lecture order; an unknown name is a UserError. An empty
+    list, `''`, is no stage, as `render.stages = []` is: every surface black."""
+    if not text.strip():
+        return ()
     names = [name.strip() for name in text.split(",")]
     for k, name in enumerate(names):
         if name not in STAGES:

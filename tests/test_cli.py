@@ -45,6 +45,19 @@ def test_a_newline_in_an_output_name_stays_one_line_of_output(tmp_path, capsys):
     assert capsys.readouterr().out == f"wrote {tmp_path}/a\\nb.png (16x16, phong shading)\n"
 
 
+def test_no_stages_on_the_command_line_is_an_empty_list(tmp_path):
+    """`--stages ''` is `render.stages = []`: nothing lit, every surface 0 over a grey
+    background (it was refused as an unknown stage '')."""
+    scene = tmp_path / "grey.toml"
+    scene.write_text("[render]\nbackground = [0.5, 0.5, 0.5]\nstages = ['ambient']\n"
+                     "[material.m]\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n")
+    npy = tmp_path / "none.npy"
+    assert main(["render", str(scene), "--stages", "", "--npy", str(npy), "--size", "32x32"]) == 0
+    image = np.load(npy)
+    black = (image == 0).all(axis=2)
+    assert black.any() and (image[~black] == np.float32(0.5)).all()
+
+
 def test_explain_says_what_was_compiled_and_why(tmp_path, capsys):
     assert main(["render", "-o", str(tmp_path / "x.png"), "--size", "16x16",
                  "--stages", "ambient,diffuse", "--explain"]) == 0
