@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from markdown_it import MarkdownIt
 from PIL import Image
 
 from lighting_demo.apps.figures import figures, shipped
@@ -38,13 +39,14 @@ def test_the_index_lists_every_figure_with_caption_formula_and_parameters(checke
     folder, made = checked
     markdown = (folder / "index.md").read_text(encoding="utf-8")
     page = (folder / "index.html").read_text(encoding="utf-8")
+    cells = shown_texts(markdown, "td")
     for figure in made.values():
         assert f"## {figure.number}. {figure.title}" in markdown
         assert figure.caption in markdown and f"`{figure.formula}`" in markdown
         assert f"![{figure.title}]({figure.file_name})" in markdown
         assert f'src="{figure.file_name}"' in page
         for panel in figure.panels:   # a bar in a label (|n|) is escaped, not a cell's end
-            assert f"| {panel.label.replace('|', chr(92) + '|')} |" in markdown
+            assert panel.label in cells
         render = next(p for p in figure.panels if p.scene is not None)
         assert f"{render.features.shading} shading" in markdown
     rows = [line for line in markdown.splitlines() if line.startswith("| ")]
@@ -284,6 +286,35 @@ def test_a_figure_of_plots_alone_plots_its_own_scenes_light(tmp_path):
         assert [line.get_label() for line in axis.get_lines()] == ["a = [1.0, 0.5, 0.0]"]
     finally:
         pyplot.close(drawn)
+
+
+def shown_texts(markdown: str, within: str | None = None) -> list[str]:
+    """Each heading's, paragraph's or table cell's (`within="td"`) text as a CommonMark
+    reader shows it, with tables: emphasis, a link or HTML would drop their marks."""
+    tokens = MarkdownIt("commonmark").enable("table").parse(markdown)
+    return ["".join(c.content for c in t.children if c.type in ("text", "code_inline"))
+            for before, t in zip(tokens, tokens[1:]) if t.type == "inline"
+            and (within is None or before.type == f"{within}_open")]
+
+
+def test_the_index_shows_a_teachers_titles_and_captions_as_written(tmp_path):
+    """Markdown in a figure's own text was taken as markup: a * started emphasis, brackets a
+    link, a leading "1." a list, a backtick in the formula ended its code span. Rendered by
+    a CommonMark parser, the index shows each text literally; k_d's underscore stays as is."""
+    title, caption, formula = "*My* [own] <b>figure</b> #2", "1. k_s * I_l, then _k_d_", "a`b"
+    mine = tmp_path / "mine.toml"
+    mine.write_text(f"[figure]\ntitle = {title!r}\ncaption = {caption!r}\n"
+                    f"formula = {formula!r}\n" + PLOTS_ONLY.replace("[figure]\n", ""),
+                    encoding="utf-8")
+    figures(tmp_path / "out", paths=[mine], progress=False)
+    markdown = (tmp_path / "out" / "index.md").read_text(encoding="utf-8")
+    tokens = MarkdownIt("commonmark").parse(markdown)
+    texts = shown_texts(markdown)
+    assert f"1. {title}" in texts
+    assert caption in texts
+    assert f"Formula: {formula}" in texts
+    assert not any(t.type in ("bullet_list_open", "ordered_list_open") for t in tokens)
+    assert "k_d" in markdown and "k\\_d" not in markdown
 
 
 def test_a_panel_that_computes_no_stage_says_why(tmp_path):

@@ -270,18 +270,41 @@ def _parameters(panel: Panel) -> str:
         f"stages {'+'.join(panel.features.stages) or 'none'}{idle}, {panel.features.shading} shading"
 
 
+def _text(text: str) -> str:
+    """Plain text as one Markdown paragraph or heading: a line break becomes a space, and
+    what would start emphasis, a link, code, HTML, a heading's end or a list (`- `, `1. `)
+    is escaped. An underscore inside a word, as in k_d, starts nothing and stays."""
+    text = " ".join(text.splitlines())
+    text = _MARKDOWN_PUNCTUATION.sub(r"\\\g<0>", text)
+    text = _LONE_UNDERSCORE.sub(r"\\_", text)
+    return _BLOCK_START.sub(lambda m: m[1] + "\\" + m[2], text, count=1)
+
+
+_MARKDOWN_PUNCTUATION = re.compile(r"[\\`*\[\]<>#]")
+_LONE_UNDERSCORE = re.compile(r"(?<![^\W_])_|_(?![^\W_])")   # not between two letters or digits
+_BLOCK_START = re.compile(r"^(\s*\d*)([-+=>.)])(?=\s|$)")  # "- a", "> a", "1. a", "1) a"
+
+
+def _code(text: str) -> str:
+    """Text as a Markdown code span: fenced by more backticks than it holds in a row."""
+    fence = "`" * (max(map(len, re.findall("`+", text)), default=0) + 1)
+    pad = " " if text.startswith("`") or text.endswith("`") else ""
+    return f"{fence}{pad}{' '.join(text.splitlines())}{pad}{fence}"
+
+
 def _cell(text: str) -> str:
     """Text in a Markdown table's cell: a bar (|n|, |a − b|) would end the cell."""
-    return text.replace("|", "\\|").replace("\n", " ")
+    return _text(text).replace("|", "\\|")
 
 
 def index_markdown(figures: list[Figure]) -> str:
     lines = ["# The lecture's figures", "",
              "Rendered by `lighting-demo figures`, each from the scene file named under it.", ""]
     for f in figures:
-        lines += [f"## {f.number}. {f.title}", "", f"![{f.title}]({urllib.parse.quote(f.file_name)})", "",
-                  f.caption, ""] + ([f"Formula: `{f.formula}`", ""] if f.formula else []) + [
-                  f"Scene file: `{f.source.name}`", "", "| panel | parameters |", "|---|---|"]
+        title = _text(f.title)
+        lines += [f"## {f.number}. {title}", "", f"![{title}]({urllib.parse.quote(f.file_name)})", "",
+                  _text(f.caption), ""] + ([f"Formula: {_code(f.formula)}", ""] if f.formula else []) + [
+                  f"Scene file: {_code(f.source.name)}", "", "| panel | parameters |", "|---|---|"]
         lines += [f"| {_cell(p.label)} | {_cell(_parameters(p))} |" for p in f.panels]
         lines.append("")
     return "\n".join(lines)
