@@ -76,3 +76,33 @@ def test_transparency_and_refraction_are_explained(capsys, tmp_path, monkeypatch
                          "ambient,diffuse,transparency")
     assert status == 0 and "layer 2 behind it: object[0] (sphere)" in out
     assert "composited back to front" in out
+
+
+@pytest.mark.parametrize("column, row", [(50, 75), (0, 0), (127, 127), (45, 31)])
+def test_the_window_round_the_pixel_explains_it_as_the_whole_image_would(
+        capsys, monkeypatch, backend, column, row):
+    """`explain` runs the oracle on the pixel and its neighbours only (the whole image took
+    22 s at 2048²). What it prints is what the whole image's oracle and comparison say,
+    at pixels inside, at the image's corners and on the sphere's silhouette (excluded)."""
+    from lighting_demo.apps.explain import explain_lines
+    from lighting_demo.compare import compare
+    from lighting_demo.gl.renderer import Renderer
+    monkeypatch.setenv("LIGHTING_DEMO_BACKEND", backend)
+    status, out, _ = run(capsys, "--pixel", str(column), str(row), "--size", "128x128")
+    assert status == 0
+    scene = default_scene()
+    features = Features.from_scene(scene)
+    with Renderer(128, 128, backend=backend) as renderer:
+        gpu, depth = renderer.render_features(scene, features), renderer.read_depth()
+    whole = oracle.render(scene, features, 128, 128)
+    comparison = compare(gpu, depth, whole)
+    assert out.splitlines() == explain_lines(scene, features, whole, gpu, comparison, column, row)
+    if (column, row) == (45, 31):
+        assert comparison.excluded[row, column] and "excluded" in out
+
+
+def test_a_pixel_of_an_image_larger_than_the_oracles_whole_limit_is_explained(capsys):
+    """The whole-image oracle stops at 2048² (its memory); the window round a pixel does not."""
+    status, out, err = run(capsys, "--pixel", "1500", "1100", "--size", "2100x2100")
+    assert status == 0, err
+    assert out.startswith("pixel (1500, 1100) of 2100x2100") and "within the bound" in out

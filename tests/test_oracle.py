@@ -261,3 +261,59 @@ def test_each_pixels_distance_to_its_triangles_edges_is_the_projected_one(scene_
         eu, ev = u[:, j] - u[:, i], v[:, j] - v[:, i]
         exact = np.abs(eu * (centre_v - v[:, i]) - ev * (centre_u - u[:, i])) / np.hypot(eu, ev)
         np.testing.assert_allclose(front.edge_distance[:, k], exact, rtol=1e-9, atol=1e-9)
+
+
+GLASS_BEFORE_A_WALL = """
+    ambient = 0.3
+    [camera]
+    eye = [0.3, 0.2, 2.0]
+    fov_y = 50.0
+    near = 0.05
+    [[light]]
+    type = "point"
+    position = [1.0, 2.0, 2.0]
+    [material.glass]
+    kd = [0.2, 0.4, 0.9]
+    ks = 0.5
+    kt = 0.6
+    eta = 1.5
+    [material.wall]
+    kd = 0.7
+    [[object]]
+    mesh = "sphere_lowpoly"
+    material = "glass"
+    scale = 0.6
+    [[object]]
+    mesh = "cube"
+    material = "wall"
+    translate = [0.0, 0.0, -1.5]
+    scale = [3.0, 3.0, 0.2]
+"""
+
+
+@pytest.mark.parametrize("choices", [
+    {"shading": "flat"}, {"shading": "gouraud"}, {"shading": "phong"},
+    {"stages": ("ambient", "diffuse", "specular", "transparency")},
+    {"stages": ("ambient", "diffuse", "specular", "transparency", "refraction")}])
+def test_a_window_of_the_image_has_the_whole_images_pixels(scene_from, choices):
+    """`explain` renders only a window round its pixel: each pixel's value, bounds and doubts
+    are the whole image's, bit for bit, where the planes' lever from the framebuffer's origin
+    (at the window's far corner) is the largest, and at the image's corner. Only the window's
+    border pixels cannot see an edge just outside it."""
+    from lighting_demo import default_scene
+    from lighting_demo.oracle.raster import edges
+    width, height = 96, 80
+    for scene in (default_scene(), scene_from(GLASS_BEFORE_A_WALL)):
+        features = Features.from_scene(scene, **choices)
+        whole = oracle.render(scene, features, width, height)
+        assert whole.covered.any() and edges(whole.fragments).any()
+        for column, row, w, h in ((30, 17, 25, 31), (0, 0, 9, 7), (71, 60, 25, 20)):
+            part = oracle.render(scene, features, width, height, window=(column, row, w, h))
+            inner = np.s_[1:h - 1, 1:w - 1]
+            of_whole = np.s_[row + 1:row + h - 1, column + 1:column + w - 1]
+            for name, of in (("image", lambda o: o.image), ("lo", lambda o: o.lo),
+                             ("hi", lambda o: o.hi), ("doubts", lambda o: o.ambiguous),
+                             ("seen through", lambda o: o.edges),
+                             ("depth", lambda o: o.fragments.depth),
+                             ("edges", lambda o: edges(o.fragments))):
+                assert np.array_equal(of(part)[inner], of(whole)[of_whole]), (name, column, row)

@@ -25,6 +25,7 @@ LIGHT_LINES = (
     ("specular", "specular = k_s I_l S_l"),
     ("I", "f_radatten f_angatten [diffuse + specular]"),
 )
+WINDOW_MARGIN = 2   # pixels on each side: an edge within a pixel excludes a pixel from the check
 
 
 def _show(value) -> str:
@@ -35,12 +36,18 @@ def _show(value) -> str:
 
 
 def explain_lines(scene: Scene, features: Features, expected, gpu: np.ndarray, comparison,
-                  column: int, row: int) -> list[str]:
-    """The explanation of one pixel as lines of text."""
-    lines = [f"pixel ({column}, {row}) of {gpu.shape[1]}x{gpu.shape[0]}, {features.shading} "
+                  column: int, row: int, image_size: tuple[int, int] | None = None,
+                  origin: tuple[int, int] = (0, 0)) -> list[str]:
+    """The explanation of pixel (column, row) of the image as lines of text. `expected`,
+    `gpu` and `comparison` may cover a window of it whose first pixel is `origin`, the
+    image being `image_size` (width, height; default: the window's)."""
+    width, height = image_size or (gpu.shape[1], gpu.shape[0])
+    lines = [f"pixel ({column}, {row}) of {width}x{height}, {features.shading} "
              f"shading, stages: {', '.join(features.stages) or 'none'}"]
+    column, row = column - origin[0], row - origin[1]   # within the window from here on
+    pixel = row * gpu.shape[1] + column
     surfaces = [s for s in expected.surfaces
-                if s.fragments.covered.reshape(-1)[row * gpu.shape[1] + column]]
+                if s.fragments.covered.reshape(-1)[pixel]]
     if not surfaces:
         lines.append(f"  nothing is hit: the background {_show(scene.render.background)}")
     for depth, surface in enumerate(surfaces):
@@ -48,7 +55,7 @@ def explain_lines(scene: Scene, features: Features, expected, gpu: np.ndarray, c
         obj = scene.objects[k]
         material = scene.materials[obj.material]
         where = "the front-most surface" if depth == 0 else f"layer {depth + 1} behind it"
-        terms = surface_terms(surface, row * gpu.shape[1] + column)
+        terms = surface_terms(surface, pixel)
         lines.append(f"{where}: object[{k}] ({obj.mesh}), material {obj.material}"
                      + (f", k_t = {_show(material.kt)}" if max(material.kt) > 0 else ""))
         for name, label in (("P", "P (eye space)"), ("N", "N"), ("V", "V")):
@@ -63,14 +70,14 @@ def explain_lines(scene: Scene, features: Features, expected, gpu: np.ndarray, c
             if shown:
                 lines.append(f"  light[{i}] ({light.type})")
                 lines += [f"    {label:<46} {_show(value)}" for label, value in shown]
-        lit = terms.get("I_refl", surface_value(surface, row * gpu.shape[1] + column))
+        lit = terms.get("I_refl", surface_value(surface, pixel))
         lines.append(f"  {'sum I = k_a I_a + Σ_l f_radatten f_angatten [..]':<48} {_show(lit)}")
         if "T" in terms:
             lines.append(f"  {'T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V':<48} "
                          f"{_show(terms['T'])}  (η_r = {material.eta:g})")
             lines.append(f"  {'I_trans, the environment along T':<48} {_show(terms['I_trans'])}")
             lines.append(f"  {'I = (1 − k_t) I_refl + k_t I_trans':<48} "
-                         f"{_show(surface_value(surface, row * gpu.shape[1] + column))}")
+                         f"{_show(surface_value(surface, pixel))}")
     if features.transparency and not features.refraction and len(surfaces) > 1:
         lines.append(f"  {'composited back to front, I = (1 − k_t) I_refl + k_t I_trans':<48} "
                      f"{_show(expected.image[row, column])}")
@@ -99,13 +106,18 @@ def explain(scene: Scene, column: int, row: int, *, size=None, shading=None, spe
     if not (0 <= column < width and 0 <= row < height):
         raise UserError(f"--pixel {column} {row}: the column must be in [0, {width - 1}] and the "
                         f"row in [0, {height - 1}] (row 0 is the top)")
-    oracle.require_size(width, height)
     features = Features.from_scene(scene, stages, shading, specular, viewer)
     with Renderer(width, height, backend=backend) as renderer:
         gpu = renderer.render_features(scene, features)
         depth = renderer.read_depth()
         bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]
-    expected = oracle.render(scene, features, width, height, bits)
+    # the oracle for the pixel and its neighbours only, which say whether it is on an edge:
+    # every value there is the whole image's (render's window), at any size in a moment
+    left, top = max(0, column - WINDOW_MARGIN), max(0, row - WINDOW_MARGIN)
+    right, bottom = min(width, column + WINDOW_MARGIN + 1), min(height, row + WINDOW_MARGIN + 1)
+    window = (left, top, right - left, bottom - top)
+    expected = oracle.render(scene, features, width, height, bits, window=window)
+    gpu, depth = gpu[top:bottom, left:right], depth[top:bottom, left:right]
     for line in explain_lines(scene, features, expected, gpu, compare(gpu, depth, expected),
-                              column, row):
+                              column, row, (width, height), (left, top)):
         say(line)

@@ -8,7 +8,7 @@ The nearest hit wins (the depth test). Nothing here is shared with the GPU path.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -56,7 +56,8 @@ def object_matrix(translate, rotate_degrees, scale) -> np.ndarray:
 
 @dataclass(frozen=True)
 class View:
-    """The pixel grid as rays in eye space: pixel (i, j) looks along (x[i], y[j], −1)."""
+    """The pixel grid as rays in eye space: pixel (i, j) looks along (x[i], y[j], −1). The
+    grid may be a window of the image: its first pixel is (column0, row0) of the image's."""
     width: int
     height: int
     near: float
@@ -65,6 +66,9 @@ class View:
     y: np.ndarray         # (H,) eye-space y of each row's ray at z = −1 (row 0 at the top)
     dx: float             # change of x per pixel to the right
     dy: float             # change of y per pixel downwards (negative)
+    image_height: int     # the whole image's: where the framebuffer's origin lies
+    column0: int = 0      # the window's place in the image
+    row0: int = 0
 
     @classmethod
     def of(cls, camera: Camera, width: int, height: int) -> "View":
@@ -73,7 +77,16 @@ class View:
         ndc_x = 2.0 * (np.arange(width) + 0.5) / width - 1.0
         ndc_y = 1.0 - 2.0 * (np.arange(height) + 0.5) / height
         return cls(width, height, camera.near, camera.far, ndc_x * tan_x, ndc_y * tan_y,
-                   2.0 * tan_x / width, -2.0 * tan_y / height)
+                   2.0 * tan_x / width, -2.0 * tan_y / height, height)
+
+    def window(self, column0: int, row0: int, width: int, height: int) -> "View":
+        """The pixels [column0, column0 + width) × [row0, row0 + height) of this image."""
+        if not (0 <= column0 and column0 + width <= len(self.x) and 0 <= row0
+                and row0 + height <= len(self.y) and width > 0 and height > 0):
+            raise ValueError(f"window {width}x{height} at ({column0}, {row0}) is not inside "
+                             f"the {len(self.x)}x{len(self.y)} view")
+        return replace(self, width=width, height=height, x=self.x[column0:column0 + width],
+                       y=self.y[row0:row0 + height], column0=column0, row0=row0)
 
     def window_depth(self, t: np.ndarray) -> np.ndarray:
         """The depth buffer's value [0, 1] at eye-space distance t = −z along the axis."""
@@ -400,8 +413,8 @@ def _origin_lever(index, view: View, total, ds_x, ds_y, bary_dx, bary_dy) -> np.
 def origin_distances(index: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarray]:
     """x, y in pixels of the pixels `index` (row-major) from the framebuffer's origin, which
     llvmpipe's planes start from: GL's bottom left, or the top left, whichever is farther."""
-    row = index // view.width + 0.5
-    return index % view.width + 0.5, np.maximum(row, view.height - row)
+    row = view.row0 + index // view.width + 0.5
+    return view.column0 + index % view.width + 0.5, np.maximum(row, view.image_height - row)
 
 
 # (row, column) steps to the neighbours whose boundary with a pixel is within one pixel

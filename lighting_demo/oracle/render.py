@@ -108,13 +108,18 @@ def require_size(width: int, height: int) -> None:
 
 
 def render(scene: Scene, features: Features, width: int, height: int,
-           subpixel_bits: int = 8) -> OracleImage:
+           subpixel_bits: int = 8, window: tuple[int, int, int, int] | None = None) -> OracleImage:
     """The oracle's image of `scene` as the GPU would render it with these Features.
 
     `subpixel_bits` is the GPU's GL_SUBPIXEL_BITS: how far from the exact pixel centre its
-    rasteriser may sample (see error.py)."""
-    require_size(width, height)
+    rasteriser may sample (see error.py). `window` = (column, row, width, height): only those
+    pixels of the width x height image, each as in the whole image, except that an edge
+    just outside the window is not seen from its border pixels."""
     view = View.of(scene.camera, width, height)
+    if window is not None:
+        view = view.window(*window)
+        width, height = view.width, view.height
+    require_size(width, height)
     meshes = eye_meshes(scene)
     hits = cast(meshes, view)
     shift = 2.0**-subpixel_bits
