@@ -516,10 +516,10 @@ def test_stages_empty_in_the_scene_turns_every_stage_off(tmp_path):
     assert Features.from_scene(load_scene(scene)).stages == ()
 
 
-@pytest.mark.parametrize("command", [["check"], ["explain", "--pixel", "1", "1"]])
-def test_a_size_beyond_the_oracles_memory_is_refused_before_any_work(folder, capsys, command):
+def test_a_size_beyond_the_oracles_memory_is_refused_before_any_work(folder, capsys):
+    """`check` runs the oracle on the whole image (`explain`, on a window, has no such limit)."""
     before = snapshot(folder)
-    status = main([*command, "--size", "4096x4096"])
+    status = main(["check", "--size", "4096x4096"])
     out, err = capsys.readouterr()
     assert_one_clear_line(status, err, ["size 4096x4096: the oracle works in float64",
                                         "e.g. 2048x2048"])
