@@ -96,7 +96,7 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
     add("viewer", "local V", bench_scene(standard), size)
     add("viewer", "fixed V = (0, 0, 1)", bench_scene(standard), size, viewer="infinite")
     for n in (1, 2, 4) if quick else (1, 2, 4, 8, 16):
-        add("lights", f"{n} point lights", bench_scene(standard, lights=n), size)
+        add("lights", f"{n} point light{'s' if n > 1 else ''}", bench_scene(standard, lights=n), size)
     for side in (64, 96) if quick else (256, 512, 1024):
         add("resolution", f"{side}²", bench_scene(standard), (side, side))
     # what "simulate only what the scene calls for" saves: the same stages, decided at run
