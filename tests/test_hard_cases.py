@@ -538,39 +538,39 @@ def test_a_sphere_squashed_flat_is_checked_like_a_round_one(renderer_of, scene_f
     assert report.passed, [c.summary() for c in report.comparisons]
 
 
-def test_a_sphere_squashed_to_no_thickness_is_lit_on_its_front_face(renderer_of, scene_from):
-    """Squashed to 10⁻²⁰ along the view axis, the sphere's front and back halves meet at one
-    depth. The GPU culls the back faces; the oracle's nearest hit was whichever was listed
-    first, a back face lit from behind (diffuse 0), and flat and Gouraud failed on the diffuse
-    term (found by fuzzing). A closed mesh beyond the near plane is entered through a front
-    face: its back faces never win the depth test."""
-    scene = scene_from(sphere_scaled_by(1.0).replace("= 48", "= 64").replace(
-        "scale = 1.0", "scale = [1.0, 1.0, 1e-20]"))
-    hits = oracle.raster.cast(eye_meshes(scene), oracle.raster.View.of(scene.camera, 64, 64))
-    winners = hits.nearest()
-    assert hits.hidden.any()
-    assert not hits.hidden[winners[winners >= 0]].any()
-    for shading in ("flat", "gouraud"):
-        report = check_scene(renderer_of(64, 64), scene, shading=shading)
-        assert report.passed, [c.summary() for c in report.comparisons]
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_a_sphere_squashed_to_no_thickness_shows_its_front_or_is_a_depth_tie(renderer_of,
+                                                                           scene_from, shading):
+    """Squashed to 10⁻²⁰, the sphere's front and back halves meet at one depth. The oracle
+    chose between them by float64 rounding, often a back face lit from behind, and blamed the
+    diffuse term (10⁸ times its bound; found by fuzzing). Wholly beyond the near plane, the
+    renderer culls its back faces and the oracle counts on it: the front is checked. Cut by
+    the near plane, it is drawn whole and the depth test keeps either half: a depth tie, as a
+    card's two sides are, and no formula is blamed."""
+    disc = sphere_scaled_by(1.0).replace("= 48", "= 64").replace(
+        "scale = 1.0", "scale = [1.0, 1.0, 1e-20]")
+    report = check_scene(renderer_of(64, 64), scene_from(disc), shading=shading)
+    assert not any(c.outside.any() for c in report.comparisons), report.findings
+    # Phong's rim normals have no sure direction in float32 (the next test): not checked
+    assert report.passed or shading == "phong", [c.summary() for c in report.comparisons]
+    cut = disc.replace("scale = [1.0", "rotate = [60.0, 0.0, 0.0]\n        scale = [1.0") \
+        .replace("near = 0.05", "near = 2.3")
+    report = check_scene(renderer_of(64, 64), scene_from(cut, "cut.toml"), shading=shading)
+    problems = [p for c in report.comparisons for p in c.problems()]
+    assert problems and all("either of two values" in p for p in problems), problems
 
 
-def test_a_normal_too_short_for_float32_has_no_sure_direction(renderer_of, scene_from):
+def test_a_normal_too_short_for_float32_has_no_sure_direction(scene_from):
     """The same sphere's rim normals are (x, y, 0) turned by the cofactor matrix (10⁻²⁰,
     10⁻²⁰, 1): |n|² = 10⁻⁴⁰ is below float32's smallest normal, and llvmpipe flushes it to 0,
     so the GPU's unit normal there is 0. The oracle's radius for such a normal is 2 (any
-    direction, or none): Phong's pixels near the rim are undecided and excluded, not blamed on
-    the diffuse term (a 10⁸ × bound failure before)."""
-    scene = scene_from(sphere_scaled_by(1.0).replace("= 48", "= 64").replace(
+    direction, or none); it was 10⁻⁷, and the rim was blamed on the diffuse term."""
+    scene = scene_from(sphere_scaled_by(1.0).replace(
         "scale = 1.0", "scale = [1.0, 1.0, 1e-20]"))
     mesh = eye_meshes(scene)[0]
     rim = np.abs(mesh.normals[:, 2]) < 0.5
     assert rim.any() and (mesh.normal_radius[rim] == 2.0).all()
     assert (mesh.normal_radius[~rim] < 1e-5).all()
-    report = check_scene(renderer_of(64, 64), scene, shading="phong")
-    problems = [p for c in report.comparisons for p in c.problems()]
-    assert not any("outside the bound" in p for p in problems), problems
-    assert problems and all("too short in float32" in p for p in problems), problems
 
 
 def test_a_long_bar_keeps_its_end_face_lit_under_gouraud(renderer_of, scene_from):

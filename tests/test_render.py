@@ -298,9 +298,18 @@ def test_no_culling_from_inside_a_closed_mesh_or_where_the_near_plane_cuts_it():
     from lighting_demo.gl.renderer import back_faces_hidden
     from lighting_demo.models import bundled_path, load_mesh
     from lighting_demo.scene import Camera
+    from lighting_demo.gl.transforms import look_at
     sphere, model = load_mesh(bundled_path("sphere")), np.identity(4)
     assert sphere.closed and not load_mesh(bundled_path("plane")).closed
-    assert back_faces_hidden(sphere, model, Camera(eye=(0.0, 0.0, 5.0)), 1.0)
-    assert not back_faces_hidden(sphere, model, Camera(eye=(0.0, 0.0, 0.5)), 1.0)   # inside
+
+    def hidden(eye, fov_y=45.0):
+        camera = Camera(eye=eye, fov_y=fov_y)
+        return back_faces_hidden(sphere, model, look_at(eye, camera.target, camera.up), camera,
+                                 1.0)
+    assert hidden((0.0, 0.0, 5.0))
+    assert not hidden((0.0, 0.0, 0.5))   # inside
     # 0.05 outside the bounding box, but the near plane (0.1) reaches into it
-    assert not back_faces_hidden(sphere, model, Camera(eye=(0.0, 0.0, 1.05)), 1.0)
+    assert not hidden((0.0, 0.0, 1.05))
+    # 0.15 from the box, nearer than the wide near plane's corners (0.17), but the whole box
+    # lies beyond the near plane: the oracle counts on this one being culled
+    assert hidden((0.0, 0.0, 1.15), fov_y=90.0)

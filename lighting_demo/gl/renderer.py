@@ -218,7 +218,8 @@ class Renderer:
             _set_matrix(program, "u_modelview", modelview)
             _set_matrix(program, "u_normal_matrix", normal_matrix(modelview))
             per_object(program, scene.materials[obj.material])
-            if cull and self.cull and back_faces_hidden(self._mesh(obj)[0], model, camera, aspect):
+            if cull and self.cull and back_faces_hidden(self._mesh(obj)[0], model, view, camera,
+                                                        aspect):
                 self.ctx.enable(moderngl.CULL_FACE)   # half the fragments, the same image
             self._vertex_array(program, key, obj).render(moderngl.TRIANGLES)
             self.ctx.disable(moderngl.CULL_FACE)
@@ -321,14 +322,17 @@ def object_centre(obj) -> np.ndarray:
     return (corners.min(axis=0) + corners.max(axis=0)) / 2
 
 
-def back_faces_hidden(mesh, model: np.ndarray, camera, aspect: float) -> bool:
+def back_faces_hidden(mesh, model: np.ndarray, view: np.ndarray, camera, aspect: float) -> bool:
     """Whether culling this object's back faces cannot change the image: the mesh is closed,
-    and the eye is farther from its bounding box than the corners of the near plane's
-    rectangle, so the eye is outside it and the near plane cuts nothing open. Then every back
-    face lies behind a front face of the same mesh."""
+    and its bounding box lies wholly beyond the near plane, or the eye is farther from the box
+    than the corners of the near plane's rectangle. Either way the eye is outside it and the
+    near plane cuts nothing open, so every back face lies behind a front face of the same
+    mesh. (The oracle counts on the first: a mesh squashed flat there shows its front.)"""
     if not mesh.closed:
         return False
     world = mesh.box_corners @ model[:3, :3].T + model[:3, 3]
+    if (-(world @ view[:3, :3].T + view[:3, 3])[:, 2]).min() >= camera.near:
+        return True
     gap = np.maximum(np.maximum(world.min(axis=0) - camera.eye, camera.eye - world.max(axis=0)), 0)
     tan_y = np.tan(np.radians(camera.fov_y) / 2)
     near_corner = camera.near * np.sqrt(1 + tan_y**2 * (1 + aspect**2))

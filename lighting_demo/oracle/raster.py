@@ -111,8 +111,8 @@ class EyeMesh:
     normal_radius: np.ndarray  # (V,) how far the GPU's unit vertex normal may lie from it
     neighbour: np.ndarray      # (F, 3) the face across edge k (opposite vertex k), −1: a border
     seam: np.ndarray           # (F, 3) bool: attributes may jump across edge k (split vertices)
-    closed: bool = False       # watertight, facing out: its back faces lie behind its front
-                               # ones (models.py), so the two never tie where it is seen
+    beyond_near: bool = False  # closed, its bounding box wholly beyond the near plane: the
+                               # renderer culls its back faces when it draws it opaque
 
 
 def eye_meshes(scene: Scene) -> list[EyeMesh]:
@@ -135,12 +135,15 @@ def eye_meshes(scene: Scene) -> list[EyeMesh]:
         # |n|² below float32's smallest normal may be flushed to 0 (llvmpipe does): the GPU's
         # unit normal is then 0, or anything; twice the threshold leaves room for rounding
         radius[length < 2.0 * np.sqrt(TINY)] = 2.0
+        box = mesh.box_corners @ linear.T + translation
+        # a margin over the near plane: where this holds, the renderer's own test holds too
+        beyond = mesh.closed and bool((-box[:, 2]).min() >= scene.camera.near * (1 + 1e-6))
         meshes.append(EyeMesh(
             p @ linear.T + translation, unit_normal(turned), faces,
             np.linalg.norm(linear) * np.linalg.norm(p, axis=1) + np.linalg.norm(translation),
             radius,
             *_topology(obj.mesh_path, file_stamp(obj.mesh_path), obj.smooth, obj.fit),
-            closed=mesh.closed))
+            beyond_near=beyond))
     return meshes
 
 
@@ -195,7 +198,7 @@ class Fragments:
     depth_slope_x: np.ndarray  # (H, W) |∂depth/∂x| per pixel, from the front triangle's plane
     depth_slope_y: np.ndarray
     rival_depth: np.ndarray    # (H, W) the nearest hit of any other object, or of a face of
-                               # the same open one facing the other way (1.0 if none)
+                               # the same one facing the other way (1.0 if none)
     triangle: np.ndarray       # (n,) face index within its object
     bary: np.ndarray           # (n, 3) perspective-correct barycentrics
     bary_dx: np.ndarray        # (n, 3) their change per pixel to the right
@@ -218,18 +221,13 @@ class Hits:
     triangle: np.ndarray  # (h,) global triangle index
     t: np.ndarray         # (h,) distance along the eye-space ray (x, y, −1): −z of the hit
     facing: np.ndarray    # (T,) the sign of det(P0, P1, P2): toward the eye or away from it
-    closed: np.ndarray    # (O,) bool: each object's EyeMesh.closed
-    hidden: np.ndarray    # (h,) bool: a back face of a closed mesh wholly beyond the near plane
+    culled: np.ndarray    # (h,) bool: on a back face the GPU culls, so never drawn
 
     def nearest(self, among: np.ndarray | None = None) -> np.ndarray:
-        """The index of the nearest hit per pixel (−1: none), among the hits where `among`.
-
-        Hidden back faces never win: a ray meets such a mesh first where it enters it, through
-        a front face. Only a mesh of no thickness (squashed flat) puts a back face at the same
-        depth, where a tie would otherwise pick whichever is listed first (the GPU culls it)."""
+        """The index of the nearest hit per pixel (−1: none), among the hits where `among`."""
         H, W = self.view.height, self.view.width
-        visible = ~self.hidden if among is None else among & ~self.hidden
-        chosen = np.flatnonzero(visible)
+        drawn = ~self.culled if among is None else among & ~self.culled
+        chosen = np.flatnonzero(drawn)
         best = np.full(H * W, np.inf)
         np.minimum.at(best, self.pixel[chosen], self.t[chosen])
         winners = chosen[self.t[chosen] == best[self.pixel[chosen]]]
@@ -238,7 +236,10 @@ class Hits:
         return np.where(nearest < len(self.t), nearest, -1)
 
 
-def cast(meshes: list[EyeMesh], view: View) -> Hits:
+def cast(meshes: list[EyeMesh], view: View, culled: np.ndarray | None = None) -> Hits:
+    """Every hit of a pixel centre's ray. `culled` (O,) bool: the objects drawn with their
+    back faces culled, whose back faces then cannot be hit (det(P0, P1, P2) > 0: the face
+    looks away from the eye)."""
     vertices = [m.positions[m.faces] for m in meshes]                  # (F, 3, 3) each
     corners = np.concatenate(vertices) if vertices else np.zeros((0, 3, 3))
     owner = np.concatenate([np.full(len(v), k) for k, v in enumerate(vertices)] or [[]]).astype(int)
@@ -253,13 +254,9 @@ def cast(meshes: list[EyeMesh], view: View) -> Hits:
     found = [_hits(c, volume, lo, hi, first, last, view) for first, last in _batches(lo, hi)]
     pixel, tri, t = (np.concatenate(x) for x in zip(*found)) if found else (np.zeros(0, int),) * 3
     first = np.concatenate([[0], np.cumsum([len(v) for v in vertices])]).astype(int)
-    # a closed mesh with every vertex beyond the near plane has the eye outside it, and no
-    # ray reaches its inside before entering it; det(P0, P1, P2) > 0: the face looks away
-    beyond = np.array([m.closed and m.positions[:, 2].max() <= -view.near for m in meshes],
-                      dtype=bool)
-    hidden = beyond[owner[tri]] & (volume[tri] > 0) if len(meshes) else np.zeros(0, bool)
-    return Hits(view, corners, c, owner, first, pixel, tri, t, np.sign(volume),
-                np.array([m.closed for m in meshes], dtype=bool), hidden)
+    back = np.zeros(len(tri), dtype=bool) if culled is None else \
+        culled[owner[tri]] & (volume[tri] > 0)
+    return Hits(view, corners, c, owner, first, pixel, tri, t, np.sign(volume), back)
 
 
 def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
@@ -271,9 +268,9 @@ def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
 def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None) -> Fragments:
     """Fragments from one chosen hit per pixel (`chosen`: (H·W,) hit index or −1). The rival
     depth is the nearest hit of another object than the chosen one's, or of a face of the
-    same object, if it is not closed, that faces the other way (a card's two coincident
-    sides, which the depth test orders by rounding), of every hit or of those where
-    `rival_of`."""
+    same object that faces the other way (a card's two coincident sides, or the two halves of
+    a sphere squashed flat drawn whole, which the depth test orders by rounding), of every
+    hit not culled or of those where `rival_of`."""
     view = hits.view
     H, W = view.height, view.width
     covered = chosen >= 0
@@ -284,8 +281,8 @@ def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None
     chosen_facing = np.zeros(H * W)
     chosen_facing[covered] = hits.facing[hits.triangle[chosen[covered]]]
     other = (obj[hits.pixel] != hits.owner[hits.triangle]) | \
-        ((hits.facing[hits.triangle] * chosen_facing[hits.pixel] < 0)
-         & ~hits.closed[hits.owner[hits.triangle]])
+        (hits.facing[hits.triangle] * chosen_facing[hits.pixel] < 0)
+    other &= ~hits.culled
     if rival_of is not None:
         other &= rival_of
     np.minimum.at(rival, hits.pixel[other], hits.t[other])
@@ -444,8 +441,8 @@ def edges(fragments: Fragments, covered=None, depth=None) -> np.ndarray:
 
 
 def depth_ties(fragments: Fragments) -> np.ndarray:
-    """(H, W) covered pixels where another object's depth (or that of a face of the same open
-    one facing the other way) is within the depth buffer's precision of the front-most one's:
+    """(H, W) covered pixels where another object's depth (or that of a face of the same one
+    facing the other way) is within the depth buffer's precision of the front-most one's:
     the GPU's depth test may keep either."""
     return fragments.covered & (np.abs(fragments.rival_depth - fragments.depth) <= DEPTH_PRECISION)
 

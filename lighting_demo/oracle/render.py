@@ -121,7 +121,10 @@ def render(scene: Scene, features: Features, width: int, height: int,
         width, height = view.width, view.height
     require_size(width, height)
     meshes = eye_meshes(scene)
-    hits = cast(meshes, view)
+    # as the renderer draws them: the opaque ones beyond the near plane with back faces culled
+    clear = np.array([max(scene.materials[o.material].kt) > 0 for o in scene.objects], bool)
+    hits = cast(meshes, view, np.array([m.beyond_near for m in meshes], bool)
+                & ~(clear & features.transparency))
     shift = 2.0**-subpixel_bits
 
     maps = _environment_maps(scene, features, subpixel_bits) \
@@ -141,7 +144,6 @@ def render(scene: Scene, features: Features, width: int, height: int,
     elif not features.transparency:
         surfaces = [shade(front, features)]
     else:
-        clear = np.array([max(scene.materials[o.material].kt) > 0 for o in scene.objects])
         is_clear = clear[hits.owner[hits.triangle]]
         opaque_hit = hits.nearest(~is_clear)
         t_opaque = np.full(len(opaque_hit), np.inf)   # no opaque surface: nothing behind
