@@ -23,6 +23,9 @@ FOUND = {   # scene → (shading, specular, viewer), and what the bound had left
     "s1044": ("gouraud", "phong", "local"),
     # colours of 10⁻³⁸: a flushed plane slope, 2⁻¹²⁶ a pixel from the origin, times w
     "t25": ("gouraud", "blinn", "local"),
+    # behind the glass sphere's front, a glass cylinder squashed to 3·10⁻¹³: its front and
+    # back faces, at one depth, taken for one surface hit twice (one layer, no tie)
+    "g1100": ("phong", "phong", "local"),
 }
 
 

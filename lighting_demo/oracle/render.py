@@ -201,9 +201,12 @@ def _layers(hits: Hits, is_clear: np.ndarray, t_opaque: np.ndarray):
     owner = hits.owner[hits.triangle[idx]]
     order = np.lexsort((owner, hits.t[idx], hits.pixel[idx]))
     idx, owner = idx[order], owner[order]
-    pixel, t = hits.pixel[idx], hits.t[idx]
+    pixel, t, facing = hits.pixel[idx], hits.t[idx], hits.facing[hits.triangle[idx]]
     same_pixel = pixel[1:] == pixel[:-1]
-    twice = same_pixel & (owner[1:] == owner[:-1]) & (t[1:] - t[:-1] <= 1e-9 * t[1:])
+    # (facing the same way: a front and a back face at one depth, of a mesh squashed flat,
+    # are two layers, which the peeling may or may not tell apart: a tie, below)
+    twice = same_pixel & (owner[1:] == owner[:-1]) & (facing[1:] == facing[:-1]) & \
+        (t[1:] - t[:-1] <= 1e-9 * t[1:])
     tie = same_pixel & (t[1:] == t[:-1])
     keep = np.ones(len(idx), dtype=bool)   # the first hit of each pixel, and any that differ
     keep[1:] = ~(twice | tie)
