@@ -256,12 +256,8 @@ def _environment_maps(scene: Scene, features: Features, subpixel_bits: int) -> d
     for k, obj in enumerate(scene.objects):
         if max(scene.materials[obj.material].kt) == 0:
             continue
-        mesh = object_mesh(obj)
-        box = np.array([mesh.positions.min(axis=0), mesh.positions.max(axis=0)], dtype=np.float64)
-        corners = np.array([[box[i, 0], box[j, 1], box[l, 2]] for i in (0, 1) for j in (0, 1)
-                            for l in (0, 1)])
         model = object_matrix(obj.translate, obj.rotate, obj.scale)
-        world = corners @ model[:3, :3].T + model[:3, 3]
+        world = object_mesh(obj).box_corners @ model[:3, :3].T + model[:3, 3]
         centre = (world.min(axis=0) + world.max(axis=0)) / 2
         faces = []
         for f, (_, (t_axis, t_sign)) in enumerate(FACE_COORDINATES):
