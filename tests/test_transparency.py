@@ -231,6 +231,36 @@ def test_two_transparent_surfaces_at_equal_depth_keep_the_first_listed(renderer_
     assert np.array_equal(expected.image, alone.image)
 
 
+def test_two_faces_at_exactly_the_same_depth_behind_a_pane_are_a_tie(scene_from):
+    """A glass sphere squashed to 10⁻²⁰ puts its front and back halves at exactly the same
+    float64 depth; they are different triangles, whose float32 depths on the GPU may come in
+    either order. The oracle kept one of them as one layer, unflagged, and compared the pixel
+    (466 of the 1258 pixels here), as if they were copies of one triangle."""
+    scene = scene_from(scene_text(GLASS + """
+        [material.pane]
+        kd = [0.9, 0.1, 0.1]
+        kt = 0.3
+        [[object]]
+        mesh = "plane"
+        material = "pane"
+        rotate = [80.0, 10.0, 0.0]
+        translate = [0.0, 0.0, -1.0]
+        scale = 3.0
+        [[object]]
+        mesh = "sphere"
+        material = "glass"
+        rotate = [20.0, 30.0, 0.0]
+        translate = [0.0, 0.0, -2.0]
+        scale = [0.6, 0.6, 1e-20]
+    """, size=96), "squashed.toml")
+    expected = oracle.render(scene, Features.from_scene(scene, TRANSPARENCY), 96, 96)
+    sphere = 2   # the wall, the pane, the squashed sphere
+    behind_the_pane = np.logical_or.reduce([s.fragments.covered & (s.fragments.object == sphere)
+                                            for s in expected.surfaces[1:]])
+    assert np.count_nonzero(behind_the_pane) > 1000
+    assert expected.ambiguous[behind_the_pane].all()
+
+
 def test_transparency_with_msaa_is_a_clear_error(scene_from, backend):
     from lighting_demo import UserError
     with Renderer(16, 16, msaa=2, backend=backend) as renderer:

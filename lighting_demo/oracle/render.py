@@ -187,8 +187,10 @@ def _layers(hits: Hits, is_clear: np.ndarray, t_opaque: np.ndarray):
     depth buffer's precision).
 
     One surface hit twice (a centre on an edge shared by two of its triangles) is one layer;
-    of two objects at exactly the same depth only the first listed is kept, as the GPU's depth
-    test keeps the one drawn first."""
+    of two copies of one triangle (an object drawn twice in one place) only the first listed
+    is kept, as the GPU's depth test keeps the one drawn first: their depths are bit for bit
+    the same. Different triangles at exactly the same float64 depth are two layers and a tie,
+    as near ones are: the GPU's float32 depths of them may come in either order."""
     view = hits.view
     behind = t_opaque[hits.pixel[is_clear]]
     # nothing opaque behind: the depth buffer's cleared 1.0 (window_depth(∞) is f/(f − n)),
@@ -207,9 +209,11 @@ def _layers(hits: Hits, is_clear: np.ndarray, t_opaque: np.ndarray):
     # are two layers, which the peeling may or may not tell apart: a tie, below)
     twice = same_pixel & (owner[1:] == owner[:-1]) & (facing[1:] == facing[:-1]) & \
         (t[1:] - t[:-1] <= 1e-9 * t[1:])
-    tie = same_pixel & (t[1:] == t[:-1])
+    triangle = hits.triangle[idx]
+    copy = same_pixel & (t[1:] == t[:-1]) & \
+        np.all(hits.corners[triangle[1:]] == hits.corners[triangle[:-1]], axis=(1, 2))
     keep = np.ones(len(idx), dtype=bool)   # the first hit of each pixel, and any that differ
-    keep[1:] = ~(twice | tie)
+    keep[1:] = ~(twice | copy)
     idx, pixel, t = idx[keep], pixel[keep], t[keep]
     depth = view.window_depth(t)
     close = (pixel[1:] == pixel[:-1]) & (depth[1:] - depth[:-1] <= DEPTH_PRECISION)
