@@ -265,12 +265,11 @@ def rasterise(meshes: list[EyeMesh], view: View) -> Fragments:
     return fragments(hits, hits.nearest())
 
 
-def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None) -> Fragments:
+def fragments(hits: Hits, chosen: np.ndarray) -> Fragments:
     """Fragments from one chosen hit per pixel (`chosen`: (H·W,) hit index or −1). The rival
-    depth is the nearest hit of another object than the chosen one's, or of a face of the
-    same object that faces the other way (a card's two coincident sides, or the two halves of
-    a sphere squashed flat drawn whole, which the depth test orders by rounding), of every
-    hit not culled or of those where `rival_of`."""
+    depth is the nearest hit not culled of another object than the chosen one's, or of a face
+    of the same object that faces the other way (a card's two coincident sides, or the two
+    halves of a sphere squashed flat drawn whole, which the depth test orders by rounding)."""
     view = hits.view
     H, W = view.height, view.width
     covered = chosen >= 0
@@ -283,8 +282,6 @@ def fragments(hits: Hits, chosen: np.ndarray, rival_of: np.ndarray | None = None
     other = (obj[hits.pixel] != hits.owner[hits.triangle]) | \
         (hits.facing[hits.triangle] * chosen_facing[hits.pixel] < 0)
     other &= ~hits.culled
-    if rival_of is not None:
-        other &= rival_of
     np.minimum.at(rival, hits.pixel[other], hits.t[other])
 
     index = np.flatnonzero(covered)
