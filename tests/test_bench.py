@@ -77,3 +77,20 @@ def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(b
     assert not comparison.outside.any() and not comparison.coverage_mismatch.any(), \
         comparison.summary()
     assert (comparison.excluded == compare(phong, depth, expected).excluded).all()
+
+
+def test_every_configuration_is_timed_in_one_round(monkeypatch):
+    """So that every row compares with every other. Timed a group at a time, one
+    configuration listed in several groups read 14.8 ms in one group and 22.5 ms in another
+    of the same run, as the shared machine's load came and went."""
+    from lighting_demo.apps import bench as module
+    rounds = []
+    real = module.side_by_side
+
+    def recording(works, frames, *args):
+        rounds.append(len(works))
+        return real(works, frames, *args)
+    monkeypatch.setattr(module, "side_by_side", recording)
+    monkeypatch.setattr(module, "FRAMES", 1)
+    rows, _ = module.run(quick=True, progress=False)
+    assert rounds[0] == len([r for r in rows if r["group"] != "baseline"])

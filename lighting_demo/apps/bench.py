@@ -1,8 +1,8 @@
 """`lighting-demo bench`: what accuracy costs in time, on the same scenes, side by side.
 
 Every configuration is timed on the GPU: the median of FRAMES frames after a warm-up, each
-bracketed by ctx.finish() (timer queries mean nothing on llvmpipe), a group's configurations
-side by side, frame by frame in turn, so that they compare with one another. Each is also
+bracketed by ctx.finish() (timer queries mean nothing on llvmpipe), all of them side by side,
+frame by frame in turn, so that every row compares with every other. Each is also
 compared with the oracle twice: against its own oracle render (the error `check` reports:
 max, mean and the 99th percentile over the compared pixels) and against a reference, the
 oracle's Phong render of the finest sphere with the local viewer and Phong's specular, which
@@ -156,23 +156,20 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
         reference_mesh = bundled_path("sphere") if quick else fine_sphere(folder)
         all_configurations = configurations(folder, quick)
         try:
-            groups: dict[str, list[Configuration]] = {}
             for c in all_configurations:
-                groups.setdefault(c.group, []).append(c)
                 if c.size not in renderers:
                     renderers[c.size] = Renderer(*c.size)
             # progress on a terminal only (disable=None): a log or a pipe gets the result lines
-            bar = tqdm(total=len(all_configurations), desc="bench", unit="configuration",
-                       disable=None if progress else True)
-            for members in groups.values():
-                # a group's configurations timed side by side, so that they compare
-                ms = side_by_side({c.label: _frame(renderers[c.size], c.scene, c.features)
-                                   for c in members}, FRAMES)
-                for c in members:
-                    rows.append(_row(c, ms[c.label], renderers[c.size], references,
-                                     reference_mesh))
-                    bar.update()
-            bar.close()
+            disable = None if progress else True
+            # every configuration timed side by side, so that every row compares with every
+            # other (the same configuration in two groups gets the same time, within noise)
+            ms = side_by_side({k: _frame(renderers[c.size], c.scene, c.features)
+                               for k, c in enumerate(all_configurations)}, FRAMES,
+                              lambda n: tqdm(range(n), desc="bench: timing", unit="round",
+                                             disable=disable))
+            for k, c in enumerate(tqdm(all_configurations, desc="bench: errors",
+                                       unit="configuration", disable=disable)):
+                rows.append(_row(c, ms[k], renderers[c.size], references, reference_mesh))
             standard = next(c for c in all_configurations if c.group == "specular")
             baseline_rows, ratios = baselines(renderers, standard, all_configurations)
             rows += baseline_rows
@@ -297,8 +294,9 @@ def table_markdown(rows: list[dict], header: dict) -> str:
                          "vs_reference_mean")) + " |")
     lines += ["", f"The oracle itself (float64 NumPy on the CPU), {header['oracle_configuration']}: "
                   f"{header['oracle_ms']:.0f} ms.", ""]
-    lines += ["Each group's rows are timed side by side, frame by frame in turn, and so is "
-              "each ratio below (pyrender in its own process, with our Phong beside it):", ""]
+    lines += ["The rows above are timed side by side, all of them frame by frame in turn, and "
+              "so is each ratio below, in a round of its own (pyrender in its own process, "
+              "with our Phong beside it):", ""]
     lines += [line if line.startswith("  - ") else f"- {line}"
               for line in targets(header["ratios"])] + [""]
     return "\n".join(lines)
