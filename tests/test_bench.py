@@ -79,9 +79,9 @@ def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(b
     assert (comparison.excluded == compare(phong, depth, expected).excluded).all()
 
 
-def test_every_configuration_is_timed_in_one_round(monkeypatch):
-    """So that every row compares with every other. Timed a group at a time, one
-    configuration listed in several groups read 14.8 ms in one group and 22.5 ms in another
+def test_every_configuration_is_timed_once_in_one_round(monkeypatch):
+    """So that every row compares with every other. Timed a group at a time, the standard
+    configuration, which five groups list, read 14.8 ms in one group and 22.5 ms in another
     of the same run, as the shared machine's load came and went."""
     from lighting_demo.apps import bench as module
     rounds = []
@@ -93,4 +93,22 @@ def test_every_configuration_is_timed_in_one_round(monkeypatch):
     monkeypatch.setattr(module, "side_by_side", recording)
     monkeypatch.setattr(module, "FRAMES", 1)
     rows, _ = module.run(quick=True, progress=False)
-    assert rounds[0] == len([r for r in rows if r["group"] != "baseline"])
+    configured = [r for r in rows if r["group"] != "baseline"]
+    assert rounds[0] == len(module.distinct_points(rows)) < len(configured)
+
+
+def test_a_configuration_several_groups_list_has_one_time_and_one_error(report):
+    rows = {r["configuration"]: r for r in csv.DictReader((report / "bench.csv").open(encoding="utf-8"))}
+    standard = ("phong, 20480 triangles", "Phong (V·R)^32", "local V", "4 point lights", "96²",
+                "specialised: ambient+diffuse+specular+radial")
+    values = {tuple(v for k, v in rows[label].items() if k not in ("group", "configuration"))
+              for label in standard}
+    assert len(values) == 1
+
+
+def test_the_pareto_front_keeps_what_nothing_faster_beats():
+    from lighting_demo.apps.bench import pareto_front
+    rows = [{"frame_ms": ms, "vs_reference_mean": error, "name": name} for name, ms, error in (
+        ("fast, coarse", 1.0, 0.1), ("slow, fine", 9.0, 0.001), ("beaten", 5.0, 0.2),
+        ("middle", 4.0, 0.01), ("no better", 6.0, 0.01))]
+    assert [r["name"] for r in pareto_front(rows)] == ["fast, coarse", "middle", "slow, fine"]

@@ -15,6 +15,7 @@ import io
 import os
 import platform
 import tempfile
+import textwrap
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -31,6 +32,9 @@ from .check import compare_render
 from .timing import side_by_side
 
 FRAMES = 20
+# The groups that are trade-offs of accuracy for time: the same picture (the standard scene at
+# the standard size, every stage), rendered in other ways
+TRADE_OFFS = ("shading × mesh", "specular", "viewer")
 COLUMNS = ("group", "configuration", "shading", "triangles", "lights", "width", "height",
            "specular", "ns", "viewer", "frame_ms", "error_max", "error_mean", "error_p99",
            "vs_reference_max", "vs_reference_mean")
@@ -110,6 +114,11 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
     return out
 
 
+def same_configuration(a: Configuration, b: Configuration) -> bool:
+    """The same scene, variant and size: the same frames, whatever the rows are called."""
+    return a.scene == b.scene and a.features == b.features and a.size == b.size
+
+
 def _frame(renderer: Renderer, scene: Scene, features: Features):
     """One frame, ended by the float readback and bracketed by finish()."""
     return lambda: (renderer.finish(), renderer.render_features(scene, features),
@@ -161,15 +170,23 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                     renderers[c.size] = Renderer(*c.size)
             # progress on a terminal only (disable=None): a log or a pipe gets the result lines
             disable = None if progress else True
-            # every configuration timed side by side, so that every row compares with every
-            # other (the same configuration in two groups gets the same time, within noise)
+            # a configuration several groups list (the standard one is in five) is timed and
+            # compared once, and each of its rows shows that one time and those errors
+            distinct = []
+            for c in all_configurations:
+                if not any(same_configuration(c, d) for d in distinct):
+                    distinct.append(c)
+            # all of them timed side by side, so that every row compares with every other
             ms = side_by_side({k: _frame(renderers[c.size], c.scene, c.features)
-                               for k, c in enumerate(all_configurations)}, FRAMES,
+                               for k, c in enumerate(distinct)}, FRAMES,
                               lambda n: tqdm(range(n), desc="bench: timing", unit="round",
                                              disable=disable))
-            for k, c in enumerate(tqdm(all_configurations, desc="bench: errors",
-                                       unit="configuration", disable=disable)):
-                rows.append(_row(c, ms[k], renderers[c.size], references, reference_mesh))
+            measured = [_row(c, ms[k], renderers[c.size], references, reference_mesh)
+                        for k, c in enumerate(tqdm(distinct, desc="bench: errors",
+                                                   unit="configuration", disable=disable))]
+            for c in all_configurations:
+                k = next(k for k, d in enumerate(distinct) if same_configuration(c, d))
+                rows.append(measured[k] | {"group": c.group, "configuration": c.label})
             standard = next(c for c in all_configurations if c.group == "specular")
             baseline_rows, ratios = baselines(renderers, standard, all_configurations)
             rows += baseline_rows
@@ -312,14 +329,26 @@ def table_csv(rows: list[dict]) -> str:
 
 
 def plots(rows: list[dict]) -> dict[str, bytes]:
+    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
+
     from .step import _pyplot
     pyplot = _pyplot()
     out = {}
+    points = distinct_points(rows)
     figure, axes = pyplot.subplots(figsize=(8, 6))
-    for r in (r for r in rows if r["group"] != "baseline"):
+    for labels, r in points:
         axes.scatter(r["frame_ms"], r["vs_reference_mean"], s=18)
-        axes.annotate(r["configuration"], (r["frame_ms"], r["vs_reference_mean"]), fontsize=6,
-                      xytext=(3, 3), textcoords="offset points")
+        axes.annotate(textwrap.fill(" = ".join(labels), 48), (r["frame_ms"], r["vs_reference_mean"]),
+                      fontsize=6, xytext=(3, 3), textcoords="offset points")
+    # the front of the trade-offs: the groups that render one picture in other ways (the
+    # others change the picture: its lights, its size, its stages)
+    front = pareto_front([r for labels, r in points if any(
+        row["group"] in TRADE_OFFS for row in rows if row["configuration"] in labels)])
+    axes.step([r["frame_ms"] for r in front], [r["vs_reference_mean"] for r in front],
+              where="post", color="grey", linestyle="--", linewidth=0.8,
+              label="Pareto front of " + ", ".join(TRADE_OFFS) +
+                    ":\nnothing to its left is more accurate")
+    axes.legend(fontsize=7, loc="center right")
     axes.set_xlabel("frame time (ms)")
     axes.set_ylabel("mean |GPU − reference| (Phong, finest sphere)")
     axes.set_yscale("symlog", linthresh=1e-6)
@@ -327,18 +356,55 @@ def plots(rows: list[dict]) -> dict[str, bytes]:
     out["pareto.png"] = _png(figure, pyplot)
 
     figure, axes = pyplot.subplots(1, 3, figsize=(12, 3.8))
-    for axis, group, x, label in ((axes[0], "resolution", lambda r: r["width"] * r["height"], "pixels"),
-                                  (axes[1], "shading × mesh", lambda r: r["triangles"], "triangles"),
-                                  (axes[2], "lights", lambda r: r["lights"], "point lights")):
+    for axis, group, x, tick, label in (
+            (axes[0], "resolution", lambda r: r["width"] * r["height"],
+             lambda r: f"{r['width']}×{r['height']}", "pixels"),
+            (axes[1], "shading × mesh", lambda r: r["triangles"], lambda r: str(r["triangles"]),
+             "triangles"),
+            (axes[2], "lights", lambda r: r["lights"], lambda r: str(r["lights"]), "point lights")):
         chosen = [r for r in rows if r["group"] == group and (group != "shading × mesh"
                                                               or r["shading"] == "phong")]
-        axis.plot([x(r) for r in chosen], [r["frame_ms"] for r in chosen], "o-")
+        xs, ys = [x(r) for r in chosen], [r["frame_ms"] for r in chosen]
+        axis.plot(xs, ys, "o-", label="Phong")
+        # on log-log axes linear growth is a line of slope 1: the target's limit, drawn
+        # through the first point (a curve under it grows more slowly)
+        axis.plot([xs[0], xs[-1]], [ys[0], ys[0] * xs[-1] / xs[0]], "--", color="grey",
+                  linewidth=0.8, label=f"linear in {label}")
         axis.set_xlabel(label)
         axis.set_ylabel("frame time (ms)")
         axis.set_xscale("log")
+        axis.set_yscale("log")
+        axis.set_xticks(xs, [tick(r) for r in chosen], minor=False)
+        axis.set_xticks([], minor=True)
+        axis.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))   # 1, 2, 5, 10, 20 ms
+        axis.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+        axis.yaxis.set_minor_formatter(NullFormatter())
+        axis.legend(fontsize=7)
     figure.suptitle("Scaling (Phong)")
     out["scaling.png"] = _png(figure, pyplot)
     return out
+
+
+def distinct_points(rows: list[dict]) -> list[tuple[list[str], dict]]:
+    """The configurations (not the baselines) once each, with the labels of all their rows:
+    rows that share a configuration share all their values but the group and the label."""
+    points: dict[tuple, tuple[list[str], dict]] = {}
+    for r in rows:
+        if r["group"] == "baseline":
+            continue
+        key = tuple(v for k, v in r.items() if k not in ("group", "configuration"))
+        points.setdefault(key, ([], r))[0].append(r["configuration"])
+    return list(points.values())
+
+
+def pareto_front(rows: list[dict]) -> list[dict]:
+    """The rows no other row beats in both frame time and error against the reference, by
+    time: each more accurate than every faster one."""
+    front = []
+    for r in sorted(rows, key=lambda r: (r["frame_ms"], r["vs_reference_mean"])):
+        if not front or r["vs_reference_mean"] < front[-1]["vs_reference_mean"]:
+            front.append(r)
+    return front
 
 
 def _png(figure, pyplot) -> bytes:
