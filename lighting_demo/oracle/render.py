@@ -22,7 +22,7 @@ from ..scene import ENVIRONMENT_MAP_SIZE
 from .environment import FACE_COORDINATES, CubeMap
 from .raster import (EyeMesh, Fragments, Hits, View, cast, edge_planes, edges, eye_meshes,
                      fragments, object_matrix, origin_distances, ray_weights, view_matrix)
-from .shade import Evaluation, Points, eye_lights, illuminate, refracted
+from .shade import Evaluation, Points, eye_lights, illuminate, refracted, transmit_interval
 from .terms import NORMAL_FLOOR, shading_normal, transmit
 
 
@@ -163,8 +163,7 @@ def render(scene: Scene, features: Features, width: int, height: int,
         else:
             kt = _kt(scene, surface.fragments)
             image[i] = transmit(kt, surface.value, image[i])
-            low[i], high[i] = error.widen(transmit(kt, surface.lo, low[i]),
-                                          transmit(kt, surface.hi, high[i]), 5 * U)
+            low[i], high[i] = transmit_interval(kt, surface.lo, surface.hi, low[i], high[i])
         flags[i] |= surface.ambiguous
     seen_through = np.zeros((height, width), dtype=bool)
     for surface in surfaces[1:] if features.transparency and not features.refraction else ():

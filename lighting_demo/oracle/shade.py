@@ -132,10 +132,22 @@ def refracted(points: Points, lit: Evaluation, features: Features,
         seen_lo = np.where(unsure[:, None], LOWEST, seen)
         seen_hi = np.where(unsure[:, None], HIGHEST, seen)
     kt = points.kt
-    out = Evaluation(transmit(kt, lit.value, seen), *error.widen(
-        transmit(kt, lit.lo, seen_lo), transmit(kt, lit.hi, seen_hi), 5 * U), dict(lit.terms))
+    out = Evaluation(transmit(kt, lit.value, seen),
+                     *transmit_interval(kt, lit.lo, lit.hi, seen_lo, seen_hi), dict(lit.terms))
     out.terms.update({"I_refl": lit.value, "T": T, "I_trans": seen})
     return out
+
+
+def transmit_interval(kt, refl_lo, refl_hi, trans_lo, trans_hi):
+    """[lo, hi] of the GPU's (1 − k_t) I_refl + k_t I_trans for I_refl and I_trans in their
+    intervals. k_t is a float32 uniform, rounded by up to u k_t, which the difference 1 − k_t
+    turns into a relative error of u k_t / (1 − k_t) of I_refl's share (10⁵ u at k_t =
+    0.99999). The formula rises with I_refl and I_trans and is linear in k_t: its extremes lie
+    at the ends of k_t's rounding. Then its own five roundings."""
+    ends = [np.clip(kt * (1.0 + side * U), 0.0, 1.0) for side in (-1, 1)]
+    lo = np.minimum(*(transmit(k, refl_lo, trans_lo) for k in ends))
+    hi = np.maximum(*(transmit(k, refl_hi, trans_hi) for k in ends))
+    return error.widen(lo, hi, 5 * U)
 
 
 def _dot(a, b):
