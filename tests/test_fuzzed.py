@@ -26,6 +26,9 @@ FOUND = {   # scene → (shading, specular, viewer), and what the bound had left
     # behind the glass sphere's front, a glass cylinder squashed to 3·10⁻¹³: its front and
     # back faces, at one depth, taken for one surface hit twice (one layer, no tie)
     "g1100": ("phong", "phong", "local"),
+    # L + V within its float32 error of halfway_H's floor: the GPU may take H = 0, and the
+    # bound took only the halfway vector (N·H = 0.61 ± 0.24)
+    "b_halfway": ("phong", "blinn", "infinite"),
     # 1 − k_t for k_t = 0.99999 off by 10⁵ u of itself: k_t's rounding to a float32 uniform,
     # which the bound of (1 − k_t) I_refl + k_t I_trans left out
     "k_transmit": ("phong", "phong", "local"),

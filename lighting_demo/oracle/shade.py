@@ -18,8 +18,8 @@ from . import error
 from .error import DOT, LENGTH, TINY, U
 from .raster import view_matrix
 from .environment import HIGHEST, LOWEST, environment, near_an_edge
-from .terms import (ambient, diffuse, f_angatten, f_radatten, halfway_H, reflection_R,
-                    refraction_T, specular_blinn, specular_phong, transmit)
+from .terms import (HALFWAY_FLOOR, ambient, diffuse, f_angatten, f_radatten, halfway_H,
+                    reflection_R, refraction_T, specular_blinn, specular_phong, transmit)
 
 
 @dataclass(frozen=True)
@@ -241,19 +241,25 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
         R_radius = 2 * NoL_radius + 2 * points.N_radius + L_radius + 6 * U
         x = _dot(V, R)
         x_radius = V_radius + R_radius + DOT
+        either = np.zeros(len(x), dtype=bool)   # R has no guard
         terms[f"{name}.R"], terms[f"{name}.VoR"] = R, x
         formula = specular_phong
     else:
         H = halfway_H(L, V)
         length = np.linalg.norm(L + V, axis=1)
-        H_radius = error.unit_radius(L_radius + V_radius + U * length, length)
+        s_radius = L_radius + V_radius + U * length   # of L + V
+        H_radius = error.unit_radius(s_radius, length)
         x = _dot(N, H)
         x_radius = points.N_radius + H_radius + DOT
+        # where |L + V|² is within its error of the guard's floor the GPU may take either
+        # branch of halfway_H: H = 0 (N·H = 0, no specular) or the halfway vector, whatever N·H
+        s2_radius = (2 * length + s_radius) * s_radius + DOT * length**2 + U * HALFWAY_FLOOR
+        either = np.abs(length**2 - HALFWAY_FLOOR) <= s2_radius
         terms[f"{name}.H"], terms[f"{name}.NoH"] = H, x
         formula = specular_blinn
     S = formula(ks, Il, NoL, x, ns)
-    top = np.minimum(x + x_radius, 1.0)    # power() takes a cosine past 1 as 1
-    S_lo = formula(ks, Il, NoL - NoL_radius, x - x_radius, ns)
+    top = np.where(either, 1.0, np.minimum(x + x_radius, 1.0))  # power() takes x past 1 as 1
+    S_lo = formula(ks, Il, NoL - NoL_radius, np.where(either, 0.0, x - x_radius), ns)
     S_hi = formula(ks, Il, NoL + NoL_radius, top, ns)
     # pow's own error, and k_s, I_l rounded with two products; a denormal power or product
     # may be flushed to 0, before f_radatten (up to 10⁶) multiplies it
