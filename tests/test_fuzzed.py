@@ -1,9 +1,11 @@
 """Scenes a fuzzer of random scenes found false alarms in (the GPU right, the check saying a
 formula was wrong), kept as it wrote them: under the choices that raised each, no pixel may
-lie outside the bound. (Most of them have too many excluded pixels to pass at their size,
-which is no formula's fault and not what is tested here.)"""
+lie outside the bound, and the oracle raises no NumPy warning. (Most of them have too many
+excluded pixels to pass at their size, which is no formula's fault and not what is tested
+here.)"""
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +34,9 @@ FOUND = {   # scene → (shading, specular, viewer), and what the bound had left
     # 1 − k_t for k_t = 0.99999 off by 10⁵ u of itself: k_t's rounding to a float32 uniform,
     # which the bound of (1 − k_t) I_refl + k_t I_trans left out
     "k_transmit": ("phong", "phong", "local"),
+    # a NumPy warning, no false alarm: the oracle's V at a vertex at the eye was 0/0 (every
+    # triangle through the eye is edge-on and covers no pixel)
+    "w_eye_vertex": ("gouraud", "phong", "local"),
 }
 
 
@@ -39,8 +44,10 @@ FOUND = {   # scene → (shading, specular, viewer), and what the bound had left
 def test_a_scene_the_fuzzer_found_has_no_pixel_outside_the_bound(renderer_of, name):
     scene = load_scene(FOLDER / f"{name}.toml")
     shading, specular, viewer = FOUND[name]
-    report = check_scene(renderer_of(scene.render.width, scene.render.height), scene,
-                         shading=shading, specular=specular, viewer=viewer)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # a NumPy warning is the oracle dividing by 0, say
+        report = check_scene(renderer_of(scene.render.width, scene.render.height), scene,
+                             shading=shading, specular=specular, viewer=viewer)
     for comparison in report.comparisons:
         assert np.isfinite(comparison.gpu).all()
         assert not comparison.outside.any(), comparison.summary()

@@ -164,7 +164,10 @@ def _viewer(points: Points, features: Features):
     if features.viewer == "infinite":
         return np.broadcast_to([0.0, 0.0, 1.0], points.P.shape), np.zeros(len(points.P))
     distance = np.linalg.norm(points.P, axis=1)
-    return -points.P / distance[:, None], error.unit_radius(points.P_radius, distance)
+    # a vertex at the eye (Gouraud lights every vertex) has no V, 0/0 (NaN on the GPU); every
+    # triangle through the eye is seen edge-on and covers no pixel, so V = 0 there will do
+    return -points.P / np.maximum(distance, 1e-300)[:, None], \
+        error.unit_radius(points.P_radius, distance)
 
 
 def _light(points: Points, light: EyeLight, V, V_radius, features: Features, terms):
