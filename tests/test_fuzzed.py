@@ -34,6 +34,10 @@ FOUND = {   # scene → (shading, specular, viewer), and what the bound had left
     # 1 − k_t for k_t = 0.99999 off by 10⁵ u of itself: k_t's rounding to a float32 uniform,
     # which the bound of (1 − k_t) I_refl + k_t I_trans left out
     "k_transmit": ("phong", "phong", "local"),
+    # colours whose planes over w hold denormals that llvmpipe flushes: the bound allowed for
+    # it only where the colour itself was that small, as at w ≈ 1 (t25)
+    "d_far": ("gouraud", "phong", "local"),
+    "d_far_spot": ("gouraud", "blinn", "local"),
     # a NumPy warning, no false alarm: the oracle's V at a vertex at the eye was 0/0 (every
     # triangle through the eye is edge-on and covers no pixel)
     "w_eye_vertex": ("gouraud", "phong", "local"),

@@ -412,17 +412,19 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
     largest = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners].max(axis=1)
     spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
-    # colours this small change by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
-    # plane of colour/w may be flat, and times the pixel's w the colour reaches the largest
-    # times the triangle's ratio of depths; or the plane's slope may be off by 2⁻¹²⁶ a pixel
-    # from the framebuffer's origin, times the pixel's w (none of this is visible: < 10⁻³⁰)
+    # colours this small over w change by less than 2⁻¹²⁶ a pixel, a denormal the GPU may
+    # flush: the plane of colour/w may be flat, and times the pixel's w the colour reaches the
+    # largest times the triangle's ratio of depths; or the plane's slope may be off by 2⁻¹²⁶ a
+    # pixel from the framebuffer's origin, times the pixel's w (at w ≤ 1 the colour itself is
+    # taken as that small; none of this is visible: < 10⁻³⁰ at w = 1, 10⁻²⁴ at w = 10⁶)
     depth = -P[corners % len(P)][..., 2]   # a turned vertex (transparency) is where it was
+    flushable = largest < FLUSHABLE_COLOUR * np.maximum(depth.max(axis=1), 1.0)[:, None]
     ratio = np.minimum(np.where(depth.min(axis=1) > 0, depth.max(axis=1) /
                                 np.maximum(depth.min(axis=1), 1e-300), 2.0**20), 2.0**20)
     x, y = origin_distances(np.flatnonzero(fragments.covered), fragments.view)
     w = np.abs(np.sum(fragments.bary * depth, axis=1))   # eye-space depth is linear in b
     flat = ratio[:, None] * largest + (TINY * (x + y) * w)[:, None]
-    spread = np.where(largest < FLUSHABLE_COLOUR, np.maximum(spread, flat), spread)
+    spread = np.where(flushable, np.maximum(spread, flat), spread)
     lo, hi = to_pixels(evaluation.lo) - spread, to_pixels(evaluation.hi) + spread
     # within a sub-pixel unit of an edge the GPU may interpolate in the triangle across it,
     # whose far vertex may differ a lot (a checker edge of the environment between them)
