@@ -38,6 +38,9 @@ FOUND = {   # scene → (shading, specular, viewer), and what the bound had left
     # it only where the colour itself was that small, as at w ≈ 1 (t25)
     "d_far": ("gouraud", "phong", "local"),
     "d_far_spot": ("gouraud", "blinn", "local"),
+    # a pixel centre 10⁻³ pixels from a vertex: the GPU's snapped vertex may put it in any
+    # triangle of the vertex's fan, whose colour it then extrapolates (1.6 · 10⁻³ past k_s I_l)
+    "v_fan": ("gouraud", "blinn", "local"),
     # a NumPy warning, no false alarm: the oracle's V at a vertex at the eye was 0/0 (every
     # triangle through the eye is edge-on and covers no pixel)
     "w_eye_vertex": ("gouraud", "phong", "local"),

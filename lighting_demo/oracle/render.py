@@ -453,7 +453,11 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
                                                        evaluation.lo[vertex]))
             bound[rows] = pick(bound[rows], (low if pick is np.minimum else high)
                                + (-1 if pick is np.minimum else 1) * (spread[rows] + moved))
-    return evaluation, to_pixels, lo, hi, _seam_ambiguity(meshes, fragments, shift)
+    # near a corner (two edges) the GPU's vertex, snapped to its sub-pixel grid, may put the
+    # centre in any triangle of the corner's fan, not only those across the edges: left open,
+    # as flat shading leaves it
+    corner = np.count_nonzero(fragments.edge_distance <= shift, axis=1) > 1
+    return evaluation, to_pixels, lo, hi, _seam_ambiguity(meshes, fragments, shift) | corner
 
 
 def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray):
