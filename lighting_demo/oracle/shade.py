@@ -143,7 +143,8 @@ def transmit_interval(kt, refl_lo, refl_hi, trans_lo, trans_hi):
     intervals. k_t is a float32 uniform, rounded by up to u k_t, which the difference 1 − k_t
     turns into a relative error of u k_t / (1 − k_t) of I_refl's share (10⁵ u at k_t =
     0.99999). The formula rises with I_refl and I_trans and is linear in k_t: its extremes lie
-    at the ends of k_t's rounding. Then its own five roundings."""
+    at the ends of k_t's rounding. Then its own roundings (four: 1 − k_t, two products, the
+    sum; five allowed, as before)."""
     ends = [np.clip(kt * (1.0 + side * U), 0.0, 1.0) for side in (-1, 1)]
     lo = np.minimum(*(transmit(k, refl_lo, trans_lo) for k in ends))
     hi = np.maximum(*(transmit(k, refl_hi, trans_hi) for k in ends))
@@ -244,7 +245,7 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
         R_radius = 2 * NoL_radius + 2 * points.N_radius + L_radius + 6 * U
         x = _dot(V, R)
         x_radius = V_radius + R_radius + DOT
-        either = np.zeros(len(x), dtype=bool)   # R has no guard
+        either, upper = np.zeros(len(x), dtype=bool), x   # R has no guard
         terms[f"{name}.R"], terms[f"{name}.VoR"] = R, x
         formula = specular_phong
     else:
@@ -255,13 +256,16 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
         x = _dot(N, H)
         x_radius = points.N_radius + H_radius + DOT
         # where |L + V|² is within its error of the guard's floor the GPU may take either
-        # branch of halfway_H: H = 0 (N·H = 0, no specular) or the halfway vector, whatever N·H
-        s2_radius = (2 * length + s_radius) * s_radius + DOT * length**2 + U * HALFWAY_FLOOR
+        # branch of halfway_H: H = 0 (N·H = 0, no specular) or the halfway vector, with N·H
+        # within x_radius of N·(L + V)/|L + V| (the unguarded one: x is 0 under the floor)
+        s2_radius = (2 * length + s_radius) * s_radius + DOT * (length + s_radius)**2 + \
+            U * HALFWAY_FLOOR
         either = np.abs(length**2 - HALFWAY_FLOOR) <= s2_radius
+        upper = np.where(either, _dot(N, L + V) / np.maximum(length, 1e-300), x)
         terms[f"{name}.H"], terms[f"{name}.NoH"] = H, x
         formula = specular_blinn
     S = formula(ks, Il, NoL, x, ns)
-    top = np.where(either, 1.0, np.minimum(x + x_radius, 1.0))  # power() takes x past 1 as 1
+    top = np.minimum(upper + x_radius, 1.0)    # power() takes a cosine past 1 as 1
     S_lo = formula(ks, Il, NoL - NoL_radius, np.where(either, 0.0, x - x_radius), ns)
     S_hi = formula(ks, Il, NoL + NoL_radius, top, ns)
     # pow's own error, and k_s, I_l rounded with two products; a denormal power or product
