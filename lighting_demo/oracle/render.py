@@ -327,6 +327,13 @@ def _interpolation_rounding(fragments: Fragments, largest: np.ndarray) -> np.nda
     return largest * relative.reshape((-1,) + (1,) * (largest.ndim - 1))
 
 
+def _near_a_corner(fragments: Fragments, shift: float) -> np.ndarray:
+    """Pixels within a sub-pixel unit of two edges of their triangle: the GPU's vertex,
+    snapped to its sub-pixel grid, may put the centre in any triangle of the corner's fan, not
+    only in those across the edges. Left open (Gouraud and flat shading)."""
+    return np.count_nonzero(fragments.edge_distance <= shift, axis=1) > 1
+
+
 def _seam_ambiguity(meshes, fragments: Fragments, shift: float) -> np.ndarray:
     """Pixels within a sub-pixel unit of an edge where the attributes jump (split normals)."""
     obj = fragments.object[fragments.covered]
@@ -412,13 +419,16 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
     largest = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners].max(axis=1)
     spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
-    # colours this small over w change by less than 2⁻¹²⁶ a pixel, a denormal the GPU may
-    # flush: the plane of colour/w may be flat, and times the pixel's w the colour reaches the
-    # largest times the triangle's ratio of depths; or the plane's slope may be off by 2⁻¹²⁶ a
-    # pixel from the framebuffer's origin, times the pixel's w (at w ≤ 1 the colour itself is
-    # taken as that small; none of this is visible: < 10⁻³⁰ at w = 1, 10⁻²⁴ at w = 10⁶)
+    # where the vertex colours over w (at w ≤ 1 the colours themselves) are this small, the
+    # plane of colour/w changes by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
+    # plane may be flat, and times the pixel's w the colour reaches the largest times the
+    # triangle's ratio of depths; or the plane's slope may be off by 2⁻¹²⁶ a pixel from the
+    # framebuffer's origin, times the pixel's w (none of it visible: such colours are below
+    # 2·10⁻³⁴ w)
     depth = -P[corners % len(P)][..., 2]   # a turned vertex (transparency) is where it was
-    flushable = largest < FLUSHABLE_COLOUR * np.maximum(depth.max(axis=1), 1.0)[:, None]
+    over_w = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners] / \
+        np.maximum(depth, 1.0)[..., None]
+    flushable = over_w.max(axis=1) < FLUSHABLE_COLOUR
     ratio = np.minimum(np.where(depth.min(axis=1) > 0, depth.max(axis=1) /
                                 np.maximum(depth.min(axis=1), 1e-300), 2.0**20), 2.0**20)
     x, y = origin_distances(np.flatnonzero(fragments.covered), fragments.view)
@@ -453,11 +463,8 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
                                                        evaluation.lo[vertex]))
             bound[rows] = pick(bound[rows], (low if pick is np.minimum else high)
                                + (-1 if pick is np.minimum else 1) * (spread[rows] + moved))
-    # near a corner (two edges) the GPU's vertex, snapped to its sub-pixel grid, may put the
-    # centre in any triangle of the corner's fan, not only those across the edges: left open,
-    # as flat shading leaves it
-    corner = np.count_nonzero(fragments.edge_distance <= shift, axis=1) > 1
-    return evaluation, to_pixels, lo, hi, _seam_ambiguity(meshes, fragments, shift) | corner
+    return evaluation, to_pixels, lo, hi, \
+        _seam_ambiguity(meshes, fragments, shift) | _near_a_corner(fragments, shift)
 
 
 def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray):
@@ -508,6 +515,6 @@ def _flat(scene, features, meshes, fragments, shift, maps=None):
         other = near[:, k] & (neighbour[:, k] >= 0)
         lo[other] = np.minimum(lo[other], evaluation.lo[neighbour[other, k]])
         hi[other] = np.maximum(hi[other], evaluation.hi[neighbour[other, k]])
-    # near a corner (two edges) or a border, more triangles are candidates: left open
-    ambiguous = (near.sum(axis=1) > 1) | np.any(near & (neighbour < 0), axis=1)
+    # near a border, or a corner, more triangles are candidates: left open
+    ambiguous = _near_a_corner(fragments, shift) | np.any(near & (neighbour < 0), axis=1)
     return evaluation, lambda values: values[face], lo, hi, ambiguous
