@@ -97,6 +97,6 @@ def grow(value, relative):
 
 
 def widen(lo, hi, relative):
-    """[lo, hi] of a non-negative quantity, widened by a relative rounding error (and by
-    a flushed denormal)."""
-    return lo * np.maximum(1.0 - relative, 0.0) - TINY, hi * (1.0 + relative) + TINY
+    """[lo, hi] widened by a relative rounding error of each end, of either sign (a bound
+    below a black channel may be negative), and by a flushed denormal."""
+    return lo - np.abs(lo) * relative - TINY, hi + np.abs(hi) * relative + TINY
