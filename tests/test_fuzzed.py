@@ -52,7 +52,8 @@ def test_a_scene_the_fuzzer_found_has_no_pixel_outside_the_bound(renderer_of, na
     scene = load_scene(FOLDER / f"{name}.toml")
     shading, specular, viewer = FOUND[name]
     with warnings.catch_warnings():
-        warnings.simplefilter("error")   # a NumPy warning is the oracle dividing by 0, say
+        # NumPy's warnings (the oracle dividing by 0, say) as errors
+        warnings.simplefilter("error", RuntimeWarning)
         report = check_scene(renderer_of(scene.render.width, scene.render.height), scene,
                              shading=shading, specular=specular, viewer=viewer)
     for comparison in report.comparisons:

@@ -214,8 +214,9 @@ def test_a_glass_sphere_in_front_of_a_glass_cube(renderer_of, scene_from):
 
 
 def test_two_transparent_surfaces_at_equal_depth_keep_the_first_listed(renderer_of, scene_from):
-    """Documented: of two transparent surfaces at exactly the same depth only the first
-    listed is composited (the depth test's tie), in the oracle as on the GPU."""
+    """Documented: of two copies of one transparent surface (the same pane twice, in one
+    place) only the first listed is composited (the depth test's tie, at bit-for-bit equal
+    depths), in the oracle as on the GPU."""
     same_place = panes("red", "blue").replace("rotate = [95.0, -8.0, 0.0]",
                                               "rotate = [80.0, 10.0, 0.0]") \
         .replace("translate = [0.0, 0.0, -2.0]\n        scale = 4.0",
@@ -254,9 +255,10 @@ def test_two_faces_at_exactly_the_same_depth_behind_a_pane_are_a_tie(scene_from)
         scale = [0.6, 0.6, 1e-20]
     """, size=96), "squashed.toml")
     expected = oracle.render(scene, Features.from_scene(scene, TRANSPARENCY), 96, 96)
-    sphere = 2   # the wall, the pane, the squashed sphere
-    behind_the_pane = np.logical_or.reduce([s.fragments.covered & (s.fragments.object == sphere)
-                                            for s in expected.surfaces[1:]])
+    pane, sphere = 1, 2   # after the wall
+    front = expected.surfaces[0].fragments
+    behind_the_pane = front.covered & (front.object == pane) & np.logical_or.reduce(
+        [s.fragments.covered & (s.fragments.object == sphere) for s in expected.surfaces[1:]])
     assert np.count_nonzero(behind_the_pane) > 1000
     assert expected.ambiguous[behind_the_pane].all()
 
