@@ -15,9 +15,23 @@ from lighting_demo.models import bundled_path
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
+def rounds():
+    """The number of works in each side-by-side round of the report's bench."""
+    return []
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory, rounds):
+    from lighting_demo.apps import bench as module
+    real = module.side_by_side
+
+    def recording(works, frames, *args):
+        rounds.append(len(works))
+        return real(works, frames, *args)
     folder = tmp_path_factory.mktemp("bench")
-    bench(folder, quick=True, progress=False)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(module, "side_by_side", recording)
+        bench(folder, quick=True, progress=False)
     return folder
 
 
@@ -79,22 +93,14 @@ def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(b
     assert (comparison.excluded == compare(phong, depth, expected).excluded).all()
 
 
-def test_every_configuration_is_timed_once_in_one_round(monkeypatch):
+def test_every_configuration_is_timed_once_in_one_round(report, rounds):
     """So that every row compares with every other. Timed a group at a time, the standard
-    configuration, which five groups list, read 14.8 ms in one group and 22.5 ms in another
-    of the same run, as the shared machine's load came and went."""
-    from lighting_demo.apps import bench as module
-    rounds = []
-    real = module.side_by_side
-
-    def recording(works, frames, *args):
-        rounds.append(len(works))
-        return real(works, frames, *args)
-    monkeypatch.setattr(module, "side_by_side", recording)
-    monkeypatch.setattr(module, "FRAMES", 1)
-    rows, _ = module.run(quick=True, progress=False)
-    configured = [r for r in rows if r["group"] != "baseline"]
-    assert rounds[0] == len(module.distinct_points(rows)) < len(configured)
+    configuration, which six groups list, read 13.9–23.7 ms in its six rows of one run, as
+    the shared machine's load came and went. The quick grid has 22 configurations, the
+    standard one among them six times: 17 to time, all in the first round."""
+    rows = list(csv.DictReader((report / "bench.csv").open(encoding="utf-8")))
+    assert len([r for r in rows if r["group"] != "baseline"]) == 22
+    assert rounds[0] == 17
 
 
 def test_a_configuration_several_groups_list_has_one_time_and_one_error(report):
@@ -104,6 +110,10 @@ def test_a_configuration_several_groups_list_has_one_time_and_one_error(report):
     values = {tuple(v for k, v in rows[label].items() if k not in ("group", "configuration"))
               for label in standard}
     assert len(values) == 1
+    # the same stages through the uber-shader are another configuration, timed on its own
+    uber = rows["uber-shader: ambient+diffuse+specular+radial"]
+    assert uber["frame_ms"] != rows[standard[0]]["frame_ms"]
+    assert uber["measured_as"] == uber["configuration"]
 
 
 def test_the_pareto_front_keeps_what_nothing_faster_beats():
@@ -112,3 +122,22 @@ def test_the_pareto_front_keeps_what_nothing_faster_beats():
         ("fast, coarse", 1.0, 0.1), ("slow, fine", 9.0, 0.001), ("beaten", 5.0, 0.2),
         ("middle", 4.0, 0.01), ("no better", 6.0, 0.01))]
     assert [r["name"] for r in pareto_front(rows)] == ["fast, coarse", "middle", "slow, fine"]
+
+
+def test_blinn_at_four_times_ns_is_measured_against_phongs_picture(report):
+    """(N·H)^128 stands in for (V·R)^32: its `vs reference` is its distance from the Phong
+    render of n_s = 32 (it was measured against n_s = 128's, which it does not stand in for)."""
+    import numpy as np
+    from lighting_demo import oracle
+    rows = {r["configuration"]: r for r in csv.DictReader((report / "bench.csv").open(encoding="utf-8"))}
+    row = rows["Blinn (N·H)^128 (≈ Phong's width)"]
+    size = int(row["width"]), int(row["height"])
+    blinn = bench_scene(bundled_path("sphere"), ns=128.0)
+    with Renderer(*size) as renderer:
+        gpu = renderer.render_features(blinn, Features.from_scene(blinn, None, "phong", "blinn",
+                                                                  "local"))
+    phong = bench_scene(bundled_path("sphere"))   # --quick's reference mesh is this sphere
+    reference = oracle.render(phong, Features.from_scene(phong, None, "phong", "phong", "local"),
+                              *size)
+    versus = np.abs(gpu - reference.image)[reference.covered]
+    assert float(row["vs_reference_mean"]) == pytest.approx(versus.mean(), rel=1e-5)

@@ -37,7 +37,9 @@ FRAMES = 20
 TRADE_OFFS = ("shading × mesh", "specular", "viewer")
 COLUMNS = ("group", "configuration", "shading", "triangles", "lights", "width", "height",
            "specular", "ns", "viewer", "frame_ms", "error_max", "error_mean", "error_p99",
-           "vs_reference_max", "vs_reference_mean")
+           "vs_reference_max", "vs_reference_mean", "measured_as")
+# (measured_as: the row a configuration that several groups list was measured under; its
+# other rows show that measurement)
 
 
 @dataclass
@@ -48,6 +50,7 @@ class Configuration:
     features: Features
     size: tuple[int, int]
     triangles: int
+    picture: Scene | None = None   # the scene it stands in for (the reference's), if not its own
 
 
 def fine_sphere(folder: Path) -> Path:
@@ -83,11 +86,11 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
     out = []
 
     def add(group, label, scene, size, shading="phong", specular="phong", viewer="local",
-            stages=None, uber=False):
+            stages=None, uber=False, picture=None):
         mesh = scene.objects[0].mesh_path
         features = Features.from_scene(scene, stages, shading, specular, viewer)
         out.append(Configuration(group, label, scene, replace(features, uber=uber), size,
-                                 count[mesh]))
+                                 count[mesh], picture))
 
     for mesh in meshes:
         for shading in ("flat", "gouraud", "phong"):
@@ -95,8 +98,9 @@ def configurations(folder: Path, quick: bool) -> list[Configuration]:
                 shading)
     add("specular", "Phong (V·R)^32", bench_scene(standard), size)
     add("specular", "Blinn (N·H)^32", bench_scene(standard), size, specular="blinn")
+    # (4 n_s: Blinn's highlight as wide as Phong's (V·R)^32, which it stands in for)
     add("specular", "Blinn (N·H)^128 (≈ Phong's width)", bench_scene(standard, ns=128.0), size,
-        specular="blinn")
+        specular="blinn", picture=bench_scene(standard))
     add("viewer", "local V", bench_scene(standard), size)
     add("viewer", "fixed V = (0, 0, 1)", bench_scene(standard), size, viewer="infinite")
     for n in (1, 2, 4) if quick else (1, 2, 4, 8, 16):
@@ -137,9 +141,10 @@ def _row(c: Configuration, ms: float, renderer: Renderer, references: dict,
     `check` reports) and against the reference (the oracle's Phong on the finest sphere)."""
     comparison = compare_render(renderer, c.scene, c.features, c.label)
     errors = comparison.error[comparison.compared & comparison.expected.covered]
-    key = (c.size, len(c.scene.lights), c.scene.materials["m"].ns)
+    picture = c.picture or c.scene
+    key = (c.size, len(picture.lights), picture.materials["m"].ns)
     if key not in references:
-        exact = replace(c.scene, objects=(replace(c.scene.objects[0], mesh_path=reference_mesh),))
+        exact = replace(picture, objects=(replace(picture.objects[0], mesh_path=reference_mesh),))
         references[key] = oracle.render(
             exact, Features.from_scene(exact, None, "phong", "phong", "local"), *c.size).image
     versus = np.abs(comparison.gpu - references[key])[comparison.expected.covered]
@@ -151,7 +156,8 @@ def _row(c: Configuration, ms: float, renderer: Renderer, references: dict,
             "error_max": comparison.max_error, "error_mean": comparison.mean_error,
             "error_p99": float(np.percentile(errors, 99)) if errors.size else 0.0,
             "vs_reference_max": float(versus.max()) if versus.size else 0.0,
-            "vs_reference_mean": float(versus.mean()) if versus.size else 0.0}
+            "vs_reference_mean": float(versus.mean()) if versus.size else 0.0,
+            "measured_as": c.label}
 
 
 def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dict], dict]:
@@ -170,12 +176,15 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                     renderers[c.size] = Renderer(*c.size)
             # progress on a terminal only (disable=None): a log or a pipe gets the result lines
             disable = None if progress else True
-            # a configuration several groups list (the standard one is in five) is timed and
+            # a configuration several groups list (the standard one is in six) is timed and
             # compared once, and each of its rows shows that one time and those errors
-            distinct = []
+            distinct, index = [], []   # index: each configuration's place in distinct
             for c in all_configurations:
-                if not any(same_configuration(c, d) for d in distinct):
+                k = next((k for k, d in enumerate(distinct) if same_configuration(c, d)),
+                         len(distinct))
+                if k == len(distinct):
                     distinct.append(c)
+                index.append(k)
             # all of them timed side by side, so that every row compares with every other
             ms = side_by_side({k: _frame(renderers[c.size], c.scene, c.features)
                                for k, c in enumerate(distinct)}, FRAMES,
@@ -184,8 +193,7 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
             measured = [_row(c, ms[k], renderers[c.size], references, reference_mesh)
                         for k, c in enumerate(tqdm(distinct, desc="bench: errors",
                                                    unit="configuration", disable=disable))]
-            for c in all_configurations:
-                k = next(k for k, d in enumerate(distinct) if same_configuration(c, d))
+            for c, k in zip(all_configurations, index):
                 rows.append(measured[k] | {"group": c.group, "configuration": c.label})
             standard = next(c for c in all_configurations if c.group == "specular")
             baseline_rows, ratios = baselines(renderers, standard, all_configurations)
@@ -222,7 +230,7 @@ def baselines(renderers, standard: Configuration,
         standard.triangles, "lights": len(standard.scene.lights), "width": standard.size[0],
         "height": standard.size[1], "specular": "", "ns": "", "viewer": "", "frame_ms": ms,
         "error_max": "", "error_mean": "", "error_p99": "", "vs_reference_max": "",
-        "vs_reference_mean": ""}
+        "vs_reference_mean": "", "measured_as": label}
     ms = side_by_side({"phong": _frame(renderer, standard.scene, standard.features),
                        "pass-through": _baseline_frame(renderer, standard.scene, "passthrough"),
                        "naive Phong": _baseline_frame(renderer, standard.scene, "naive_phong")},
@@ -336,14 +344,13 @@ def plots(rows: list[dict]) -> dict[str, bytes]:
     out = {}
     points = distinct_points(rows)
     figure, axes = pyplot.subplots(figsize=(8, 6))
-    for labels, r in points:
+    for labels, _, r in points:
         axes.scatter(r["frame_ms"], r["vs_reference_mean"], s=18)
         axes.annotate(textwrap.fill(" = ".join(labels), 48), (r["frame_ms"], r["vs_reference_mean"]),
                       fontsize=6, xytext=(3, 3), textcoords="offset points")
     # the front of the trade-offs: the groups that render one picture in other ways (the
     # others change the picture: its lights, its size, its stages)
-    front = pareto_front([r for labels, r in points if any(
-        row["group"] in TRADE_OFFS for row in rows if row["configuration"] in labels)])
+    front = pareto_front([r for _, groups, r in points if set(groups) & set(TRADE_OFFS)])
     axes.step([r["frame_ms"] for r in front], [r["vs_reference_mean"] for r in front],
               where="post", color="grey", linestyle="--", linewidth=0.8,
               label="Pareto front of " + ", ".join(TRADE_OFFS) +
@@ -385,15 +392,15 @@ def plots(rows: list[dict]) -> dict[str, bytes]:
     return out
 
 
-def distinct_points(rows: list[dict]) -> list[tuple[list[str], dict]]:
-    """The configurations (not the baselines) once each, with the labels of all their rows:
-    rows that share a configuration share all their values but the group and the label."""
-    points: dict[tuple, tuple[list[str], dict]] = {}
+def distinct_points(rows: list[dict]) -> list[tuple[list[str], list[str], dict]]:
+    """The configurations (not the baselines) once each, as measured: the labels and the
+    groups of all their rows, and the measurement."""
+    points: dict[str, tuple[list[str], list[str], dict]] = {}
     for r in rows:
-        if r["group"] == "baseline":
-            continue
-        key = tuple(v for k, v in r.items() if k not in ("group", "configuration"))
-        points.setdefault(key, ([], r))[0].append(r["configuration"])
+        if r["group"] != "baseline":
+            labels, groups, _ = points.setdefault(r["measured_as"], ([], [], r))
+            labels.append(r["configuration"])
+            groups.append(r["group"])
     return list(points.values())
 
 
