@@ -97,10 +97,11 @@ def test_every_configuration_is_timed_once_in_one_round(report, rounds):
     """So that every row compares with every other. Timed a group at a time, the standard
     configuration, which six groups list, read 13.9–23.7 ms in its six rows of one run, as
     the shared machine's load came and went. The quick grid has 22 configurations, the
-    standard one among them six times: 17 to time, all in the first round."""
+    standard one among them six times: 17 to time, all in the first round, with the two
+    speed baselines."""
     rows = list(csv.DictReader((report / "bench.csv").open(encoding="utf-8")))
     assert len([r for r in rows if r["group"] != "baseline"]) == 22
-    assert rounds[0] == 17
+    assert rounds[0] == 17 + 2
 
 
 def test_a_configuration_several_groups_list_has_one_time_and_one_error(report):

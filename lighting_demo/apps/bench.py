@@ -35,6 +35,11 @@ FRAMES = 20
 # The groups that are trade-offs of accuracy for time: the same picture (the standard scene at
 # the standard size, every stage), rendered in other ways
 TRADE_OFFS = ("shading × mesh", "specular", "viewer")
+# The speed baselines (Renderer.render_baseline): the standard configuration's mesh, transforms
+# and readback without lighting, and with the lecture's sum for its point lights as one plain
+# loop, no stages and no guards (what the lighting itself costs)
+SPEED_BASELINES = {"pass-through shader": "passthrough",
+                   "naive Phong shader (one loop, no stages, no guards)": "naive_phong"}
 COLUMNS = ("group", "configuration", "shading", "triangles", "lights", "width", "height",
            "specular", "ns", "viewer", "frame_ms", "error_max", "error_mean", "error_p99",
            "vs_reference_max", "vs_reference_mean", "measured_as")
@@ -185,19 +190,36 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                 if k == len(distinct):
                     distinct.append(c)
                 index.append(k)
-            # all of them timed side by side, so that every row compares with every other
-            ms = side_by_side({k: _frame(renderers[c.size], c.scene, c.features)
-                               for k, c in enumerate(distinct)}, FRAMES,
-                              lambda n: tqdm(range(n), desc="bench: timing", unit="round",
-                                             disable=disable))
+            standard = next(c for c in all_configurations if c.group == "specular")
+            renderer = renderers[standard.size]
+            # all of them timed side by side, so that every row compares with every other,
+            # and the speed baselines beside them, on the standard configuration's mesh
+            works = {k: _frame(renderers[c.size], c.scene, c.features)
+                     for k, c in enumerate(distinct)}
+            works |= {label: _baseline_frame(renderer, standard.scene, program)
+                      for label, program in SPEED_BASELINES.items()}
+            ms = side_by_side(works, FRAMES, lambda n: tqdm(range(n), desc="bench: timing",
+                                                            unit="round", disable=disable))
             measured = [_row(c, ms[k], renderers[c.size], references, reference_mesh)
                         for k, c in enumerate(tqdm(distinct, desc="bench: errors",
                                                    unit="configuration", disable=disable))]
             for c, k in zip(all_configurations, index):
                 rows.append(measured[k] | {"group": c.group, "configuration": c.label})
-            standard = next(c for c in all_configurations if c.group == "specular")
-            baseline_rows, ratios = baselines(renderers, standard, all_configurations)
-            rows += baseline_rows
+            rows += [_baseline_row(standard, label, ms[label]) for label in SPEED_BASELINES]
+            time_of = lambda label: ms[index[next(i for i, c in enumerate(all_configurations)
+                                                  if c.label == label)]]
+            phong, passthrough, naive = (time_of(standard.label), *(ms[label] for label in
+                                                                    SPEED_BASELINES))
+            ratios = {"phong / pass-through": phong / passthrough,
+                      "naive / pass-through": naive / passthrough,
+                      "phong / naive": phong / naive,
+                      "uber / specialised": time_of("uber-shader: ambient+diffuse")
+                      / time_of("specialised: ambient+diffuse"),
+                      "full-block / pass-through":
+                          full_block_phong_over_pass_through(renderer, standard.scene, FRAMES)}
+            pyrender_rows, pyrender_ratios, beside_pyrender_ms = against_pyrender(standard)
+            rows += pyrender_rows
+            ratios |= pyrender_ratios
             # the oracle's own time, float64 on the CPU, for the Phong 20k configuration
             start = time.perf_counter()
             oracle.render(standard.scene, standard.features, *standard.size)
@@ -206,6 +228,7 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
             header = {"machine": f"{platform.platform()}, {os.cpu_count()} CPUs",
                       "renderer": gl.renderer, "backend": gl.backend,
                       "oracle_ms": oracle_seconds * 1e3, "ratios": ratios,
+                      "beside_pyrender_ms": beside_pyrender_ms,
                       "oracle_configuration": f"{standard.label}, {standard.size[0]}²"}
         finally:
             for renderer in renderers.values():
@@ -213,51 +236,33 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
     return rows, header
 
 
-def baselines(renderers, standard: Configuration,
-              configurations: list[Configuration]) -> tuple[list[dict], dict[str, float]]:
-    """The baseline rows: the same mesh and readback through a pass-through shader and through
-    a naive Phong shader (the same sum, one plain loop: what lighting alone costs), and
-    pyrender's OffscreenRenderer on the same mesh, lights and size (time only: it shades with
-    PBR). And the issue's ratios, each timed side by side, frame by frame in turn, in one
-    process: Phong / pass-through (with an estimate of the least a Phong shader could take),
-    uber-shader / specialised (ambient + diffuse), and pyrender / Phong (in pyrender's own
-    process, with our Phong beside it, without MSAA and at pyrender's fixed 4× MSAA)."""
+def _baseline_row(standard: Configuration, label: str, ms: float) -> dict:
+    """A speed baseline's row: the standard configuration's mesh, lights and size; no errors."""
+    return {"group": "baseline", "configuration": label, "shading": "",
+            "triangles": standard.triangles, "lights": len(standard.scene.lights),
+            "width": standard.size[0], "height": standard.size[1], "specular": "", "ns": "",
+            "viewer": "", "frame_ms": ms, "error_max": "", "error_mean": "", "error_p99": "",
+            "vs_reference_max": "", "vs_reference_mean": "", "measured_as": label}
+
+
+def against_pyrender(standard: Configuration) -> tuple[list[dict], dict[str, float], float]:
+    """pyrender's OffscreenRenderer on the standard configuration's mesh, lights and size
+    (time only: it shades with PBR), timed in its own process frame by frame in turn with our
+    Phong, without MSAA and at pyrender's fixed 4× MSAA: their rows, the ratios, and our
+    Phong's time there. Nothing (and 0 ms) where pyrender is not installed."""
     import subprocess
     import sys
-    renderer = renderers[standard.size]
-    row = lambda label, ms: {
-        "group": "baseline", "configuration": label, "shading": "", "triangles":
-        standard.triangles, "lights": len(standard.scene.lights), "width": standard.size[0],
-        "height": standard.size[1], "specular": "", "ns": "", "viewer": "", "frame_ms": ms,
-        "error_max": "", "error_mean": "", "error_p99": "", "vs_reference_max": "",
-        "vs_reference_mean": "", "measured_as": label}
-    ms = side_by_side({"phong": _frame(renderer, standard.scene, standard.features),
-                       "pass-through": _baseline_frame(renderer, standard.scene, "passthrough"),
-                       "naive Phong": _baseline_frame(renderer, standard.scene, "naive_phong")},
-                      FRAMES)
-    out = [row("pass-through shader", ms["pass-through"]),
-           row("naive Phong shader (one loop, no stages, no guards)", ms["naive Phong"])]
-    ratios = {"phong / pass-through": ms["phong"] / ms["pass-through"],
-              "naive / pass-through": ms["naive Phong"] / ms["pass-through"],
-              "phong / naive": ms["phong"] / ms["naive Phong"],
-              "full-block / pass-through":
-                  full_block_phong_over_pass_through(renderer, standard.scene, FRAMES)}
-    specialised, uber = (next(c for c in configurations if c.label == f"{kind}: ambient+diffuse")
-                         for kind in ("specialised", "uber-shader"))
-    ms = side_by_side({name: _frame(renderers[c.size], c.scene, c.features)
-                       for name, c in (("uber", uber), ("specialised", specialised))}, FRAMES)
-    ratios["uber / specialised"] = ms["uber"] / ms["specialised"]
     result = subprocess.run([sys.executable, "-m", "lighting_demo.apps.pyrender_speed",
                              str(standard.scene.objects[0].mesh_path), str(standard.size[0]),
                              str(standard.size[1]), str(len(standard.scene.lights)), str(FRAMES)],
                             capture_output=True, text=True)
-    if result.returncode == 0:
-        ours_ms, multisampled_ms, pyrender_ms = map(float, result.stdout.split()[-3:])
-        out.append(row("Phong at 4× MSAA, as pyrender draws", multisampled_ms))
-        out.append(row("pyrender OffscreenRenderer (PBR, 4× MSAA)", pyrender_ms))
-        ratios["pyrender / phong"] = pyrender_ms / ours_ms
-        ratios["pyrender / phong, both 4× MSAA"] = pyrender_ms / multisampled_ms
-    return out, ratios
+    if result.returncode != 0:
+        return [], {}, 0.0
+    ours_ms, multisampled_ms, pyrender_ms = map(float, result.stdout.split()[-3:])
+    return ([_baseline_row(standard, "Phong at 4× MSAA, as pyrender draws", multisampled_ms),
+             _baseline_row(standard, "pyrender OffscreenRenderer (PBR, 4× MSAA)", pyrender_ms)],
+            {"pyrender / phong": pyrender_ms / ours_ms,
+             "pyrender / phong, both 4× MSAA": pyrender_ms / multisampled_ms}, ours_ms)
 
 
 def full_block_phong_over_pass_through(renderer: Renderer, scene: Scene, frames: int) -> float:
@@ -319,9 +324,12 @@ def table_markdown(rows: list[dict], header: dict) -> str:
                          "vs_reference_mean")) + " |")
     lines += ["", f"The oracle itself (float64 NumPy on the CPU), {header['oracle_configuration']}: "
                   f"{header['oracle_ms']:.0f} ms.", ""]
-    lines += ["The rows above are timed side by side, all of them frame by frame in turn, and "
-              "so is each ratio below, in a round of its own (pyrender in its own process, "
-              "with our Phong beside it):", ""]
+    beside = header["beside_pyrender_ms"]
+    lines += ["The rows above are timed side by side, all of them frame by frame in turn"
+              + (f", except pyrender's two rows, timed in pyrender's own process beside our "
+                 f"Phong ({beside:.2f} ms there)" if beside else "")
+              + ". The ratios below are of those times, but for the full-block estimate, "
+                "timed in a round of its own:", ""]
     lines += [line if line.startswith("  - ") else f"- {line}"
               for line in targets(header["ratios"])] + [""]
     return "\n".join(lines)

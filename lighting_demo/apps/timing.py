@@ -8,20 +8,20 @@ from __future__ import annotations
 
 import statistics
 import time
-from typing import Callable, Iterable
+from typing import Callable, Hashable, Iterable
 
 WARM_UP = 3
 
 
-def side_by_side(works: dict[str, Callable[[], object]], frames: int,
-                 rounds: Callable[[int], Iterable[int]] = range) -> dict[str, float]:
+def side_by_side(works: dict[Hashable, Callable[[], object]], frames: int,
+                 rounds: Callable[[int], Iterable[int]] = range) -> dict[Hashable, float]:
     """{name: median milliseconds of one call}: after a warm-up of each, `frames` rounds in
     which every work runs once, in turn, so that a slow moment of the machine falls on all.
     `rounds(frames)` counts the rounds (a progress bar may wrap them)."""
     for work in works.values():
         for _ in range(WARM_UP):
             work()
-    times: dict[str, list[float]] = {name: [] for name in works}
+    times: dict[Hashable, list[float]] = {name: [] for name in works}
     for _ in rounds(frames):
         for name, work in works.items():
             start = time.perf_counter()
