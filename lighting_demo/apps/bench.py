@@ -206,15 +206,14 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
             for c, k in zip(all_configurations, index):
                 rows.append(measured[k] | {"group": c.group, "configuration": c.label})
             rows += [_baseline_row(standard, label, ms[label]) for label in SPEED_BASELINES]
-            time_of = lambda label: ms[index[next(i for i, c in enumerate(all_configurations)
-                                                  if c.label == label)]]
-            phong, passthrough, naive = (time_of(standard.label), *(ms[label] for label in
-                                                                    SPEED_BASELINES))
+            time_of = {r["configuration"]: r["frame_ms"] for r in rows}
+            phong, passthrough, naive = (time_of[label] for label in (standard.label,
+                                                                       *SPEED_BASELINES))
             ratios = {"phong / pass-through": phong / passthrough,
                       "naive / pass-through": naive / passthrough,
                       "phong / naive": phong / naive,
-                      "uber / specialised": time_of("uber-shader: ambient+diffuse")
-                      / time_of("specialised: ambient+diffuse"),
+                      "uber / specialised": time_of["uber-shader: ambient+diffuse"]
+                      / time_of["specialised: ambient+diffuse"],
                       "full-block / pass-through":
                           full_block_phong_over_pass_through(renderer, standard.scene, FRAMES)}
             pyrender_rows, pyrender_ratios, beside_pyrender_ms = against_pyrender(standard)

@@ -417,7 +417,8 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     # for vertex colours anywhere in their bounds
     dx, dy = change(fragments.bary_dx, corners), change(fragments.bary_dy, corners)
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
-    largest = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners].max(axis=1)
+    magnitude = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners]  # (n, 3, c)
+    largest = magnitude.max(axis=1)
     spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
     # where the vertex colours over w (at w ≤ 1 the colours themselves) are this small, the
     # plane of colour/w changes by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
@@ -426,9 +427,7 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
     # framebuffer's origin, times the pixel's w (none of it visible: such colours are below
     # 2·10⁻³⁴ w)
     depth = -P[corners % len(P)][..., 2]   # a turned vertex (transparency) is where it was
-    over_w = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners] / \
-        np.maximum(depth, 1.0)[..., None]
-    flushable = over_w.max(axis=1) < FLUSHABLE_COLOUR
+    flushable = (magnitude / np.maximum(depth, 1.0)[..., None]).max(axis=1) < FLUSHABLE_COLOUR
     ratio = np.minimum(np.where(depth.min(axis=1) > 0, depth.max(axis=1) /
                                 np.maximum(depth.min(axis=1), 1e-300), 2.0**20), 2.0**20)
     x, y = origin_distances(np.flatnonzero(fragments.covered), fragments.view)
