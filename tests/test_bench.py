@@ -142,3 +142,22 @@ def test_blinn_at_four_times_ns_is_measured_against_phongs_picture(report):
                               *size)
     versus = np.abs(gpu - reference.image)[reference.covered]
     assert float(row["vs_reference_mean"]) == pytest.approx(versus.mean(), rel=1e-5)
+
+
+def test_a_pyrender_that_fails_is_reported_with_its_last_words(monkeypatch, tmp_path):
+    """On a machine where pyrender is installed but its own context fails (a GPU machine
+    without the right EGL vendor, say), the report says why, not "not installed"."""
+    import subprocess
+
+    from lighting_demo.apps.bench import against_pyrender, configurations, targets
+    standard = configurations(tmp_path, quick=True)[0]
+    failed = subprocess.CompletedProcess([], 1, "", "Traceback (most recent call last):\n"
+                                                     "RuntimeError: no EGL device\n")
+    monkeypatch.setattr(subprocess, "run", lambda *args, **kwargs: failed)
+    rows, ratios, ours_ms, problem = against_pyrender(standard)
+    assert (rows, ratios, ours_ms) == ([], {}, 0.0)
+    assert problem == "failed (RuntimeError: no EGL device)"
+    lines = targets({"phong / pass-through": 2.0, "naive / pass-through": 2.0, "phong / naive": 1.0,
+                     "full-block / pass-through": 1.5, "uber / specialised": 3.0}, problem)
+    assert lines[-1] == "pyrender: not measured: failed (RuntimeError: no EGL device)"
+

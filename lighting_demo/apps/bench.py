@@ -216,7 +216,8 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                       / time_of["specialised: ambient+diffuse"],
                       "full-block / pass-through":
                           full_block_phong_over_pass_through(renderer, standard.scene, FRAMES)}
-            pyrender_rows, pyrender_ratios, beside_pyrender_ms = against_pyrender(standard)
+            pyrender_rows, pyrender_ratios, beside_pyrender_ms, pyrender_problem = \
+                against_pyrender(standard)
             rows += pyrender_rows
             ratios |= pyrender_ratios
             # the oracle's own time, float64 on the CPU, for the Phong 20k configuration
@@ -228,6 +229,7 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                       "renderer": gl.renderer, "backend": gl.backend,
                       "oracle_ms": oracle_seconds * 1e3, "ratios": ratios,
                       "beside_pyrender_ms": beside_pyrender_ms,
+                      "pyrender_problem": pyrender_problem,
                       "oracle_configuration": f"{standard.label}, {standard.size[0]}²"}
         finally:
             for renderer in renderers.values():
@@ -244,24 +246,28 @@ def _baseline_row(standard: Configuration, label: str, ms: float) -> dict:
             "vs_reference_max": "", "vs_reference_mean": "", "measured_as": label}
 
 
-def against_pyrender(standard: Configuration) -> tuple[list[dict], dict[str, float], float]:
+def against_pyrender(standard: Configuration) -> tuple[list[dict], dict[str, float], float, str]:
     """pyrender's OffscreenRenderer on the standard configuration's mesh, lights and size
     (time only: it shades with PBR), timed in its own process frame by frame in turn with our
-    Phong, without MSAA and at pyrender's fixed 4× MSAA: their rows, the ratios, and our
-    Phong's time there. Nothing (and 0 ms) where pyrender is not installed."""
+    Phong, without MSAA and at pyrender's fixed 4× MSAA: their rows, the ratios, our Phong's
+    time there, and ''. Where it could not be timed: nothing, 0 ms and why."""
+    import importlib.util
     import subprocess
     import sys
+    if importlib.util.find_spec("pyrender") is None:
+        return [], {}, 0.0, "not installed (pip install pyrender)"
     result = subprocess.run([sys.executable, "-m", "lighting_demo.apps.pyrender_speed",
                              str(standard.scene.objects[0].mesh_path), str(standard.size[0]),
                              str(standard.size[1]), str(len(standard.scene.lights)), str(FRAMES)],
                             capture_output=True, text=True)
-    if result.returncode != 0:
-        return [], {}, 0.0
+    if result.returncode != 0:   # its own GL context failed, say: its last words say why
+        last = (result.stderr.strip().splitlines() or [f"exit status {result.returncode}"])[-1]
+        return [], {}, 0.0, f"failed ({last})"
     ours_ms, multisampled_ms, pyrender_ms = map(float, result.stdout.split()[-3:])
     return ([_baseline_row(standard, "Phong at 4× MSAA, as pyrender draws", multisampled_ms),
              _baseline_row(standard, "pyrender OffscreenRenderer (PBR, 4× MSAA)", pyrender_ms)],
             {"pyrender / phong": pyrender_ms / ours_ms,
-             "pyrender / phong, both 4× MSAA": pyrender_ms / multisampled_ms}, ours_ms)
+             "pyrender / phong, both 4× MSAA": pyrender_ms / multisampled_ms}, ours_ms, "")
 
 
 def full_block_phong_over_pass_through(renderer: Renderer, scene: Scene, frames: int) -> float:
@@ -287,7 +293,7 @@ def full_block_phong_over_pass_through(renderer: Renderer, scene: Scene, frames:
     return 1.0 + per_pixel * covered(scene) / ms["pass-through"]
 
 
-def targets(ratios: dict[str, float]) -> list[str]:
+def targets(ratios: dict[str, float], pyrender_problem: str = "") -> list[str]:
     """The issue's targets: each a ratio of frame times measured side by side."""
     lines = [f"Phong, 4 point lights, 20k triangles / pass-through: "
              f"{ratios['phong / pass-through']:.2f} (target ≤ 1.5)",
@@ -306,7 +312,7 @@ def targets(ratios: dict[str, float]) -> list[str]:
                   f"  - pyrender always draws with 4× MSAA (its renderer fixes it); against "
                   f"our Phong at --msaa 4: {ratios['pyrender / phong, both 4× MSAA']:.2f}×"]
     else:
-        lines.append("pyrender: not installed (pip install pyrender), not measured")
+        lines.append(f"pyrender: not measured: {pyrender_problem}")
     return lines
 
 
@@ -330,7 +336,7 @@ def table_markdown(rows: list[dict], header: dict) -> str:
               + ". The ratios below are of those times, but for the full-block estimate, "
                 "timed in a round of its own:", ""]
     lines += [line if line.startswith("  - ") else f"- {line}"
-              for line in targets(header["ratios"])] + [""]
+              for line in targets(header["ratios"], header["pyrender_problem"])] + [""]
     return "\n".join(lines)
 
 
