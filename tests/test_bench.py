@@ -21,7 +21,13 @@ def rounds():
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory, rounds):
+def report_rows():
+    """The rows the report's bench returned."""
+    return []
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory, rounds, report_rows):
     from lighting_demo.apps import bench as module
     real = module.side_by_side
 
@@ -31,7 +37,7 @@ def report(tmp_path_factory, rounds):
     folder = tmp_path_factory.mktemp("bench")
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(module, "side_by_side", recording)
-        bench(folder, quick=True, progress=False)
+        report_rows += bench(folder, quick=True, progress=False)
     return folder
 
 
@@ -161,3 +167,27 @@ def test_a_pyrender_that_fails_is_reported_with_its_last_words(monkeypatch, tmp_
                      "full-block / pass-through": 1.5, "uber / specialised": 3.0}, problem)
     assert lines[-1] == "pyrender: not measured: failed (RuntimeError: no EGL device)"
 
+
+def test_the_pareto_plots_labels_do_not_overlap(report, report_rows):
+    """Each configuration's label is placed where it overlaps no other, so every one can be
+    read: here the quick grid's configurations put in heaps, several on one point (as the
+    quick grid's do at zero error), at times and errors fixed so that the test does not
+    depend on the machine's speed."""
+    from lighting_demo.apps.bench import distinct_points, pareto_figure
+    from lighting_demo.apps.step import _pyplot
+    heaped = {r["measured_as"]: k for k, (*_, r) in enumerate(distinct_points(report_rows))}
+    rows = [r | {"frame_ms": 2.0 + heaped[r["measured_as"]] % 4,
+                 "vs_reference_mean": 0.0 if heaped[r["measured_as"]] % 2 == 0
+                 else 10.0 ** -(2 + heaped[r["measured_as"]] % 3)}
+            for r in report_rows if r["group"] != "baseline"]
+    pyplot = _pyplot()
+    figure = pareto_figure(rows, pyplot)
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    labels = [t for t in figure.axes[0].texts if t.get_text()]   # not the leader lines
+    assert len(labels) == len(heaped)
+    boxes = [t.get_window_extent(renderer) for t in labels]
+    overlapping = [(a.get_text(), b.get_text()) for i, (a, box) in enumerate(zip(labels, boxes))
+                   for b, other in zip(labels[:i], boxes[:i]) if box.overlaps(other)]
+    pyplot.close(figure)
+    assert not overlapping

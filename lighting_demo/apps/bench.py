@@ -350,17 +350,20 @@ def table_csv(rows: list[dict]) -> str:
 
 
 def plots(rows: list[dict]) -> dict[str, bytes]:
-    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
-
     from .step import _pyplot
     pyplot = _pyplot()
-    out = {}
+    return {"pareto.png": _png(pareto_figure(rows, pyplot), pyplot),
+            "scaling.png": _png(scaling_figure(rows, pyplot), pyplot)}
+
+
+def pareto_figure(rows: list[dict], pyplot):
+    """Error against time, one labelled point per configuration, and the trade-offs' front."""
     points = distinct_points(rows)
     figure, axes = pyplot.subplots(figsize=(8, 6))
-    for labels, _, r in points:
-        axes.scatter(r["frame_ms"], r["vs_reference_mean"], s=18)
-        axes.annotate(textwrap.fill(" = ".join(labels), 48), (r["frame_ms"], r["vs_reference_mean"]),
-                      fontsize=6, xytext=(3, 3), textcoords="offset points")
+    xs, ys = [r["frame_ms"] for *_, r in points], [r["vs_reference_mean"] for *_, r in points]
+    axes.scatter(xs, ys, s=18, c=[f"C{i}" for i in range(len(points))])
+    names = [axes.text(x, y, textwrap.fill(" = ".join(labels), 48), fontsize=6)
+             for (labels, *_), x, y in zip(points, xs, ys)]
     # the front of the trade-offs: the groups that render one picture in other ways (the
     # others change the picture: its lights, its size, its stages)
     front = pareto_front([r for _, groups, r in points if set(groups) & set(TRADE_OFFS)])
@@ -373,8 +376,47 @@ def plots(rows: list[dict]) -> dict[str, bytes]:
     axes.set_ylabel("mean |GPU − reference| (Phong, finest sphere)")
     axes.set_yscale("symlog", linthresh=1e-6)
     axes.set_title("What accuracy costs in time")
-    out["pareto.png"] = _png(figure, pyplot)
+    figure.tight_layout()   # first: the layout moves the points under the labels
+    place_labels(axes, names, xs, ys)
+    return figure
 
+
+def place_labels(axes, names, xs, ys, gap: float = 4.0) -> None:
+    """Each label at the nearest free place round its point, searched outwards in rings a few
+    pixels apart: inside the axes, overlapping no point, the legend or a label placed before
+    it. A label moved off its point is tied to it by a line. (adjustText's forces left labels
+    on one another where several configurations share a point.)"""
+    from matplotlib.transforms import Bbox
+    axes.set_autoscale_on(False)   # the leader lines must not move the limits
+    renderer = axes.figure.canvas.get_renderer()
+    to_pixels = axes.transData
+    inside = axes.get_window_extent(renderer)
+    points = [to_pixels.transform((x, y)) for x, y in zip(xs, ys)]
+    taken = [Bbox.from_extents(px - gap, py - gap, px + gap, py + gap) for px, py in points]
+    if axes.get_legend():
+        taken.append(axes.get_legend().get_window_extent(renderer))
+    for name, (px, py) in zip(names, points):
+        for radius, angle in ((r, a) for r in np.arange(gap, 40 * gap, 1.5 * gap)
+                              for a in np.radians(np.arange(45, 405, 30))):
+            dx, dy = radius * np.cos(angle), radius * np.sin(angle)
+            name.set_position(to_pixels.inverted().transform((px + dx, py + dy)))
+            name.set_horizontalalignment("left" if dx >= 0 else "right")
+            name.set_verticalalignment("bottom" if dy >= 0 else "top")
+            box = name.get_window_extent(renderer)
+            if inside.containsx(box.x0) and inside.containsx(box.x1) and \
+                    inside.containsy(box.y0) and inside.containsy(box.y1) and \
+                    not any(box.overlaps(other) for other in taken):
+                break
+        taken.append(box)
+        if radius > gap:
+            axes.plot(*zip(to_pixels.inverted().transform((px, py)),
+                           to_pixels.inverted().transform((px + dx, py + dy))),
+                      color="grey", linewidth=0.5)
+
+
+def scaling_figure(rows: list[dict], pyplot):
+    """Phong's frame time against pixels, triangles and lights, beside linear growth."""
+    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
     figure, axes = pyplot.subplots(1, 3, figsize=(12, 3.8))
     for axis, group, x, tick, label in (
             (axes[0], "resolution", lambda r: r["width"] * r["height"],
@@ -401,8 +443,7 @@ def plots(rows: list[dict]) -> dict[str, bytes]:
         axis.yaxis.set_minor_formatter(NullFormatter())
         axis.legend(fontsize=7)
     figure.suptitle("Scaling (Phong)")
-    out["scaling.png"] = _png(figure, pyplot)
-    return out
+    return figure
 
 
 def distinct_points(rows: list[dict]) -> list[tuple[list[str], list[str], dict]]:
