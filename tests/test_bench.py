@@ -168,11 +168,12 @@ def test_a_pyrender_that_fails_is_reported_with_its_last_words(monkeypatch, tmp_
     assert lines[-1] == "pyrender: not measured: failed (RuntimeError: no EGL device)"
 
 
-def test_the_pareto_plots_labels_do_not_overlap(report, report_rows):
-    """Each configuration's label is placed where it overlaps no other, so every one can be
-    read: here the quick grid's configurations put in heaps, several on one point (as the
-    quick grid's do at zero error), at times and errors fixed so that the test does not
-    depend on the machine's speed."""
+def test_the_pareto_plots_labels_overlap_nothing(report, report_rows):
+    """Each configuration's label is placed where it overlaps no other label, no point and
+    not the legend, inside the axes, so every one can be read: here the quick grid's
+    configurations put in heaps, several on one point (as the quick grid's do at zero
+    error), at times and errors fixed so that the test does not depend on the machine's
+    speed; checked after the saved figure's own layout."""
     from lighting_demo.apps.bench import distinct_points, pareto_figure
     from lighting_demo.apps.step import _pyplot
     heaped = {r["measured_as"]: k for k, (*_, r) in enumerate(distinct_points(report_rows))}
@@ -182,12 +183,22 @@ def test_the_pareto_plots_labels_do_not_overlap(report, report_rows):
             for r in report_rows if r["group"] != "baseline"]
     pyplot = _pyplot()
     figure = pareto_figure(rows, pyplot)
+    figure.tight_layout()   # as _png does before saving
     figure.canvas.draw()
     renderer = figure.canvas.get_renderer()
-    labels = [t for t in figure.axes[0].texts if t.get_text()]   # not the leader lines
+    axes = figure.axes[0]
+    labels = axes.texts
     assert len(labels) == len(heaped)
     boxes = [t.get_window_extent(renderer) for t in labels]
     overlapping = [(a.get_text(), b.get_text()) for i, (a, box) in enumerate(zip(labels, boxes))
                    for b, other in zip(labels[:i], boxes[:i]) if box.overlaps(other)]
+    points = axes.collections[0].get_offsets()
+    on_a_point = [t.get_text() for t, box in zip(labels, boxes)
+                  if any(box.contains(*axes.transData.transform(p)) for p in points)]
+    legend = axes.get_legend().get_window_extent(renderer)
+    frame = axes.get_window_extent(renderer)
+    outside = [t.get_text() for t, box in zip(labels, boxes)
+               if box.overlaps(legend) or not (frame.x0 <= box.x0 and box.x1 <= frame.x1
+                                               and frame.y0 <= box.y0 and box.y1 <= frame.y1)]
     pyplot.close(figure)
-    assert not overlapping
+    assert not overlapping and not on_a_point and not outside

@@ -32,6 +32,7 @@ from .check import compare_render
 from .timing import side_by_side
 
 FRAMES = 20
+PYRENDER_TIMEOUT = 300   # seconds for pyrender's process, which takes a few here
 # The groups that are trade-offs of accuracy for time: the same picture (the standard scene at
 # the standard size, every stage), rendered in other ways
 TRADE_OFFS = ("shading × mesh", "specular", "viewer")
@@ -256,10 +257,14 @@ def against_pyrender(standard: Configuration) -> tuple[list[dict], dict[str, flo
     import sys
     if importlib.util.find_spec("pyrender") is None:
         return [], {}, 0.0, "not installed (pip install pyrender)"
-    result = subprocess.run([sys.executable, "-m", "lighting_demo.apps.pyrender_speed",
-                             str(standard.scene.objects[0].mesh_path), str(standard.size[0]),
-                             str(standard.size[1]), str(len(standard.scene.lights)), str(FRAMES)],
-                            capture_output=True, text=True)
+    try:
+        result = subprocess.run([sys.executable, "-m", "lighting_demo.apps.pyrender_speed",
+                                 str(standard.scene.objects[0].mesh_path), str(standard.size[0]),
+                                 str(standard.size[1]), str(len(standard.scene.lights)),
+                                 str(FRAMES)], capture_output=True, text=True,
+                                timeout=PYRENDER_TIMEOUT)
+    except subprocess.TimeoutExpired:   # a GL context that hangs: the rest of the bench stands
+        return [], {}, 0.0, f"timed out after {PYRENDER_TIMEOUT} s"
     if result.returncode != 0:   # its own GL context failed, say: its last words say why
         last = (result.stderr.strip().splitlines() or [f"exit status {result.returncode}"])[-1]
         return [], {}, 0.0, f"failed ({last})"
@@ -293,7 +298,7 @@ def full_block_phong_over_pass_through(renderer: Renderer, scene: Scene, frames:
     return 1.0 + per_pixel * covered(scene) / ms["pass-through"]
 
 
-def targets(ratios: dict[str, float], pyrender_problem: str = "") -> list[str]:
+def targets(ratios: dict[str, float], pyrender_problem: str) -> list[str]:
     """The issue's targets: each a ratio of frame times measured side by side."""
     lines = [f"Phong, 4 point lights, 20k triangles / pass-through: "
              f"{ratios['phong / pass-through']:.2f} (target ≤ 1.5)",
@@ -362,8 +367,10 @@ def pareto_figure(rows: list[dict], pyplot):
     figure, axes = pyplot.subplots(figsize=(8, 6))
     xs, ys = [r["frame_ms"] for *_, r in points], [r["vs_reference_mean"] for *_, r in points]
     axes.scatter(xs, ys, s=18, c=[f"C{i}" for i in range(len(points))])
-    names = [axes.text(x, y, textwrap.fill(" = ".join(labels), 48), fontsize=6)
-             for (labels, *_), x, y in zip(points, xs, ys)]
+    # placed after the layout, which moves the points under them, and left out of it, so
+    # that the layout of the saved figure moves nothing
+    names = [axes.text(x, y, textwrap.fill(" = ".join(labels), 48), fontsize=6,
+                       in_layout=False) for (labels, *_), x, y in zip(points, xs, ys)]
     # the front of the trade-offs: the groups that render one picture in other ways (the
     # others change the picture: its lights, its size, its stages)
     front = pareto_front([r for _, groups, r in points if set(groups) & set(TRADE_OFFS)])
@@ -376,7 +383,7 @@ def pareto_figure(rows: list[dict], pyplot):
     axes.set_ylabel("mean |GPU − reference| (Phong, finest sphere)")
     axes.set_yscale("symlog", linthresh=1e-6)
     axes.set_title("What accuracy costs in time")
-    figure.tight_layout()   # first: the layout moves the points under the labels
+    figure.tight_layout()
     place_labels(axes, names, xs, ys)
     return figure
 
@@ -384,33 +391,46 @@ def pareto_figure(rows: list[dict], pyplot):
 def place_labels(axes, names, xs, ys, gap: float = 4.0) -> None:
     """Each label at the nearest free place round its point, searched outwards in rings a few
     pixels apart: inside the axes, overlapping no point, the legend or a label placed before
-    it. A label moved off its point is tied to it by a line. (adjustText's forces left labels
-    on one another where several configurations share a point.)"""
+    it (where no place is free, the one overlapping fewest). A label off its point's first
+    ring is tied to it by a line. (adjustText's forces left labels on one another where
+    several configurations share a point.)"""
     from matplotlib.transforms import Bbox
     axes.set_autoscale_on(False)   # the leader lines must not move the limits
     renderer = axes.figure.canvas.get_renderer()
-    to_pixels = axes.transData
+    to_pixels, to_data = axes.transData, axes.transData.inverted()
     inside = axes.get_window_extent(renderer)
     points = [to_pixels.transform((x, y)) for x, y in zip(xs, ys)]
     taken = [Bbox.from_extents(px - gap, py - gap, px + gap, py + gap) for px, py in points]
     if axes.get_legend():
         taken.append(axes.get_legend().get_window_extent(renderer))
+    first_ring = 1.5 * gap   # at 45° a corner there just clears its own point's box
+    places = [(r, a) for r in np.arange(first_ring, 40 * gap, 1.5 * gap)
+              for a in np.radians(np.arange(45, 405, 30))]
+
+    def put(name, px, py, radius, angle):
+        dx, dy = radius * np.cos(angle), radius * np.sin(angle)
+        name.set_position(to_data.transform((px + dx, py + dy)))
+        name.set_horizontalalignment("left" if dx >= 0 else "right")
+        name.set_verticalalignment("bottom" if dy >= 0 else "top")
+        box = name.get_window_extent(renderer)
+        fits = inside.x0 <= box.x0 and box.x1 <= inside.x1 and \
+            inside.y0 <= box.y0 and box.y1 <= inside.y1
+        return box, (not fits) + sum(box.overlaps(other) for other in taken)
+
     for name, (px, py) in zip(names, points):
-        for radius, angle in ((r, a) for r in np.arange(gap, 40 * gap, 1.5 * gap)
-                              for a in np.radians(np.arange(45, 405, 30))):
-            dx, dy = radius * np.cos(angle), radius * np.sin(angle)
-            name.set_position(to_pixels.inverted().transform((px + dx, py + dy)))
-            name.set_horizontalalignment("left" if dx >= 0 else "right")
-            name.set_verticalalignment("bottom" if dy >= 0 else "top")
-            box = name.get_window_extent(renderer)
-            if inside.containsx(box.x0) and inside.containsx(box.x1) and \
-                    inside.containsy(box.y0) and inside.containsy(box.y1) and \
-                    not any(box.overlaps(other) for other in taken):
+        best = None
+        for radius, angle in places:
+            box, clashes = put(name, px, py, radius, angle)
+            if best is None or clashes < best[0]:
+                best = (clashes, radius, angle)
+            if clashes == 0:
                 break
+        _, radius, angle = best
+        box, _ = put(name, px, py, radius, angle)
         taken.append(box)
-        if radius > gap:
-            axes.plot(*zip(to_pixels.inverted().transform((px, py)),
-                           to_pixels.inverted().transform((px + dx, py + dy))),
+        if radius > first_ring:
+            end = (px + radius * np.cos(angle), py + radius * np.sin(angle))
+            axes.plot(*zip(to_data.transform((px, py)), to_data.transform(end)),
                       color="grey", linewidth=0.5)
 
 
