@@ -8,8 +8,8 @@
 #                                 into .gl/, both ignored by git
 #   scripts/gpu_report.sh run     there: device run, carry [".whl", ".gl"], command
 #                                 "scripts/gpu_report.sh run", timeout_s 420 (its parts'
-#                                 limits add up to 380 s; here, on 2 cores, they took
-#                                 about 260, cut short by the tests' limit)
+#                                 limits add up to 380 s; tried here, on 2 cores, it
+#                                 took 3 min 19 s, the tests cut short by their limit)
 #
 # `run` writes into $OUT: device.log (the GL renderer, `check` of the default scene shaded
 # each way, the GL tests on EGL), and bench.md, bench.csv, pareto.png, scaling.png from
