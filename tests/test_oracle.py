@@ -317,3 +317,45 @@ def test_a_window_of_the_image_has_the_whole_images_pixels(scene_from, choices):
                              ("depth", lambda o: o.fragments.depth),
                              ("edges", lambda o: edges(o.fragments))):
                 assert np.array_equal(of(part)[inner], of(whole)[of_whole]), (name, column, row)
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_renders_sharing_a_geometry_are_the_renders_made_alone(scene_from, shading):
+    """`check`'s renders of each stage set and of each light alone share the oracle's
+    geometry (oracle.Geometry: meshes, hits, front-most fragments, Phong's interpolation):
+    each is the render made on its own, bit for bit, with the transparency stage off and on
+    (which change what is hit) and with refraction."""
+    from dataclasses import replace
+
+    from lighting_demo import default_scene
+    for scene in (default_scene(), scene_from(GLASS_BEFORE_A_WALL)):
+        geometry = oracle.Geometry()
+        on = Features.from_scene(scene, None, shading).stages
+        renders = [(scene, on[:k]) for k in range(1, len(on) + 1)]
+        renders += [(replace(scene, lights=(light,)), on) for light in scene.lights]
+        for seen, stages in renders + renders[::-1]:   # and again from the parts kept
+            features = Features.from_scene(seen, stages, shading)
+            shared = oracle.render(seen, features, 48, 40, geometry=geometry)
+            alone = oracle.render(seen, features, 48, 40)
+            for name in ("image", "lo", "hi", "ambiguous", "edges"):
+                assert np.array_equal(getattr(shared, name), getattr(alone, name)), \
+                    (name, stages, len(seen.lights))
+            assert shared.term_names == alone.term_names
+
+
+def test_a_geometry_starts_anew_for_another_camera_or_size():
+    """A Geometry keeps one geometry: a render of another camera or size through it is that
+    camera's and size's render, bit for bit."""
+    from dataclasses import replace
+
+    from lighting_demo import default_scene
+    scene = default_scene()
+    features = Features.from_scene(scene)
+    moved = replace(scene, camera=replace(scene.camera, eye=(0.0, 1.0, 6.0)))
+    geometry = oracle.Geometry()
+    for seen, width, height in ((scene, 32, 32), (moved, 32, 32), (moved, 32, 16),
+                                (scene, 32, 32)):
+        shared = oracle.render(seen, features, width, height, geometry=geometry)
+        alone = oracle.render(seen, features, width, height)
+        for name in ("image", "lo", "hi", "ambiguous"):
+            assert np.array_equal(getattr(shared, name), getattr(alone, name))

@@ -54,9 +54,11 @@ def check_scene(renderer: Renderer, scene: Scene, *, shading=None, specular=None
     full = Features.from_scene(scene, stages, shading, specular, viewer)
     report = CheckReport([])
     failed = []
+    geometry = oracle.Geometry()   # the oracle's, shared by every render below
     for subset in stage_sets(full) or [()]:
         features = Features.from_scene(scene, subset, shading, specular, viewer)
-        comparison = compare_render(renderer, scene, features, "+".join(subset) or "(no stage)")
+        comparison = compare_render(renderer, scene, features, "+".join(subset) or "(no stage)",
+                                    geometry)
         report.comparisons.append(comparison)
         if not comparison.passed:
             failed.append((subset, features, comparison))
@@ -66,21 +68,23 @@ def check_scene(renderer: Renderer, scene: Scene, *, shading=None, specular=None
         subset, features, comparison = next((f for f in failed if f[2].outside.any()),
                                             failed[0])
         report.findings = _explain(renderer, scene, features, subset, comparison,
-                                   (shading, specular, viewer))
+                                   (shading, specular, viewer), geometry)
     return report
 
 
 def compare_render(renderer: Renderer, scene: Scene, features: Features,
-                   label: str = "") -> Comparison:
-    """One render on the GPU against the oracle's."""
+                   label: str = "", geometry: oracle.Geometry | None = None) -> Comparison:
+    """One render on the GPU against the oracle's (which shares `geometry` with other
+    renders of the scene's objects)."""
     gpu = renderer.render_features(scene, features)
     depth = renderer.read_depth()
     bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]
-    expected = oracle.render(scene, features, renderer.width, renderer.height, bits)
+    expected = oracle.render(scene, features, renderer.width, renderer.height, bits,
+                             geometry=geometry)
     return compare(gpu, depth, expected, label)
 
 
-def _explain(renderer, scene, features, subset, comparison, choices) -> list[str]:
+def _explain(renderer, scene, features, subset, comparison, choices, geometry) -> list[str]:
     stage = subset[-1] if subset else None
     if stage is None or not comparison.outside.any():
         return [f"not a formula: {'; '.join(comparison.problems())}"]
@@ -93,7 +97,7 @@ def _explain(renderer, scene, features, subset, comparison, choices) -> list[str
             single = Features.from_scene(alone, subset, *choices)
             if stage not in single.stages:
                 continue   # this light gives the stage nothing to do
-            c = compare_render(renderer, alone, single, f"light[{i}] alone")
+            c = compare_render(renderer, alone, single, f"light[{i}] alone", geometry)
             if c.outside.any():
                 column, row = c.worst
                 lines.append(f"light[{i}] ({light.type}) alone fails: term "

@@ -198,11 +198,14 @@ def render_panels(figure: Figure, renderer: Renderer) -> None:
 def check_panels(figure: Figure, renderer: Renderer) -> list[str]:
     """Every render panel checked by the oracle, as rendered (at its supersampled size):
     the failures, one line each."""
+    from .. import oracle
     from .check import compare_render
     failures = []
+    geometry = oracle.Geometry()   # shared by the panels that change only lights or materials
     for panel in figure.panels:
         if panel.scene is not None:
-            comparison = compare_render(renderer, panel.scene, panel.features, panel.label)
+            comparison = compare_render(renderer, panel.scene, panel.features, panel.label,
+                                        geometry)
             if not comparison.passed:
                 failures.append(f"{figure.name}: {comparison.summary()}")
     return failures

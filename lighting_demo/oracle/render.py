@@ -99,6 +99,44 @@ class OracleImage:
 MAX_PIXELS = 2048 * 2048   # the oracle's memory: about 5 GB at this size, 11 s for 512²'s 0.7 s
 
 
+class Geometry:
+    """What renders of one scene's geometry share, whatever their lights and stages: the
+    eye-space meshes, the rays' hits, the front-most fragments and, for Phong shading, the
+    interpolated positions and normals there. `check` passes one Geometry to its renders of
+    each stage set and of each light alone, `figures --check` to a figure's panels. It keeps
+    one geometry: a render of other objects, another camera or size starts it anew."""
+
+    def __init__(self) -> None:
+        self._of = None   # the objects, camera, size, … that the parts kept are of
+        self._parts: dict = {}
+
+    def serve(self, of: tuple) -> None:
+        """Ready for a render of `of`: the parts kept, if they are of it, else none."""
+        if self._of != of:
+            self._of, self._parts = of, {}
+
+    def part(self, key, make: Callable):
+        """The part named `key`, made by `make()` the first time it is asked for, its arrays
+        made read-only: a render that wrote into one would change the next render's."""
+        if key not in self._parts:
+            self._parts[key] = _read_only(make())
+        return self._parts[key]
+
+
+def _read_only(value):
+    """`value` with its arrays, and those of the objects and sequences in it, read-only."""
+    if isinstance(value, np.ndarray):
+        value.setflags(write=False)
+    elif isinstance(value, (tuple, list)):
+        for item in value:
+            _read_only(item)
+    elif hasattr(value, "__dict__"):
+        for item in vars(value).values():
+            if isinstance(item, (np.ndarray, tuple, list)):
+                _read_only(item)
+    return value
+
+
 def require_size(width: int, height: int) -> None:
     """A UserError unless the oracle can render width x height (checked before any work)."""
     if width * height > MAX_PIXELS:
@@ -108,41 +146,56 @@ def require_size(width: int, height: int) -> None:
 
 
 def render(scene: Scene, features: Features, width: int, height: int,
-           subpixel_bits: int = 8, window: tuple[int, int, int, int] | None = None) -> OracleImage:
+           subpixel_bits: int = 8, window: tuple[int, int, int, int] | None = None,
+           geometry: Geometry | None = None) -> OracleImage:
     """The oracle's image of `scene` as the GPU would render it with these Features.
 
     `subpixel_bits` is the GPU's GL_SUBPIXEL_BITS: how far from the exact pixel centre its
     rasteriser may sample (see error.py). `window` = (column, row, width, height): only those
     pixels of the width x height image, each as in the whole image, except that an edge
-    just outside the window is not seen from its border pixels."""
+    just outside the window is not seen from its border pixels. `geometry`: what it shares
+    with other renders of the same objects, camera and size (Geometry)."""
+    clear = np.array([max(scene.materials[o.material].kt) > 0 for o in scene.objects], bool)
+    shared = geometry if geometry is not None else Geometry()
+    shared.serve((scene.objects, scene.camera, tuple(clear), width, height, window,
+                  subpixel_bits))
     view = View.of(scene.camera, width, height)
     if window is not None:
         view = view.window(*window)
         width, height = view.width, view.height
     require_size(width, height)
-    meshes = eye_meshes(scene)
+    meshes = shared.part("meshes", lambda: eye_meshes(scene))
     # as the renderer draws them: the opaque ones beyond the near plane with back faces culled
-    clear = np.array([max(scene.materials[o.material].kt) > 0 for o in scene.objects], bool)
-    hits = cast(meshes, view, np.array([m.beyond_near for m in meshes], bool)
-                & ~(clear & features.transparency))
+    hits = shared.part(("hits", features.transparency), lambda: cast(
+        meshes, view, np.array([m.beyond_near for m in meshes], bool)
+        & ~(clear & features.transparency)))
     shift = 2.0**-subpixel_bits
 
     maps = _environment_maps(scene, features, subpixel_bits) \
         if features.environment == "scene" else None
 
-    def shade(these: Fragments, with_features) -> Surface:
-        method = {"phong": _phong, "gouraud": _gouraud, "flat": _flat}[features.shading]
+    def shade(these: Fragments, with_features, shared_as=None) -> Surface:
+        """`shared_as`: the name under which `these` fragments are kept in `shared`, so that
+        their Phong geometry is kept there too"""
+        if features.shading == "phong":
+            at = (lambda: _phong_geometry(with_features, meshes, these, shift))
+            interpolated = at() if shared_as is None else \
+                shared.part(("phong", shared_as, with_features.transparency), at)
+            return Surface(these, *_phong(scene, with_features, meshes, these, shift, maps,
+                                          interpolated))
+        method = {"gouraud": _gouraud, "flat": _flat}[features.shading]
         return Surface(these, *method(scene, with_features, meshes, these, shift, maps))
 
     background = np.asarray(scene.render.background, dtype=np.float64)
     image = np.broadcast_to(background, (height * width, 3)).copy()
     low, high = image * (1 - U), image * (1 + U)     # the clear colour, stored as float32
     flags = np.zeros(height * width, dtype=bool)
-    front = fragments(hits, hits.nearest())
+    front = shared.part(("front", features.transparency),
+                        lambda: fragments(hits, hits.nearest()))
     if not meshes:   # a scene with no objects: the background everywhere
         surfaces = []
     elif not features.transparency:
-        surfaces = [shade(front, features)]
+        surfaces = [shade(front, features, shared_as="front")]
     else:
         is_clear = clear[hits.owner[hits.triangle]]
         opaque_hit = hits.nearest(~is_clear)
@@ -345,7 +398,10 @@ def _seam_ambiguity(meshes, fragments: Fragments, shift: float) -> np.ndarray:
     return np.any(near & seam, axis=1)
 
 
-def _phong(scene, features, meshes, fragments, shift, maps=None):
+def _phong_geometry(features, meshes, fragments, shift) -> tuple:
+    """Phong's interpolated position and unit normal at each covered pixel, with their
+    radii, and the pixels where the GPU may take either normal or either side of a seam:
+    what does not depend on the lights."""
     P_corner = _pixel_corners(meshes, fragments, "positions")
     scale = _pixel_corners(meshes, fragments, "position_scale")
     n_corner = _pixel_corners(meshes, fragments, "normals")
@@ -371,11 +427,15 @@ def _phong(scene, features, meshes, fragments, shift, maps=None):
     N_radius = np.where(fallback, geometric_radius, error.unit_radius(n_radius, length))
     # where |n|² is within its error of the floor, the GPU may take either normal
     undecided = np.abs(length**2 - NORMAL_FLOOR) <= 2 * length * n_radius + n_radius**2
+    return P, P_radius, N, N_radius, _seam_ambiguity(meshes, fragments, shift) | undecided
+
+
+def _phong(scene, features, meshes, fragments, shift, maps, interpolated):
+    P, P_radius, N, N_radius, ambiguous = interpolated   # _phong_geometry's
     points = Points(P, P_radius, N, N_radius,
                     **_materials(scene, fragments.object[fragments.covered]))
     evaluation = _evaluate(scene, features, points, maps)
-    return (evaluation, lambda values: values, evaluation.lo, evaluation.hi,
-            _seam_ambiguity(meshes, fragments, shift) | undecided)
+    return evaluation, lambda values: values, evaluation.lo, evaluation.hi, ambiguous
 
 
 def _gouraud(scene, features, meshes, fragments, shift, maps=None):
