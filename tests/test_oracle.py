@@ -343,19 +343,39 @@ def test_renders_sharing_a_geometry_are_the_renders_made_alone(scene_from, shadi
             assert shared.term_names == alone.term_names
 
 
-def test_a_geometry_starts_anew_for_another_camera_or_size():
-    """A Geometry keeps one geometry: a render of another camera or size through it is that
-    camera's and size's render, bit for bit."""
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+def test_a_geometry_starts_anew_for_anything_its_parts_depend_on(scene_from, shading):
+    """A Geometry keeps one geometry: a render through it of other objects, another camera,
+    size, window, sub-pixel precision or set of transparent objects is that render, bit for
+    bit, as one made alone; and so is the render after it, back on the first scene. (Both
+    objects are glass in the first scene, so that the wall turned opaque still leaves the
+    transparency stage on, where the set of transparent objects changes what is culled.)"""
     from dataclasses import replace
-
-    from lighting_demo import default_scene
-    scene = default_scene()
-    features = Features.from_scene(scene)
-    moved = replace(scene, camera=replace(scene.camera, eye=(0.0, 1.0, 6.0)))
+    glass = scene_from(GLASS_BEFORE_A_WALL)
+    base = replace(glass, materials={**glass.materials,
+                                     "wall": replace(glass.materials["wall"], kt=(0.5,) * 3)})
+    sphere, wall = base.objects
+    first = (base, 48, 40, 8, None)
+    others = [(glass, 48, 40, 8, None),                                  # the wall opaque
+              (base, 48, 40, 4, None),                                   # sub-pixel bits
+              (base, 48, 40, 8, (5, 6, 20, 20)),                         # a window
+              (replace(base, objects=(replace(sphere, translate=(0.3, 0.0, 0.0)), wall)),
+               48, 40, 8, None),                                         # an object moved
+              (replace(base, camera=replace(base.camera, eye=(0.0, 1.0, 2.2))),
+               48, 40, 8, None),                                         # the camera
+              (base, 40, 48, 8, None)]                                   # the size
     geometry = oracle.Geometry()
-    for seen, width, height in ((scene, 32, 32), (moved, 32, 32), (moved, 32, 16),
-                                (scene, 32, 32)):
-        shared = oracle.render(seen, features, width, height, geometry=geometry)
-        alone = oracle.render(seen, features, width, height)
-        for name in ("image", "lo", "hi", "ambiguous"):
-            assert np.array_equal(getattr(shared, name), getattr(alone, name))
+    for seen, width, height, bits, window in [r for other in others for r in (first, other)]:
+        for transparency in (False, True):
+            stages = [s for s in Features.from_scene(seen, None, shading).stages
+                      if transparency or s not in ("transparency", "refraction")]
+            features = Features.from_scene(seen, stages, shading)
+            shared = oracle.render(seen, features, width, height, bits, window,
+                                   geometry=geometry)
+            alone = oracle.render(seen, features, width, height, bits, window)
+            for name, of in (("image", lambda o: o.image), ("lo", lambda o: o.lo),
+                             ("hi", lambda o: o.hi), ("doubts", lambda o: o.ambiguous),
+                             ("seen through", lambda o: o.edges),
+                             ("depth", lambda o: o.fragments.depth),
+                             ("rival depth", lambda o: o.fragments.rival_depth)):
+                assert np.array_equal(of(shared), of(alone)), (name, width, height, bits, window)
