@@ -219,9 +219,17 @@ def _import_the_work() -> bool:
 
 
 def main(argv=None) -> int:
-    if not _import_the_work():
+    # Ctrl-C at any moment from here on, the parsing of the command line too, is one line
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+
+
+def _main(argv) -> int:
+    if not _import_the_work():
+        raise KeyboardInterrupt
     args = build_parser().parse_args(argv)
     try:
         status = args.run(args)
@@ -234,9 +242,6 @@ def main(argv=None) -> int:
     except UserError as exc:
         print(f"{PROG}: error: {_one_line(str(exc))}", file=sys.stderr)
         return exc.exit_status
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
     except Exception as exc:  # not the user's fault: say so in one line unless --debug
         if args.debug:
             traceback.print_exc()

@@ -123,3 +123,20 @@ def test_ctrl_c_at_any_moment_is_one_line_and_leaves_the_old_png(tmp_path, delay
         assert stdout.startswith("wrote ")
         from PIL import Image
         Image.open(out).load()
+
+
+def test_ctrl_c_while_the_command_line_is_parsed_is_one_line(monkeypatch, capsys):
+    """The moment between the imports and the command's work (argparse building the parser)
+    is covered too: it once gave a traceback, seen when the test above's early Ctrl-C fell
+    there."""
+    from lighting_demo import cli
+
+    def interrupted():
+        raise KeyboardInterrupt
+    monkeypatch.setattr(cli, "build_parser", interrupted)
+    try:
+        status = cli.main(["info"])
+    except KeyboardInterrupt:   # (not let through: it would stop the whole test run)
+        pytest.fail("Ctrl-C while parsing escaped main(): a traceback")
+    assert status == 130
+    assert capsys.readouterr().err == "lighting-demo: interrupted\n"
