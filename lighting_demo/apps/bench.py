@@ -142,17 +142,20 @@ def _baseline_frame(renderer: Renderer, scene: Scene, program: str):
 
 
 def _row(c: Configuration, ms: float, renderer: Renderer, references: dict,
-         reference_mesh: Path) -> dict:
+         reference_mesh: Path, geometries: tuple[oracle.Geometry, oracle.Geometry]) -> dict:
     """A configuration's row: its frame time, its error against its own oracle render (what
-    `check` reports) and against the reference (the oracle's Phong on the finest sphere)."""
-    comparison = compare_render(renderer, c.scene, c.features, c.label)
+    `check` reports) and against the reference (the oracle's Phong on the finest sphere).
+    `geometries`: the oracle's, for its render and for the reference's, shared with the
+    rows before (those of the same mesh and size, whose lights or stages differ)."""
+    comparison = compare_render(renderer, c.scene, c.features, c.label, geometries[0])
     errors = comparison.error[comparison.compared & comparison.expected.covered]
     picture = c.picture or c.scene
     key = (c.size, len(picture.lights), picture.materials["m"].ns)
     if key not in references:
         exact = replace(picture, objects=(replace(picture.objects[0], mesh_path=reference_mesh),))
         references[key] = oracle.render(
-            exact, Features.from_scene(exact, None, "phong", "phong", "local"), *c.size).image
+            exact, Features.from_scene(exact, None, "phong", "phong", "local"), *c.size,
+            geometry=geometries[1]).image
     versus = np.abs(comparison.gpu - references[key])[comparison.expected.covered]
     return {"group": c.group, "configuration": c.label, "shading": c.features.shading,
             "triangles": c.triangles, "lights": len(c.scene.lights),
@@ -201,7 +204,9 @@ def run(quick: bool = False, progress: bool = True, say=print) -> tuple[list[dic
                       for label, program in SPEED_BASELINES.items()}
             ms = side_by_side(works, FRAMES, lambda n: tqdm(range(n), desc="bench: timing",
                                                             unit="round", disable=disable))
-            measured = [_row(c, ms[k], renderers[c.size], references, reference_mesh)
+            geometries = (oracle.Geometry(), oracle.Geometry())
+            measured = [_row(c, ms[k], renderers[c.size], references, reference_mesh,
+                             geometries)
                         for k, c in enumerate(tqdm(distinct, desc="bench: errors",
                                                    unit="configuration", disable=disable))]
             for c, k in zip(all_configurations, index):
