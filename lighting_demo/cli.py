@@ -229,7 +229,7 @@ def main(argv=None) -> int:
 
 def _main(argv) -> int:
     if not _import_the_work():
-        raise KeyboardInterrupt
+        raise KeyboardInterrupt   # it came while the modules were importing
     args = build_parser().parse_args(argv)
     try:
         status = args.run(args)
