@@ -413,6 +413,7 @@ def place_labels(axes, names, xs, ys, gap: float = 4.0) -> None:
               for a in np.radians(np.arange(45, 405, 30))]
 
     def put(name, px, py, radius, angle):
+        """The label at that place: its box, and how many things it clashes with there."""
         dx, dy = radius * np.cos(angle), radius * np.sin(angle)
         name.set_position(to_data.transform((px + dx, py + dy)))
         name.set_horizontalalignment("left" if dx >= 0 else "right")
@@ -423,15 +424,16 @@ def place_labels(axes, names, xs, ys, gap: float = 4.0) -> None:
         return box, (not fits) + sum(box.overlaps(other) for other in taken)
 
     for name, (px, py) in zip(names, points):
-        best = None
-        for radius, angle in places:
-            box, clashes = put(name, px, py, radius, angle)
+        best = None   # (clashes, place)
+        for place in places:
+            box, clashes = put(name, px, py, *place)
             if best is None or clashes < best[0]:
-                best = (clashes, radius, angle)
+                best = (clashes, place)
             if clashes == 0:
                 break
-        _, radius, angle = best
-        box, _ = put(name, px, py, radius, angle)
+        radius, angle = best[1]
+        if best[1] != place:   # none was free: back to the one of fewest clashes
+            box, _ = put(name, px, py, radius, angle)
         taken.append(box)
         if radius > first_ring:
             end = (px + radius * np.cos(angle), py + radius * np.sin(angle))
