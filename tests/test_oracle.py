@@ -322,7 +322,8 @@ def test_a_window_of_the_image_has_the_whole_images_pixels(scene_from, choices):
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 def test_renders_sharing_a_geometry_are_the_renders_made_alone(scene_from, shading):
     """`check`'s renders of each stage set and of each light alone share the oracle's
-    geometry (oracle.Geometry: meshes, hits, front-most fragments, Phong's interpolation):
+    geometry (oracle.Geometry: meshes, hits, front-most fragments, what Phong's and
+    Gouraud's interpolation take from them):
     each is the render made on its own, bit for bit, with the transparency stage off and on
     (which change what is hit) and with refraction."""
     from dataclasses import replace
@@ -341,6 +342,23 @@ def test_renders_sharing_a_geometry_are_the_renders_made_alone(scene_from, shadi
                 assert np.array_equal(getattr(shared, name), getattr(alone, name)), \
                     (name, stages, len(seen.lights))
             assert shared.term_names == alone.term_names
+            for term in alone.term_names:   # Gouraud's and flat's interpolated from corners
+                assert np.array_equal(shared.term(term), alone.term(term), equal_nan=True), \
+                    (term, stages, len(seen.lights))
+
+
+def test_renders_of_each_shading_share_a_geometry():
+    """Figure 11's panels, Gouraud beside Phong, share one Geometry: each shading's
+    interpolation is kept apart, and each render is the one made alone, bit for bit."""
+    from lighting_demo import default_scene
+    scene = default_scene()
+    geometry = oracle.Geometry()
+    for shading in ("gouraud", "phong", "flat", "phong", "gouraud"):
+        features = Features.from_scene(scene, None, shading)
+        shared = oracle.render(scene, features, 48, 40, geometry=geometry)
+        alone = oracle.render(scene, features, 48, 40)
+        for name in ("image", "lo", "hi", "ambiguous"):
+            assert np.array_equal(getattr(shared, name), getattr(alone, name)), (name, shading)
 
 
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])

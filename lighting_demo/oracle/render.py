@@ -101,8 +101,9 @@ MAX_PIXELS = 2048 * 2048   # the oracle's memory: about 5 GB at this size, 11 s 
 
 class Geometry:
     """What renders of one scene's geometry share, whatever their lights and stages: the
-    eye-space meshes, the rays' hits, the front-most fragments and, for Phong shading, the
-    interpolated positions and normals there. `check` passes one Geometry to its renders of
+    eye-space meshes, the rays' hits, the front-most fragments and what their interpolation
+    takes from the geometry: for Phong shading the positions and normals there, for Gouraud
+    the vertices at each pixel's corners and their depths. `check` passes one Geometry to its renders of
     each stage set and of each light alone, `figures --check` to a figure's panels. It keeps
     one geometry: a render of other objects, another camera or size starts it anew."""
 
@@ -176,15 +177,16 @@ def render(scene: Scene, features: Features, width: int, height: int,
 
     def shade(these: Fragments, with_features, shared_as=None) -> Surface:
         """`shared_as`: the name under which `these` fragments are kept in `shared`, so that
-        their Phong geometry is kept there too"""
-        if features.shading == "phong":
-            at = (lambda: _phong_geometry(with_features, meshes, these, shift))
-            interpolated = at() if shared_as is None else \
-                shared.part(("phong", shared_as, with_features.transparency), at)
-            return Surface(these, *_phong(scene, with_features, meshes, these, shift, maps,
-                                          interpolated))
-        method = {"gouraud": _gouraud, "flat": _flat}[features.shading]
-        return Surface(these, *method(scene, with_features, meshes, these, shift, maps))
+        what their Phong or Gouraud interpolation takes from the geometry is kept there too"""
+        if features.shading == "flat":
+            return Surface(these, *_flat(scene, with_features, meshes, these, shift, maps))
+        interpolate, light = {"phong": (_phong_geometry, _phong),
+                              "gouraud": (_gouraud_geometry, _gouraud)}[features.shading]
+        at = (lambda: interpolate(with_features, meshes, these, shift))
+        interpolated = at() if shared_as is None else \
+            shared.part((features.shading, shared_as, with_features.transparency), at)
+        return Surface(these, *light(scene, with_features, meshes, these, shift, maps,
+                                     interpolated))
 
     background = np.asarray(scene.render.background, dtype=np.float64)
     image = np.broadcast_to(background, (height * width, 3)).copy()
@@ -438,7 +440,54 @@ def _phong(scene, features, meshes, fragments, shift, maps, interpolated):
     return evaluation, lambda values: values, evaluation.lo, evaluation.hi, ambiguous
 
 
-def _gouraud(scene, features, meshes, fragments, shift, maps=None):
+def _gouraud_geometry(features, meshes, fragments, shift) -> tuple:
+    """What Gouraud's interpolation at each covered pixel takes from the geometry alone, not
+    from the lights: the vertex at each corner (the turned one of a transparent back face),
+    the corners' depths, and the triangles across the edges within a sub-pixel unit."""
+    P = np.concatenate([m.positions for m in meshes])
+    offsets = np.cumsum([0] + [len(m.positions) for m in meshes])
+    obj = fragments.object[fragments.covered]
+    corners = np.zeros((len(obj), 3), dtype=np.int64)   # global vertex index of each corner
+    for k, mesh in enumerate(meshes):
+        mine = obj == k
+        corners[mine] = mesh.faces[fragments.triangle[mine]] + offsets[k]
+    if features.transparency:   # a back-facing triangle takes the turned vertices' colours
+        corners += np.where(_back_facing(P[corners]), len(P), 0)[:, None]
+    depth = -P[corners % len(P)][..., 2]   # a turned vertex (transparency) is where it was
+    nearest, farthest = _corner_reduce(np.minimum, depth), _corner_reduce(np.maximum, depth)
+    ratio = np.minimum(np.where(nearest > 0, farthest / np.maximum(nearest, 1e-300), 2.0**20),
+                       2.0**20)
+    x, y = origin_distances(np.flatnonzero(fragments.covered), fragments.view)
+    w = np.abs(np.sum(fragments.bary * depth, axis=1))   # eye-space depth is linear in b
+    across = []   # for each edge k: the pixels near it, and the triangle across it there
+    for k in range(3):
+        rows = np.flatnonzero(fragments.edge_distance[:, k] <= shift)
+        face = np.full(len(rows), -1)
+        for m, mesh in enumerate(meshes):
+            mine = obj[rows] == m
+            face[mine] = mesh.neighbour[fragments.triangle[rows[mine]], k]
+        rows, face, owners = rows[face >= 0], face[face >= 0], obj[rows][face >= 0]
+        if not len(rows):
+            continue
+        vertex = np.concatenate([meshes[m].faces[f][None] for m, f in zip(owners, face)]) \
+            + offsets[owners][:, None]
+        corners_P = P[vertex]
+        b, b_dx, b_dy = _barycentrics(corners_P, fragments, rows)
+        if features.transparency:
+            vertex = vertex + np.where(_back_facing(corners_P), len(P), 0)[:, None]
+        across.append((rows, vertex, b, b_dx, b_dy))
+    return (corners, np.maximum(depth, 1.0), ratio, TINY * (x + y) * w, across,
+            _seam_ambiguity(meshes, fragments, shift) | _near_a_corner(fragments, shift))
+
+
+def _corner_reduce(ufunc, values: np.ndarray) -> np.ndarray:
+    """`ufunc` (np.minimum, np.maximum) over the three corners, axis 1 of `values`: the same
+    as .min(axis=1) or .max(axis=1), several times faster across so short an axis."""
+    return ufunc(ufunc(values[:, 0], values[:, 1]), values[:, 2])
+
+
+def _gouraud(scene, features, meshes, fragments, shift, maps, interpolation):
+    corners, depth_at_least_1, ratio, drift, across, ambiguous = interpolation
     # every vertex of every object is lit once (the vertex stage does the same)
     P = np.concatenate([m.positions for m in meshes])
     owner = np.concatenate([np.full(len(m.positions), k) for k, m in enumerate(meshes)])
@@ -452,78 +501,55 @@ def _gouraud(scene, features, meshes, fragments, shift, maps=None):
         points = Points(*[np.concatenate([v, -v if name == "N" else v])
                           for name, v in vars(points).items()])
     evaluation = _evaluate(scene, features, points, maps)
-
-    offsets = np.cumsum([0] + [len(m.positions) for m in meshes])
-    obj = fragments.object[fragments.covered]
-    corners = np.zeros((len(obj), 3), dtype=np.int64)   # global vertex index of each corner
-    for k, mesh in enumerate(meshes):
-        mine = obj == k
-        corners[mine] = mesh.faces[fragments.triangle[mine]] + offsets[k]
-    if features.transparency:   # a back-facing triangle takes the turned vertices' colours
-        corners += np.where(_back_facing(P[corners]), len(P), 0)[:, None]
+    width = evaluation.hi - evaluation.lo
 
     def to_pixels(values):
-        v = values[corners]
-        b = fragments.bary.reshape(fragments.bary.shape + (1,) * (v.ndim - 2))
-        return np.sum(b * v, axis=1)
+        """Σ b_k values[corner k], summed from 0 in corner order as np.sum(axis=1) would (a
+        sum of −0s is +0), without an (n, 3, …) array"""
+        b = fragments.bary.reshape(fragments.bary.shape + (1,) * (values.ndim - 1))
+        return (0.0 + b[:, 0] * values[corners[:, 0]] + b[:, 1] * values[corners[:, 1]]
+                + b[:, 2] * values[corners[:, 2]])
 
-    def change(slope, vertex):
-        """|∂colour| a pixel, given the barycentrics' slope, for vertex colours anywhere in
-        their bounds (a light at a vertex: 10⁶ there, where the value is 0.01)."""
-        return (np.abs(np.einsum("nk,nkc->nc", slope, evaluation.value[vertex]))
-                + np.einsum("nk,nkc->nc", np.abs(slope), (evaluation.hi - evaluation.lo)[vertex]))
+    def change(slopes, vertex):
+        """|∂colour| a pixel along each of `slopes`, the barycentrics' slopes, for vertex
+        colours anywhere in their bounds (a light at a vertex: 10⁶ there, where the value is
+        0.01)."""
+        value, spread = evaluation.value[vertex], width[vertex]
+        return sum(np.abs(np.einsum("nk,nkc->nc", slope, value))
+                   + np.einsum("nk,nkc->nc", np.abs(slope), spread) for slope in slopes)
 
     # per channel: the interpolation's rounding and the sub-pixel shift of the colour, both
     # for vertex colours anywhere in their bounds
-    dx, dy = change(fragments.bary_dx, corners), change(fragments.bary_dy, corners)
+    moved = shift * change((fragments.bary_dx, fragments.bary_dy), corners)
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
     magnitude = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners]  # (n, 3, c)
-    largest = magnitude.max(axis=1)
-    spread = _interpolation_rounding(fragments, largest) + shift * (dx + dy) + 16 * TINY
+    largest = _corner_reduce(np.maximum, magnitude)
+    spread = _interpolation_rounding(fragments, largest) + moved + 16 * TINY
     # where the vertex colours over w (at w ≤ 1 the colours themselves) are this small, the
     # plane of colour/w changes by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
     # plane may be flat, and times the pixel's w the colour reaches the largest times the
     # triangle's ratio of depths; or the plane's slope may be off by 2⁻¹²⁶ a pixel from the
     # framebuffer's origin, times the pixel's w (none of it visible: such colours are below
     # 2·10⁻³⁴ w)
-    depth = -P[corners % len(P)][..., 2]   # a turned vertex (transparency) is where it was
-    flushable = (magnitude / np.maximum(depth, 1.0)[..., None]).max(axis=1) < FLUSHABLE_COLOUR
-    ratio = np.minimum(np.where(depth.min(axis=1) > 0, depth.max(axis=1) /
-                                np.maximum(depth.min(axis=1), 1e-300), 2.0**20), 2.0**20)
-    x, y = origin_distances(np.flatnonzero(fragments.covered), fragments.view)
-    w = np.abs(np.sum(fragments.bary * depth, axis=1))   # eye-space depth is linear in b
-    flat = ratio[:, None] * largest + (TINY * (x + y) * w)[:, None]
+    flushable = _corner_reduce(np.maximum, magnitude / depth_at_least_1[..., None]) \
+        < FLUSHABLE_COLOUR
+    flat = ratio[:, None] * largest + drift[:, None]
     spread = np.where(flushable, np.maximum(spread, flat), spread)
     lo, hi = to_pixels(evaluation.lo) - spread, to_pixels(evaluation.hi) + spread
     # within a sub-pixel unit of an edge the GPU may interpolate in the triangle across it,
     # whose far vertex may differ a lot (a checker edge of the environment between them)
-    for k in range(3):
-        rows = np.flatnonzero(fragments.edge_distance[:, k] <= shift)
-        across = np.full(len(rows), -1)
-        for m, mesh in enumerate(meshes):
-            mine = obj[rows] == m
-            face = mesh.neighbour[fragments.triangle[rows[mine]], k]
-            across[mine] = face
-        rows, across, owners = rows[across >= 0], across[across >= 0], obj[rows][across >= 0]
-        if not len(rows):
-            continue
-        vertex = np.concatenate([meshes[m].faces[f][None] for m, f in zip(owners, across)]) \
-            + offsets[owners][:, None]
-        corners_P = P[vertex]
-        b, b_dx, b_dy = _barycentrics(corners_P, fragments, rows)
-        if features.transparency:
-            vertex = vertex + np.where(_back_facing(corners_P), len(P), 0)[:, None]
+    for rows, vertex, b, b_dx, b_dy in across:
         # its colour, too, at a sample up to a sub-pixel unit from the centre
-        moved = shift * (change(b_dx, vertex) + change(b_dy, vertex))
-        for bound, pick in ((lo, np.minimum), (hi, np.maximum)):
-            low = np.einsum("nk,nkc->nc", b, np.where(b[..., None] >= 0, evaluation.lo[vertex],
-                                                      evaluation.hi[vertex]))
-            high = np.einsum("nk,nkc->nc", b, np.where(b[..., None] >= 0, evaluation.hi[vertex],
-                                                       evaluation.lo[vertex]))
-            bound[rows] = pick(bound[rows], (low if pick is np.minimum else high)
-                               + (-1 if pick is np.minimum else 1) * (spread[rows] + moved))
-    return evaluation, to_pixels, lo, hi, \
-        _seam_ambiguity(meshes, fragments, shift) | _near_a_corner(fragments, shift)
+        moved = shift * change((b_dx, b_dy), vertex)
+        # the far vertex's bound on the side that lowers (raises) the sum: b < 0 outside
+        ahead = b[..., None] >= 0
+        low = np.einsum("nk,nkc->nc", b, np.where(ahead, evaluation.lo[vertex],
+                                                  evaluation.hi[vertex]))
+        high = np.einsum("nk,nkc->nc", b, np.where(ahead, evaluation.hi[vertex],
+                                                   evaluation.lo[vertex]))
+        lo[rows] = np.minimum(lo[rows], low - (spread[rows] + moved))
+        hi[rows] = np.maximum(hi[rows], high + (spread[rows] + moved))
+    return evaluation, to_pixels, lo, hi, ambiguous
 
 
 def _barycentrics(corners: np.ndarray, fragments: Fragments, rows: np.ndarray):
