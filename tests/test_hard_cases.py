@@ -719,6 +719,44 @@ def test_extreme_values_render_and_check_without_numpy_warnings(renderer_of, sce
         assert all("nothing is covered" in c.summary() for c in report.comparisons)
 
 
+def _default_scene_with(change: str):
+    from dataclasses import replace
+
+    from lighting_demo import default_scene
+    scene = default_scene()
+    materials, lights = scene.materials, scene.lights
+    if "ns" in change:
+        materials = {name: replace(m, ns=1e10) for name, m in materials.items()}
+    if "exponent" in change:
+        lights = tuple(replace(light, exponent=float(change.split()[-1]))
+                       if light.type == "spot" else light for light in lights)
+    if "k_t" in change:   # the sphere's red channel wholly transmitted, its blue not at all
+        first = next(iter(materials))
+        materials = {**materials, first: replace(materials[first], kt=(1.0, 0.5, 0.0))}
+    assert (materials, lights) != (scene.materials, scene.lights)
+    return replace(scene, materials=materials, lights=lights)
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+@pytest.mark.parametrize("change", ["ns 1e10", "spot exponent 1e8", "spot exponent 1e30",
+                                    "ns 1e10, k_t 1"])
+def test_a_power_past_float32s_range_leaves_the_bound_open_not_nan(renderer_of, change,
+                                                                   shading):
+    """Past n ≈ 2.7·10⁸ GLSL lets pow(x ≤ 1, n) overflow: the oracle's bound above is then
+    inf. Times a factor that is 0 (f_angatten outside the cone, a light's bracket where N·L ≤
+    0, 1 − k_t at k_t = 1, a Gouraud corner of weight 0) it was NaN, and a check of the
+    default scene with n_s = 10¹⁰ or a_l = 10⁸ failed a correct render, with a NumPy
+    warning. A zero factor gives 0, as the GPU's finite factors do; a pixel a Gouraud corner
+    left unbounded is unbounded both ways."""
+    scene = _default_scene_with(change)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        report = check_scene(renderer_of(128, 128), scene, shading=shading)
+    assert report.passed, [c.summary() for c in report.comparisons]
+    for comparison in report.comparisons:
+        assert not (np.isnan(comparison.expected.lo).any() or np.isnan(comparison.expected.hi).any())
+
+
 # 11. many lights summing past 1 -----------------------------------------------------------------
 
 def test_many_lights_sum_past_one_unclamped_and_saturate_the_png(renderer_of, scene_from):

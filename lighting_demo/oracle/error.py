@@ -89,6 +89,13 @@ def pow_relative_error(x, y):
     return np.where(positive, np.where(z_error < 128.0, relative, np.inf), 0.0)
 
 
+def product(a, b):
+    """a · b of two factors' bounds, where a zero gives 0 even if the other bound is inf: the
+    GPU's factors are finite, however loosely pow's error bounds them (as in grow)."""
+    with np.errstate(invalid="ignore"):
+        return np.where((a == 0) | (b == 0), 0.0, a * b)
+
+
 def grow(value, relative):
     """value · (1 + relative), where a zero stays zero even for an infinite relative error (a
     zero channel of k_s is 0 times a finite pow, whatever pow's error)."""

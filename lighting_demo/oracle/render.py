@@ -501,7 +501,12 @@ def _gouraud(scene, features, meshes, fragments, shift, maps, interpolation):
         points = Points(*[np.concatenate([v, -v if name == "N" else v])
                           for name, v in vars(points).items()])
     evaluation = _evaluate(scene, features, points, maps)
-    width = evaluation.hi - evaluation.lo
+    # a vertex colour that pow's error leaves unbounded above (a_l or n_s past about 2.7·10⁸)
+    # leaves every pixel it is interpolated into unbounded: worked out with 0 in its place
+    # (0 · inf would be NaN), then set to ±inf
+    unbounded = np.isinf(evaluation.hi)
+    v_lo, v_hi = evaluation.lo, np.where(unbounded, 0.0, evaluation.hi)
+    width = v_hi - v_lo
 
     def to_pixels(values):
         """Σ b_k values[corner k], summed from 0 in corner order as np.sum(axis=1) would (a
@@ -522,7 +527,7 @@ def _gouraud(scene, features, meshes, fragments, shift, maps, interpolation):
     # for vertex colours anywhere in their bounds
     moved = shift * change((fragments.bary_dx, fragments.bary_dy), corners)
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
-    magnitude = np.maximum(np.abs(evaluation.lo), np.abs(evaluation.hi))[corners]  # (n, 3, c)
+    magnitude = np.maximum(np.abs(v_lo), np.abs(v_hi))[corners]  # (n, 3, c)
     largest = _corner_reduce(np.maximum, magnitude)
     spread = _interpolation_rounding(fragments, largest) + moved + 16 * TINY
     # where the vertex colours over w (at w ≤ 1 the colours themselves) are this small, the
@@ -535,7 +540,7 @@ def _gouraud(scene, features, meshes, fragments, shift, maps, interpolation):
         < FLUSHABLE_COLOUR
     flat = ratio[:, None] * largest + drift[:, None]
     spread = np.where(flushable, np.maximum(spread, flat), spread)
-    lo, hi = to_pixels(evaluation.lo) - spread, to_pixels(evaluation.hi) + spread
+    lo, hi = to_pixels(v_lo) - spread, to_pixels(v_hi) + spread
     # within a sub-pixel unit of an edge the GPU may interpolate in the triangle across it,
     # whose far vertex may differ a lot (a checker edge of the environment between them)
     for rows, vertex, b, b_dx, b_dy in across:
@@ -543,12 +548,15 @@ def _gouraud(scene, features, meshes, fragments, shift, maps, interpolation):
         moved = shift * change((b_dx, b_dy), vertex)
         # the far vertex's bound on the side that lowers (raises) the sum: b < 0 outside
         ahead = b[..., None] >= 0
-        low = np.einsum("nk,nkc->nc", b, np.where(ahead, evaluation.lo[vertex],
-                                                  evaluation.hi[vertex]))
-        high = np.einsum("nk,nkc->nc", b, np.where(ahead, evaluation.hi[vertex],
-                                                   evaluation.lo[vertex]))
+        low = np.einsum("nk,nkc->nc", b, np.where(ahead, v_lo[vertex], v_hi[vertex]))
+        high = np.einsum("nk,nkc->nc", b, np.where(ahead, v_hi[vertex], v_lo[vertex]))
         lo[rows] = np.minimum(lo[rows], low - (spread[rows] + moved))
         hi[rows] = np.maximum(hi[rows], high + (spread[rows] + moved))
+    if unbounded.any():
+        reached = _corner_reduce(np.logical_or, unbounded[corners])
+        for rows, vertex, *_ in across:
+            reached[rows] |= _corner_reduce(np.logical_or, unbounded[vertex])
+        lo, hi = np.where(reached, -np.inf, lo), np.where(reached, np.inf, hi)
     return evaluation, to_pixels, lo, hi, ambiguous
 
 

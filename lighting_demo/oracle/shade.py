@@ -146,8 +146,11 @@ def transmit_interval(kt, refl_lo, refl_hi, trans_lo, trans_hi):
     at the ends of k_t's rounding. Then its own roundings (four: 1 − k_t, two products, the
     sum; five allowed, as before)."""
     ends = [np.clip(kt * (1.0 + side * U), 0.0, 1.0) for side in (-1, 1)]
-    lo = np.minimum(*(transmit(k, refl_lo, trans_lo) for k in ends))
-    hi = np.maximum(*(transmit(k, refl_hi, trans_hi) for k in ends))
+
+    def transmitted(k, refl, trans):   # transmit(k, refl, trans), where a zero share gives 0
+        return error.product(1.0 - k, refl) + error.product(k, trans)  # even of an inf bound
+    lo = np.minimum(*(transmitted(k, refl_lo, trans_lo) for k in ends))
+    hi = np.maximum(*(transmitted(k, refl_hi, trans_hi) for k in ends))
     return error.widen(lo, hi, 5 * U)
 
 
@@ -205,13 +208,13 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
             g_lo = f_angatten(x - x_radius, light.cos_cutoff, light.exponent)
             g_hi = f_angatten(np.minimum(x + x_radius, 1.0), light.cos_cutoff, light.exponent)
             # (a denormal power may be flushed to 0, before f_radatten multiplies it)
-            g_lo, g_hi = (np.maximum(g_lo * (1 - error.pow_relative_error(x - x_radius,
-                                                                          light.exponent)) - TINY, 0),
+            g_lo, g_hi = (np.maximum(g_lo * np.maximum(1 - error.pow_relative_error(
+                              x - x_radius, light.exponent), 0) - TINY, 0),
                           error.grow(g_hi, error.pow_relative_error(np.minimum(x + x_radius, 1.0),
                                                                     light.exponent)))
             terms[f"{name}.VobjoVlight"] = x
             terms[f"{name}.f_angatten"] = g
-            f, f_lo, f_hi = f * g, f_lo * g_lo, f_hi * g_hi
+            f, f_lo, f_hi = f * g, error.product(f_lo, g_lo), error.product(f_hi, g_hi)
     terms[f"{name}.L"] = L
     NoL = _dot(N, L)
     NoL_radius = points.N_radius + L_radius + DOT
@@ -233,7 +236,8 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
     value = f[:, None] * bracket
     terms[f"{name}.I"] = value   # this light's share of the sum: f_radatten f_angatten [...]
     # the sum in the bracket and the product with f: three roundings
-    lo, hi = error.widen(f_lo[:, None] * b_lo, f_hi[:, None] * b_hi, 3 * U)
+    lo, hi = error.widen(error.product(f_lo[:, None], b_lo),
+                         error.product(f_hi[:, None], b_hi), 3 * U)
     return value, lo, hi
 
 
