@@ -174,12 +174,15 @@ def _read_cached(cached: Path, made_from: str) -> MeshData | None:
     """The arrays kept in `cached`, if they were made from this version of the file by this
     loader; None if not, or if they are not there or damaged."""
     try:
-        with np.load(cached) as arrays:
+        arrays = np.load(cached)
+        if not isinstance(arrays, np.lib.npyio.NpzFile):   # one array, not the arrays written
+            return None
+        with arrays:
             if str(arrays["made_from"]) != made_from:   # an older version of the file
                 return None
             return MeshData(arrays["positions"], arrays["normals"], arrays["faces"],
                             closed=bool(arrays["closed"]))
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):   # EOF: empty
         return None
 
 

@@ -155,7 +155,7 @@ def test_an_edited_mesh_replaces_its_cached_arrays(tmp_path, monkeypatch):
     models._load.cache_clear()
 
 
-@pytest.mark.parametrize("how", ["damaged", "unwritable"])
+@pytest.mark.parametrize("how", ["damaged", "empty", "an .npy", "unwritable"])
 def test_a_damaged_or_unwritable_cache_parses_the_file_again(tmp_path, monkeypatch, how):
     from lighting_demo import models
     if how == "unwritable":
@@ -164,8 +164,14 @@ def test_a_damaged_or_unwritable_cache_parses_the_file_again(tmp_path, monkeypat
         monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
         models._load.cache_clear()
         load_mesh(bundled_path("cube"))
-        for written in (tmp_path / "lighting_demo" / "meshes").glob("*.npz"):
-            written.write_bytes(b"PK\x03\x04 not an archive")
+        written = list((tmp_path / "lighting_demo" / "meshes").glob("*.npz"))
+        assert written
+        for cached in written:
+            if how == "an .npy":   # np.load gives an array, not the archive's arrays
+                np.save(cached.with_suffix(""), np.zeros(3))
+                cached.with_suffix(".npy").replace(cached)
+            else:
+                cached.write_bytes(b"PK\x03\x04 not an archive" if how == "damaged" else b"")
     models._load.cache_clear()
     mesh = load_mesh(bundled_path("cube"))
     assert len(mesh.faces) == 12 and mesh.closed
