@@ -146,6 +146,7 @@ class _Range:
                 f"{self.hi:g}{')' if self.hi_open else ']'}")
 
 
+MIN_FOV_Y = 0.01   # degrees; see _CAMERA
 ANY = _Range()                          # any finite number (only for _triple's default)
 NON_NEGATIVE = _Range(0.0)              # >= 0
 POSITIVE = _Range(0.0, lo_open=True)    # > 0
@@ -198,12 +199,13 @@ def _finite(value: Any, field: str, expected: str, shown: Any) -> float:
 
 # --- the readers ----------------------------------------------------------------------------
 
-def _number(allowed: _Range) -> Reader:
-    """A finite number (int or float, not bool) in `allowed`, stored as a float."""
+def _number(allowed: _Range, why: str = "") -> Reader:
+    """A finite number (int or float, not bool) in `allowed`, stored as a float; `why`, the
+    words after the range in the error message, says why it ends there."""
     def read(value, field):
         x = _finite(value, field, f"a number {allowed}", value)
         if x not in allowed:
-            raise _Invalid(field, f"must be {allowed}, got {_show(value)}")
+            raise _Invalid(field, f"must be {allowed}{why}, got {_show(value)}")
         return x
     return read
 
@@ -359,7 +361,11 @@ _CAMERA = {
     "eye": _triple(),
     "target": _triple(),
     "up": _triple(nonzero=True, normalise=True),   # a unit vector: no underflow in look-at
-    "fov_y": _number(_Range(0.0, 180.0, lo_open=True, hi_open=True)),
+    # measured: at 10⁻⁷° (a pixel of 10⁻¹¹ rad) llvmpipe's coverage is wrong far from any edge;
+    # down to 10⁻⁶° check passes, silhouettes in view too; a real lens's narrowest is about 1°
+    "fov_y": _number(_Range(MIN_FOV_Y, 180.0, hi_open=True),
+                     " degrees (a narrower view magnifies float32's rounding of the positions "
+                     "until the GPU draws wrong pixels)"),
     "near": _number(POSITIVE),
     "far": _number(POSITIVE),
 }

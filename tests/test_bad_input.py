@@ -41,6 +41,8 @@ SCENE_MISTAKES = [
      ["light[0].direction", "zero"]),
     ("up parallel to the view", "[camera]\neye = [0, 5, 0]\n",
      ["camera.up", "parallel to the view direction"]),
+    ("field of view too narrow", "[camera]\nfov_y = 1e-7\n",
+     ["camera.fov_y", "in [0.01, 180) degrees", "float32", "got 1e-07"]),
     ("near = 0", "[camera]\nnear = 0\n", ["camera.near", "> 0"]),
     ("near < 0", "[camera]\nnear = -1\n", ["camera.near", "> 0"]),
     ("near where squares underflow", "[camera]\nnear = 1e-24\nfar = 1e-20\n",

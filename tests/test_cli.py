@@ -74,7 +74,7 @@ def test_a_bad_scene_is_one_line_exit_2_and_nothing_written(tmp_path):
     result = run("render", str(scene), "-o", str(out))
     assert result.returncode == 2
     assert result.stderr.strip().count("\n") == 0 and "Traceback" not in result.stderr
-    assert f"{scene}: camera.fov_y" in result.stderr and "(0, 180)" in result.stderr
+    assert f"{scene}: camera.fov_y" in result.stderr and "[0.01, 180)" in result.stderr
     assert not out.exists() and list(tmp_path.iterdir()) == [scene]
 
 

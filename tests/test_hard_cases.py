@@ -757,6 +757,24 @@ def test_a_power_past_float32s_range_leaves_the_bound_open_not_nan(renderer_of, 
         assert not (np.isnan(comparison.expected.lo).any() or np.isnan(comparison.expected.hi).any())
 
 
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_the_narrowest_field_of_view_allowed_is_drawn_right(renderer_of, shading):
+    """fov_y = 0.01° (the least camera.fov_y may be; 10⁻⁷° drew wrong pixels far from any
+    edge) on the default scene's floor, at its left edge: the floor, its silhouette against
+    the background, and the background, each within the bound."""
+    from dataclasses import replace
+
+    from lighting_demo import default_scene
+    from lighting_demo.scene import MIN_FOV_Y
+    scene = default_scene()
+    scene = replace(scene, camera=replace(scene.camera, fov_y=MIN_FOV_Y,
+                                          target=(-4.0, -1.0, 0.3)))
+    report = check_scene(renderer_of(128, 128), scene, shading=shading)
+    assert report.passed, [c.summary() for c in report.comparisons]
+    covered = report.comparisons[-1].expected.covered
+    assert 0.2 < covered.mean() < 0.8   # the edge crosses the view
+
+
 # 11. many lights summing past 1 -----------------------------------------------------------------
 
 def test_many_lights_sum_past_one_unclamped_and_saturate_the_png(renderer_of, scene_from):
