@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from lighting_demo import Features, Renderer, default_scene, load_scene
+from lighting_demo import Features, Renderer, default_scene, load_scene, oracle
 from lighting_demo.apps.check import check_scene, stage_sets
 from lighting_demo.compare import MAX_EXCLUDED, Comparison
 from lighting_demo.scene import SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS
@@ -106,7 +106,8 @@ def test_specular_models_and_viewers_with_every_light_type(renderer_of, scene_fr
     report = check_scene(renderer_of(SIZE, SIZE), scene, shading=shading, specular=specular,
                          viewer=viewer, stages=("diffuse", "specular", "radial", "angular"))
     assert_passes(report)
-    spec = report.comparisons[-1].expected
+    features = report.comparisons[-1].expected.features   # (a check keeps no terms of a pass)
+    spec = oracle.render(scene, features, SIZE, SIZE)
     assert np.nanmax(spec.term("light[0] (point).specular")) > 0.05, "a visible highlight"
 
 
@@ -214,6 +215,8 @@ def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broke
     assert f"(term {term})" in report.findings[0], report.findings
     # the stages before the one that is wrong still pass
     assert all(c.passed for c in report.comparisons[:report.comparisons.index(first)])
+    # and keep no terms (a check's memory); a failing render keeps its, for the explanation
+    assert all(c.passed == (c.expected.term_names == []) for c in report.comparisons)
 
 
 def test_a_set_too_small_to_check_does_not_hide_a_wrong_formula(backend, broken_shaders):

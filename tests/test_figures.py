@@ -196,6 +196,24 @@ def test_a_mistake_in_a_figure_table_is_one_line_naming_the_field(tmp_path, caps
     assert main(["render", str(mine), "-o", str(tmp_path / "scene.png"), "--size", "32x32"]) == 0
 
 
+def test_panels_too_large_to_check_are_refused_naming_the_field(tmp_path, capsys):
+    """`--check` runs the oracle on each panel supersampled 4 × 4: panel_size 1024² is 4096²
+    there, past the oracle's 2048². Refused before any work, naming the file and the field the
+    user wrote, and the size as written."""
+    from lighting_demo.cli import main
+    text = shipped()[2].read_text(encoding="utf-8")
+    assert "panel_size = [160, 160]" in text
+    mine = tmp_path / "big.toml"
+    mine.write_text(text.replace("panel_size = [160, 160]", "panel_size = [1024, 1024]"),
+                    encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["figures", str(mine), "-o", str(out), "--check"]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "big.toml: figure.panel_size: " in error
+    assert "at most 262144 pixels a panel" in error and "got 1024x1024" in error
+    assert not out.exists()
+
+
 def test_two_figure_files_of_one_name_are_refused(tmp_path, capsys):
     """Each writes NAME.png: the second would replace the first."""
     from lighting_demo.cli import main

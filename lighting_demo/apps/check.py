@@ -59,9 +59,11 @@ def check_scene(renderer: Renderer, scene: Scene, *, shading=None, specular=None
         features = Features.from_scene(scene, subset, shading, specular, viewer)
         comparison = compare_render(renderer, scene, features, "+".join(subset) or "(no stage)",
                                     geometry)
-        report.comparisons.append(comparison)
-        if not comparison.passed:
+        if comparison.passed:   # its terms are read only to explain a failure
+            comparison = replace(comparison, expected=comparison.expected.without_terms())
+        else:
             failed.append((subset, features, comparison))
+        report.comparisons.append(comparison)
     if failed:
         # a pixel outside the bound names a formula; a set that fails only for want of
         # pixels to compare (too small at this size) does not, and must not hide one

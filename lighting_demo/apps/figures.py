@@ -347,6 +347,16 @@ def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
                         "so give them different names")
     all_figures = [load_figure(p, k) for k, p in enumerate(paths, start=1)
                    if only is None or k in only]
+    if check:   # the oracle checks the supersampled panels: refused before any work
+        from ..oracle.render import MAX_PIXELS
+        for figure in all_figures:
+            w, h = figure.size
+            if w * h * SUPERSAMPLE**2 > MAX_PIXELS:
+                raise SceneError(str(figure.source), "figure.panel_size",
+                                 f"with --check, at most {MAX_PIXELS // SUPERSAMPLE**2} pixels "
+                                 f"a panel (e.g. 512x512): the oracle checks each panel "
+                                 f"supersampled {SUPERSAMPLE}x{SUPERSAMPLE}, at most "
+                                 f"{MAX_PIXELS} pixels, got {w}x{h}")
     outputs = {}
     renderers: dict[tuple[int, int], Renderer] = {}
     try:

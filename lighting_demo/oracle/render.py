@@ -85,6 +85,13 @@ class OracleImage:
             raise KeyError(f"no term {name!r}; there are {', '.join(self.term_names)}")
         return out.reshape((H, W) + out.shape[1:])
 
+    def without_terms(self) -> OracleImage:
+        """This render with no terms (its image, bounds and fragments kept): what `check`
+        keeps of a render that passed, whose terms nothing explains. A check at 2048² holds
+        the terms of one render at a time, not of every stage set's."""
+        return replace(self, surfaces=[replace(s, evaluation=replace(s.evaluation, terms={}))
+                                       for s in self.surfaces])
+
     def terms_at(self, column: int, row: int) -> dict[str, np.ndarray]:
         """Every term of the front-most surface at one pixel (empty where nothing is hit)."""
         pixel = row * self.image.shape[1] + column
@@ -96,7 +103,7 @@ class OracleImage:
         return {}
 
 
-MAX_PIXELS = 2048 * 2048   # the oracle's memory: about 5 GB at this size, 11 s for 512²'s 0.7 s
+MAX_PIXELS = 2048 * 2048   # the memory: a check of the default scene took 7.3 GB (and 58 s) here
 
 
 class Geometry:
@@ -142,8 +149,8 @@ def require_size(width: int, height: int) -> None:
     """A UserError unless the oracle can render width x height (checked before any work)."""
     if width * height > MAX_PIXELS:
         raise UserError(f"size {width}x{height}: the oracle works in float64 on the CPU, with "
-                        f"about a kilobyte per pixel; at most {MAX_PIXELS} pixels (e.g. "
-                        f"2048x2048)")
+                        f"about 2 KB per pixel for a check (more with many lights); at most "
+                        f"{MAX_PIXELS} pixels (e.g. 2048x2048)")
 
 
 def render(scene: Scene, features: Features, width: int, height: int,
