@@ -168,7 +168,7 @@ def _show(value: Any) -> str:
     return str(value)
 
 
-def _suggest(word: str, options) -> str:
+def did_you_mean(word: str, options) -> str:
     """'; did you mean 'x'?' for the nearest option, or '' if none is close."""
     close = difflib.get_close_matches(word, list(options), n=1)
     return f"; did you mean '{close[0]}'?" if close else ""
@@ -260,7 +260,7 @@ def _choice(options: tuple[str, ...]) -> Reader:
     """One of `options`, suggesting the nearest on a typo."""
     def read(value, field):
         if value not in options or not isinstance(value, str):
-            hint = _suggest(value, options) if isinstance(value, str) else ""
+            hint = did_you_mean(value, options) if isinstance(value, str) else ""
             raise _Invalid(field, f"must be one of {', '.join(options)}; "
                                   f"got {_show(value)}{hint}")
         return value
@@ -301,7 +301,7 @@ def _as_table(value, field: str) -> dict:
 def _check_keys(table: dict, field: str, spec: dict[str, Reader]) -> None:
     for key in table:
         if key not in spec:
-            hint = _suggest(key, spec) or f"; valid keys: {', '.join(spec)}"
+            hint = did_you_mean(key, spec) or f"; valid keys: {', '.join(spec)}"
             raise _Invalid(_join(field, key), f"unknown key '{key}'{hint}")
 
 
@@ -544,7 +544,7 @@ def resolve_mesh(name: str, base_dir: Path, source, field: str, root=None) -> Pa
     names = ", ".join(sorted(bundled)) or "(none installed)"
     raise SceneError(source, field,
                      f"'{name}' is neither a bundled model ({names}) nor a file "
-                     f"(looked for {candidate}){_suggest(name, bundled)}")
+                     f"(looked for {candidate}){did_you_mean(name, bundled)}")
 
 
 def _with_its_mesh(obj: SceneObject, source: str, where: str) -> SceneObject:
@@ -589,7 +589,7 @@ def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
                        else "this file defines no [material.NAME]")
             raise SceneError(source, f"{where}.material",
                              f"no material '{obj['material']}' ({defined})"
-                             f"{_suggest(obj['material'], materials)}")
+                             f"{did_you_mean(obj['material'], materials)}")
         path = resolve_mesh(obj["mesh"], base_dir, source, f"{where}.mesh", root)
         objects.append(_with_its_mesh(SceneObject(mesh_path=path, **obj), source, where))
     sections = {"ambient": "ambient", "render": "render", "camera": "camera", "light": "lights"}

@@ -236,15 +236,25 @@ def test_two_figure_files_of_one_name_are_refused(tmp_path, capsys):
     ('set = { "light.x.cutoff" = 0.5 }', 'figure.panel[0].set.light.x.cutoff', "names nothing"),
     ('set = { "ambient.x.y" = 0.5 }', "figure.panel[0].set.ambient.x.y", "names nothing"),
     ('set = { "figure.title" = 5 }', "figure.panel[0].set.figure.title", "not the figure's"),
+    # a misspelt material would be a new one, used by nothing: the panel silently unchanged
+    ('set = { "material.flor.kd" = 0.1 }', "figure.panel[0].set.material.flor.kd",
+     "there is no material.flor; did you mean 'floor'?"),
+    # a panel that renders no scene ignored what would set one up
+    ("plot = 'f_radatten'", "figure.panel[0].set", "a plot panel renders no scene"),
+    ("difference = [1, 2]", "figure.panel[2].set", "takes only label and difference"),
+    ("difference = [1, 1]", "figure.panel[2].difference", "two different panels, got [1, 1]"),
 ])
 def test_a_mistake_in_a_panel_names_the_panel(tmp_path, capsys, panel, field, says):
     from lighting_demo.cli import main
     text = shipped()[2].read_text(encoding="utf-8")
     first = text.index("[[figure.panel]]") + len("[[figure.panel]]")
+    if "[2]" in field:   # the third panel, which has two before it
+        first = text.index("[[figure.panel]]", text.index("[[figure.panel]]", first) + 1) \
+            + len("[[figure.panel]]")
     if panel.startswith(("set", "label")):   # in place of the first panel's own
         own = text.index(panel.split()[0] + " = ", first)
         text = text[:own] + panel + text[text.index("\n", own):]
-    else:
+    else:   # (beside the panel's own set)
         text = text[:first] + f"\n{panel}" + text[first:]
     mine = tmp_path / "mine.toml"
     mine.write_text(text, encoding="utf-8")

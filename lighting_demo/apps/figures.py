@@ -25,8 +25,8 @@ from ..errors import CheckFailed, SceneError, UserError
 from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_folder, write_files
-from ..scene import (RENDER_CHOICES, Scene, environment_root, parse_scene,
-                     read_render_choices, read_toml)
+from ..scene import (RENDER_CHOICES, Scene, did_you_mean, environment_root,
+                     parse_scene, read_render_choices, read_toml)
 
 SUPERSAMPLE = 4
 MAX_PANEL_SIDE = 2048   # supersampled 4 × 4: 8192², the largest float readback
@@ -92,8 +92,13 @@ def _apply(data: dict, path: str, value, source: str, where: str) -> None:
                     node = node[key][index]
             elif last:
                 node[part] = value
-            else:
+            elif k == 0:   # a table with defaults ([camera], [render]) may be absent
                 node = node.setdefault(part, {})
+            elif part in node:
+                node = node[part]
+            else:   # a material misspelt would be a new one, used by nothing
+                raise SceneError(source, field, f"names nothing in this scene: there is no "
+                                 f"{'.'.join(parts[:k + 1])}{did_you_mean(part, node)}")
         except (KeyError, IndexError, TypeError, AttributeError):   # a path through a value
             raise SceneError(source, field, "names nothing in this scene") from None
 
@@ -103,6 +108,15 @@ def _count(value, source: str, field: str, *, at_most: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= at_most:
         raise SceneError(source, field, f"must be an integer in [1, {at_most}], got {value!r}")
     return value
+
+
+def _renders_nothing(entry: dict, kind: str, source: str, where: str) -> None:
+    """A difference or plot panel renders no scene: a key that would set one up is a mistake
+    (it was ignored without a word)."""
+    extra = sorted(set(entry) - {"label", kind})
+    if extra:
+        raise SceneError(source, f"{where}.{extra[0]}", f"a {kind} panel renders no scene of "
+                         f"its own: it takes only label and {kind}")
 
 
 def load_figure(path: Path, number: int) -> Figure:
@@ -138,14 +152,19 @@ def load_figure(path: Path, number: int) -> Figure:
                 raise SceneError(source, f"{where}.difference",
                                  "must be [a, b], two of the panels before this one (from 1)")
             a, b = (_count(k, source, f"{where}.difference", at_most=i) for k in pair)
+            if a == b:
+                raise SceneError(source, f"{where}.difference", f"must be two different "
+                                 f"panels, got [{a}, {b}] (a panel minus itself is black)")
             if any(panels[k - 1].scene is None for k in (a, b)):
                 raise SceneError(source, f"{where}.difference", "must name two render panels")
+            _renders_nothing(entry, "difference", source, where)
             panels.append(Panel(label, difference=(a - 1, b - 1)))
             continue
         if "plot" in entry:
             if entry["plot"] not in PLOTS:
                 raise SceneError(source, f"{where}.plot", f"allowed: {', '.join(PLOTS)}, "
                                  f"got {entry['plot']!r}")
+            _renders_nothing(entry, "plot", source, where)
             panels.append(Panel(label, plot=entry["plot"]))
             continue
         settings = entry.get("set", {})
