@@ -619,7 +619,8 @@ def _check_reach(scene: Scene) -> None:
     at the near plane in float32, placing the new corners to about 10⁻⁷ of the triangle's
     size, and a floor 10⁷ times near across lost pieces of itself (holes, without an error)."""
     eye, near = scene.camera.eye, scene.camera.near
-    why = "must lie within 10¹⁸ of the eye (the shaders square eye-space distances in float32), got"
+    why = (f"must lie within 10¹⁸ of the eye, camera.eye = {_show(list(eye))} (the shaders "
+           f"square eye-space distances in float32), got")
     for i, light in enumerate(scene.lights):
         if light.position is not None and math.dist(light.position, eye) > MAX_DISTANCE:
             raise SceneError(scene.source, f"light[{i}].position",

@@ -136,6 +136,9 @@ MISTAKES = [
      "light[0].intensity", "finite"),
     ("[[light]]\ntype = 'spot'\nposition = [0, 1, 2e18]\ndirection = [0, 0, -1]\n",
      "light[0].position", "within 10¹⁸ of the eye"),
+    # the eye moved away: the light it leaves behind is named, and the message shows the eye
+    ("[camera]\neye = [0.5, 2.2, 1e30]\n[[light]]\ntype = 'point'\nposition = [0, 3, 0]\n",
+     "light[0].position", "camera.eye = [0.5, 2.2, 1e+30]"),
     # each intensity finite, but the sum of the lights past float32's range
     ("[[light]]\ntype = 'directional'\ndirection = [0, -1, 0]\nintensity = 3e38\n" * 2,
      "light", "the intensities are too large"),
