@@ -12,6 +12,7 @@ import shutil
 import subprocess
 import time
 import urllib.request
+from importlib.resources import files
 
 import numpy as np
 import pytest
@@ -210,6 +211,28 @@ def test_a_term_that_both_adds_and_takes_away_is_said_to_change_the_light():
     assert step.change("en") == "what this term changed" and step.change("zh") == "本项改变的光强"
     assert Step("radial", (), None, -abs(difference), "", []).change("en") == \
         "what this term took away"
+
+
+def test_the_largest_allowed_light_steps_through_without_numpy_warnings(tmp_path):
+    """I_a = 3·10³⁸ (within float32): the difference panels summed |ΔI| over r, g, b in
+    float32, which overflowed to inf, and NumPy and Matplotlib each printed a warning; and a
+    term that both adds and takes away light (inf against inf) was said only to add it."""
+    import warnings
+
+    from lighting_demo.apps.step import Step
+    text = (files("lighting_demo.scenes") / "default.toml").read_text(encoding="utf-8")
+    scene = tmp_path / "bright.toml"
+    scene.write_text(re.sub(r"(?m)^ambient = .*$", "ambient = 3e38", text, count=1),
+                     encoding="utf-8")
+    assert "ambient = 3e38" in scene.read_text(encoding="utf-8")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert main(["step", str(scene), "-o", str(tmp_path / "out"), "--size", "32x32"]) == 0
+    assert (tmp_path / "out" / "contact_sheet.png").stat().st_size > 0
+    difference = np.full((2, 2, 3), 3e38, dtype=np.float32)
+    difference[1] = -3e38
+    assert Step("radial", ("radial",), None, difference, "", []).change("en") == \
+        "what this term changed"
 
 
 @pytest.mark.parametrize("chosen, says", [

@@ -64,8 +64,8 @@ class Step:
     def change(self, lang: str) -> str:
         """What the difference panel shows: light added (a term of the sum), taken away (an
         attenuation, f ≤ 1), or both (f_radatten > 1 near a light with a0 < 1; a blend)."""
-        gained = float(np.clip(self.difference, 0, None).sum())
-        lost = float(np.clip(-self.difference, 0, None).sum())
+        gained = float(np.clip(self.difference, 0, None).sum(dtype=np.float64))  # in float32
+        lost = float(np.clip(-self.difference, 0, None).sum(dtype=np.float64))   # it overflows
         kind = "added" if lost <= 1e-6 * gained else "removed" if gained <= 1e-6 * lost \
             else "changed"
         return TEXT[lang][kind]
@@ -155,12 +155,19 @@ def _pyplot():
     return pyplot
 
 
+def _show_difference(axes, step: Step):
+    """|ΔI_r| + |ΔI_g| + |ΔI_b| in false colour on `axes`, from 0 to its largest. Summed in
+    float64: in float32 three large channels (an I_a of 3·10³⁸) overflow to inf."""
+    magnitude = np.abs(step.difference.astype(np.float64)).sum(axis=2)
+    return axes.imshow(magnitude, cmap="magma", vmin=0.0,
+                       vmax=max(float(magnitude.max()), 1e-6))
+
+
 def difference_png(step: Step, lang: str) -> bytes:
     """The difference in false colour (magnitude summed over r, g, b), with its scale."""
     pyplot = _pyplot()
-    magnitude = np.abs(step.difference).sum(axis=2)
     figure, axes = pyplot.subplots(figsize=(4.2, 3.6))
-    shown = axes.imshow(magnitude, cmap="magma", vmin=0.0, vmax=max(float(magnitude.max()), 1e-6))
+    shown = _show_difference(axes, step)
     axes.set_axis_off()
     axes.set_title(step.change(lang) + "  |ΔI_r| + |ΔI_g| + |ΔI_b|", fontsize=9)
     figure.colorbar(shown, ax=axes, fraction=0.046, pad=0.04)
@@ -177,9 +184,7 @@ def contact_sheet_png(all_steps: list[Step], lang: str) -> bytes:
     for row, step in enumerate(all_steps):
         axes[row, 0].imshow(np.clip(step.image.array, 0, 1))
         axes[row, 0].set_title(f"{row + 1}. {step.caption(lang)}\n{step.formula}", fontsize=8)
-        magnitude = np.abs(step.difference).sum(axis=2)
-        shown = axes[row, 1].imshow(magnitude, cmap="magma", vmin=0,
-                                    vmax=max(float(magnitude.max()), 1e-6))
+        shown = _show_difference(axes[row, 1], step)
         axes[row, 1].set_title(step.change(lang), fontsize=8)
         figure.colorbar(shown, ax=axes[row, 1], fraction=0.046, pad=0.04)
         for axis in axes[row]:
