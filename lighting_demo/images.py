@@ -59,6 +59,8 @@ def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Pa
     try:
         if path.is_dir():
             raise UserError(f"{option} {path}: is a folder; give a file name")
+        if path.name.lower() == suffix:   # ".png" is a hidden file with no suffix
+            raise UserError(f"{option} {path}: give the file a name before {suffix}")
         if path.suffix.lower() != suffix:
             raise UserError(f"{option} {path}: the file is {suffix[1:].upper()}; name it "
                             f"*{suffix}")

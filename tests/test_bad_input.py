@@ -357,6 +357,7 @@ def test_view_without_a_display_is_one_line_naming_what_to_do(tmp_path, display,
 
 @pytest.mark.parametrize("option, name, words", [
     ("-o", "out.npy", ["-o", "the file is PNG; name it *.png"]),
+    ("-o", ".png", ["-o", "give the file a name before .png"]),
     ("-o", "", ["-o .", "is a folder"]),
     ("--npy", "out.png", ["--npy", "the file is NPY; name it *.npy"]),
     ("-o", "scene.png", ["-o", "is an input of this run; it would be overwritten"]),

@@ -265,9 +265,14 @@ def test_two_faces_at_exactly_the_same_depth_behind_a_pane_are_a_tie(scene_from)
 
 def test_transparency_with_msaa_is_a_clear_error(scene_from, backend):
     from lighting_demo import UserError
+    scene = scene_from(scene_text(CLOSE_GLASS_SPHERE, size=16))
     with Renderer(16, 16, msaa=2, backend=backend) as renderer:
-        with pytest.raises(UserError, match="--msaa"):
-            renderer.render(scene_from(scene_text(CLOSE_GLASS_SPHERE, size=16)))
+        with pytest.raises(UserError) as error:
+            renderer.render(scene)
+    first = next(i for i, o in enumerate(scene.objects) if max(scene.materials[o.material].kt))
+    assert str(error.value).startswith(f"{scene.source}: object[{first}] is transparent "
+                                       f"(material {scene.objects[first].material!r}, k_t > 0)")
+    assert "--msaa" in str(error.value)
 
 
 @pytest.mark.parametrize("old, new, term", [

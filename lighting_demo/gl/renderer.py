@@ -93,9 +93,12 @@ class Renderer:
             self._draw_objects(scene, self._lit_program(scene, features, view), features, view,
                                scene.objects, per_object=_set_material)
             return
-        if self.msaa:
-            raise UserError("--msaa with a transparent object (k_t > 0) is not supported; "
-                            "render without --msaa")
+        if self.msaa:   # depth peeling reads back single-sampled layers
+            first = next(i for i, o in enumerate(scene.objects)
+                         if max(scene.materials[o.material].kt) > 0)
+            raise UserError(f"{scene.source}: object[{first}] is transparent (material "
+                            f"{scene.objects[first].material!r}, k_t > 0), which --msaa "
+                            f"cannot draw; render without --msaa")
         opaque = [o for o in scene.objects if max(scene.materials[o.material].kt) == 0]
         clear = [o for o in scene.objects if max(scene.materials[o.material].kt) > 0]
         opaque_features = replace(features, transparency=False, refraction=False)
