@@ -24,6 +24,25 @@ def run(capsys, *args) -> tuple[int, str, str]:
     return status, out, err
 
 
+def test_the_readmes_example_is_what_explain_prints(capsys):
+    """The README shows `lighting-demo explain --pixel 200 300` of the default scene: every
+    line as printed, but for the GPU's own digits (llvmpipe's here; another GPU's differ
+    within the bound), where the oracle's value, its bound and the verdict are compared."""
+    from pathlib import Path
+    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    block = readme.split("$ lighting-demo explain --pixel 200 300\n", 1)[1].split("```", 1)[0]
+    status, out, _ = run(capsys, "--pixel", "200", "300")
+    assert status == 0
+    shown, printed = block.splitlines(), out.splitlines()
+    assert len(shown) == len(printed)
+    for a, b in zip(shown, printed):
+        if a.startswith("GPU "):
+            a, b = a.split("oracle")[1], b.split("oracle")[1]
+        elif a.startswith("|GPU − oracle|"):
+            a, b = a.split("bound")[1], b.split("bound")[1]
+        assert a == b
+
+
 @pytest.mark.parametrize("column, row", [(200, 300), (300, 420), (420, 260)])
 def test_the_printed_terms_add_up_to_the_oracles_pixel(capsys, monkeypatch, backend, column, row):
     monkeypatch.setenv("LIGHTING_DEMO_BACKEND", backend)
