@@ -364,8 +364,8 @@ _CAMERA = {
     # measured: at 10⁻⁷° (a pixel of 10⁻¹¹ rad) llvmpipe's coverage is wrong far from any edge;
     # down to 10⁻⁶° check passes, silhouettes in view too; a real lens's narrowest is about 1°
     "fov_y": _number(_Range(MIN_FOV_Y, 180.0, hi_open=True),
-                     " degrees (a narrower view magnifies float32's rounding of the positions "
-                     "until the GPU draws wrong pixels)"),
+                     f" degrees (below {MIN_FOV_Y}°, float32's rounding of the positions, "
+                     f"magnified, makes the GPU draw wrong pixels)"),
     "near": _number(POSITIVE),
     "far": _number(POSITIVE),
 }

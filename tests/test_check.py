@@ -215,8 +215,8 @@ def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broke
     assert f"(term {term})" in report.findings[0], report.findings
     # the stages before the one that is wrong still pass
     assert all(c.passed for c in report.comparisons[:report.comparisons.index(first)])
-    # and keep no terms (a check's memory); a failing render keeps its, for the explanation
-    assert all(c.passed == (c.expected.term_names == []) for c in report.comparisons)
+    # only the render explained keeps its terms (a check's memory)
+    assert [c for c in report.comparisons if c.expected.term_names] == [first]
 
 
 def test_a_set_too_small_to_check_does_not_hide_a_wrong_formula(backend, broken_shaders):

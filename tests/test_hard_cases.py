@@ -755,6 +755,15 @@ def test_a_power_past_float32s_range_leaves_the_bound_open_not_nan(renderer_of, 
     assert report.passed, [c.summary() for c in report.comparisons]
     for comparison in report.comparisons:
         assert not (np.isnan(comparison.expected.lo).any() or np.isnan(comparison.expected.hi).any())
+    # the bound is open above where pow's error passes float32's range: at the highlight's
+    # peak for n_s = 10¹⁰ (Gouraud's vertices miss it), near the cone's axis for a_l = 10³⁰
+    # (flat's centroids miss it), and under Gouraud both ways round such a vertex
+    lo, hi = report.comparisons[-1].expected.lo, report.comparisons[-1].expected.hi
+    if (change.startswith("ns") and shading != "gouraud"
+            or change.endswith("1e30") and shading != "flat"):
+        assert np.isposinf(hi).any()
+    if change.endswith("1e30") and shading == "gouraud":
+        assert np.isneginf(lo).any() and np.array_equal(np.isneginf(lo), np.isposinf(hi))
 
 
 @pytest.mark.parametrize("shading", SHADINGS)

@@ -303,7 +303,8 @@ def test_refraction_shows_the_environment_along_T(renderer_of, scene_from, shadi
     report = check_scene(renderer_of(SIZE, SIZE), scene, shading=shading)
     assert report.comparisons[-1].label.endswith("transparency+refraction")
     assert_passes(report)
-    expected = report.comparisons[-1].expected
+    # (a check keeps no terms of a render that passed)
+    expected = oracle.render(scene, report.comparisons[-1].expected.features, SIZE, SIZE)
     T, V = expected.term("T"), expected.term("V")
     if eta == 1.0:
         assert np.allclose(T, -V, atol=1e-12)

@@ -50,28 +50,39 @@ def stage_sets(features: Features) -> list[tuple[str, ...]]:
 
 def check_scene(renderer: Renderer, scene: Scene, *, shading=None, specular=None, viewer=None,
                 stages=None) -> CheckReport:
-    """Compare every accumulated stage set; explain the first that fails."""
+    """Compare every accumulated stage set; explain the first that fails. Only the render it
+    explains keeps the oracle's terms (a check at 2048² holds one render's terms at a time)."""
     full = Features.from_scene(scene, stages, shading, specular, viewer)
     report = CheckReport([])
-    failed = []
+    explained = None   # (subset, features, index) of the failing set to explain
     geometry = oracle.Geometry()   # the oracle's, shared by every render below
     for subset in stage_sets(full) or [()]:
         features = Features.from_scene(scene, subset, shading, specular, viewer)
         comparison = compare_render(renderer, scene, features, "+".join(subset) or "(no stage)",
                                     geometry)
-        if comparison.passed:   # its terms are read only to explain a failure
-            comparison = replace(comparison, expected=comparison.expected.without_terms())
-        else:
-            failed.append((subset, features, comparison))
         report.comparisons.append(comparison)
-    if failed:
         # a pixel outside the bound names a formula; a set that fails only for want of
         # pixels to compare (too small at this size) does not, and must not hide one
-        subset, features, comparison = next((f for f in failed if f[2].outside.any()),
-                                            failed[0])
-        report.findings = _explain(renderer, scene, features, subset, comparison,
-                                   (shading, specular, viewer), geometry)
+        if not comparison.passed and (explained is None or (
+                comparison.outside.any()
+                and not report.comparisons[explained[2]].outside.any())):
+            if explained is not None:
+                _forget_terms(report, explained[2])
+            explained = (subset, features, len(report.comparisons) - 1)
+        else:
+            _forget_terms(report, -1)
+    if explained is not None:
+        subset, features, index = explained
+        report.findings = _explain(renderer, scene, features, subset,
+                                   report.comparisons[index], (shading, specular, viewer),
+                                   geometry)
     return report
+
+
+def _forget_terms(report: CheckReport, index: int) -> None:
+    comparison = report.comparisons[index]
+    report.comparisons[index] = replace(comparison,
+                                        expected=comparison.expected.without_terms())
 
 
 def compare_render(renderer: Renderer, scene: Scene, features: Features,

@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import html
 import io
+import math
 import re
 import urllib.parse
 from dataclasses import dataclass, field
@@ -74,7 +75,9 @@ def shipped() -> list[Path]:
 
 def _apply(data: dict, path: str, value, source: str, where: str) -> None:
     """Set one dotted key ("light[0].cutoff", "material.m.kd", "ambient") in the raw TOML of
-    the scene; `where` is the panel, for the message."""
+    the scene; `where` is the panel, for the message. A table below the top level that is
+    not there (a new material) is set whole ("material.new" = { kd = 0.5 }), never made by
+    a dotted key: a misspelt one would be a new table, used by nothing."""
     field = f"{where}.set.{path}"
     if path.split(".")[0].split("[")[0] == "figure":
         raise SceneError(source, field, "a panel sets the scene's fields, not the figure's")
@@ -98,7 +101,9 @@ def _apply(data: dict, path: str, value, source: str, where: str) -> None:
                 node = node[part]
             else:   # a material misspelt would be a new one, used by nothing
                 raise SceneError(source, field, f"names nothing in this scene: there is no "
-                                 f"{'.'.join(parts[:k + 1])}{did_you_mean(part, node)}")
+                                 f"{'.'.join(parts[:k + 1])}{did_you_mean(part, node)} (a "
+                                 f"new table is set whole: \"{'.'.join(parts[:k + 1])}\" = "
+                                 f"{{ ... }})")
         except (KeyError, IndexError, TypeError, AttributeError):   # a path through a value
             raise SceneError(source, field, "names nothing in this scene") from None
 
@@ -370,12 +375,14 @@ def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
         from ..oracle.render import MAX_PIXELS
         for figure in all_figures:
             w, h = figure.size
-            if w * h * SUPERSAMPLE**2 > MAX_PIXELS:
+            most = MAX_PIXELS // SUPERSAMPLE**2
+            if w * h > most:
+                side = math.isqrt(most)
                 raise SceneError(str(figure.source), "figure.panel_size",
-                                 f"with --check, at most {MAX_PIXELS // SUPERSAMPLE**2} pixels "
-                                 f"a panel (e.g. 512x512): the oracle checks each panel "
-                                 f"supersampled {SUPERSAMPLE}x{SUPERSAMPLE}, at most "
-                                 f"{MAX_PIXELS} pixels, got {w}x{h}")
+                                 f"with --check, at most {most} pixels a panel (e.g. "
+                                 f"{side}x{side}): the oracle checks each panel supersampled "
+                                 f"{SUPERSAMPLE}x{SUPERSAMPLE}, at most {MAX_PIXELS} pixels, "
+                                 f"got {w}x{h}")
     outputs = {}
     renderers: dict[tuple[int, int], Renderer] = {}
     try:

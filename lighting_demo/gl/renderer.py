@@ -94,11 +94,13 @@ class Renderer:
                                scene.objects, per_object=_set_material)
             return
         if self.msaa:   # depth peeling reads back single-sampled layers
-            first = next(i for i, o in enumerate(scene.objects)
-                         if max(scene.materials[o.material].kt) > 0)
-            raise UserError(f"{scene.source}: object[{first}] is transparent (material "
-                            f"{scene.objects[first].material!r}, k_t > 0), which --msaa "
-                            f"cannot draw; render without --msaa")
+            first = next((i for i, o in enumerate(scene.objects)
+                          if max(scene.materials[o.material].kt) > 0), None)
+            what = "the transparency stage is on" if first is None else \
+                f"object[{first}] is transparent (material " \
+                f"{scene.objects[first].material!r}, k_t > 0)"
+            raise UserError(f"{scene.source}: {what}, which --msaa cannot draw; render "
+                            f"without --msaa")
         opaque = [o for o in scene.objects if max(scene.materials[o.material].kt) == 0]
         clear = [o for o in scene.objects if max(scene.materials[o.material].kt) > 0]
         opaque_features = replace(features, transparency=False, refraction=False)

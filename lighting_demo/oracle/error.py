@@ -90,8 +90,9 @@ def pow_relative_error(x, y):
 
 
 def product(a, b):
-    """a · b of two factors' bounds, where a zero gives 0 even if the other bound is inf: the
-    GPU's factors are finite, however loosely pow's error bounds them (as in grow)."""
+    """a · b of two factors' bounds, where a zero gives 0 even if the other bound is inf.
+    Assumed, as in grow: the GPU's pow of a cosine ≤ 1 is finite (llvmpipe's is at most 1),
+    however loosely GLSL's error bound, which past float32's range allows inf, bounds it."""
     with np.errstate(invalid="ignore"):
         return np.where((a == 0) | (b == 0), 0.0, a * b)
 

@@ -82,7 +82,8 @@ class OracleImage:
                     out = np.full((H * W,) + values.shape[1:], np.nan)
                 out[surface.index] = values
         if out is None:
-            raise KeyError(f"no term {name!r}; there are {', '.join(self.term_names)}")
+            raise KeyError(f"no term {name!r}; " + (f"there are {', '.join(self.term_names)}"
+                           if self.term_names else "this render keeps none (without_terms)"))
         return out.reshape((H, W) + out.shape[1:])
 
     def without_terms(self) -> OracleImage:
@@ -110,7 +111,8 @@ class Geometry:
     """What renders of one scene's geometry share, whatever their lights and stages: the
     eye-space meshes, the rays' hits, the front-most fragments and what their interpolation
     takes from the geometry: for Phong shading the positions and normals there, for Gouraud
-    the vertices at each pixel's corners and their depths. `check` passes one Geometry to its renders of
+    the vertices at each pixel's corners, their depths and the triangles across the edges
+    near it. `check` passes one Geometry to its renders of
     each stage set and of each light alone, `figures --check` to a figure's panels. It keeps
     one geometry: a render of other objects, another camera or size starts it anew."""
 
