@@ -93,6 +93,8 @@ def product(a, b):
     """a · b of two factors' bounds, where a zero gives 0 even if the other bound is inf.
     Assumed, as in grow: the GPU's pow of a cosine ≤ 1 is finite (llvmpipe's is at most 1),
     however loosely GLSL's error bound, which past float32's range allows inf, bounds it."""
+    if np.isfinite(a).all() and np.isfinite(b).all():   # no 0 · inf: a fifth of the time
+        return a * b
     with np.errstate(invalid="ignore"):
         return np.where((a == 0) | (b == 0), 0.0, a * b)
 
