@@ -39,6 +39,8 @@ def side_by_side_figure(pyplot, panels: list[tuple[np.ndarray, str]]):
 
 
 def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, np.ndarray]:
+    from tqdm import tqdm
+
     from ..pyrender_bridge import import_pyrender, to_pyrender
     output = output_file(output, inputs=scene.files)
     pyrender = import_pyrender()   # before anything else imports OpenGL: it picks EGL
@@ -50,9 +52,12 @@ def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, 
         with Renderer(width, height) as renderer:
             ours = renderer.render_features(scene, features)
             theirs = offscreen.render(theirs_scene)[0].astype(np.float64) / 255.0
+            # a bar on a terminal: at the largest sizes each round takes seconds
             ms = side_by_side({"ours": lambda: (renderer.render_features(scene, features),
                                                 renderer.finish()),
-                               "theirs": lambda: offscreen.render(theirs_scene)}, FRAMES)
+                               "theirs": lambda: offscreen.render(theirs_scene)}, FRAMES,
+                              lambda n: tqdm(range(n), desc="compare: timing", unit="round",
+                                             disable=None))
     finally:
         offscreen.delete()
     ours_ms, theirs_ms = ms["ours"], ms["theirs"]
