@@ -50,6 +50,13 @@ class Comparison:
         return int(np.count_nonzero(self.excluded & self.covered))
 
     @property
+    def open_bounds(self) -> int:
+        """Compared pixels with a channel whose bound is open (inf: pow's error past float32's
+        range, an n_s or a_l beyond about 2.7·10⁸): there that side checks nothing."""
+        lo, hi = self.expected.lo, self.expected.hi
+        return int(np.count_nonzero(self.compared & (np.isinf(lo) | np.isinf(hi)).any(axis=2)))
+
+    @property
     def excluded_share(self) -> float:
         """The share of the covered pixels that are not compared."""
         return self.excluded_covered / max(int(np.count_nonzero(self.covered)), 1)
@@ -135,7 +142,8 @@ class Comparison:
         status = "ok" if self.passed else "FAIL: " + "; ".join(self.problems())
         return (f"{self.label:<40} max {self.max_error:.1e}  mean {self.mean_error:.1e}  "
                 f"worst error/bound {ratio_text(self.ratio[row, column])} at ({column}, {row})  "
-                f"compared {np.count_nonzero(self.compared & ~self.coverage_mismatch)}  "
+                f"compared {np.count_nonzero(self.compared & ~self.coverage_mismatch)}"
+                f"{f' ({self.open_bounds} with an open bound)' if self.open_bounds else ''}  "
                 f"excluded {np.count_nonzero(self.excluded)} "
                 f"({self.excluded_covered} covered: "
                 f"{self.excluded_share:.1%})  "

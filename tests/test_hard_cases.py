@@ -758,10 +758,16 @@ def test_a_power_past_float32s_range_leaves_the_bound_open_not_nan(renderer_of, 
     # the bound is open above where pow's error passes float32's range: at the highlight's
     # peak for n_s = 10¹⁰ (Gouraud's vertices miss it), near the cone's axis for a_l = 10³⁰
     # (flat's centroids miss it), and under Gouraud both ways round such a vertex
-    lo, hi = report.comparisons[-1].expected.lo, report.comparisons[-1].expected.hi
+    last = report.comparisons[-1]
+    lo, hi = last.expected.lo, last.expected.hi
     if (change.startswith("ns") and shading != "gouraud"
             or change.endswith("1e30") and shading != "flat"):
         assert np.isposinf(hi).any()
+        # and the check says how many compared pixels it cannot bound
+        assert last.open_bounds > 0 and f"({last.open_bounds} with an open bound)" in \
+            last.summary()
+    else:
+        assert last.open_bounds == 0 and "open bound" not in last.summary()
     if change.endswith("1e30") and shading == "gouraud":
         assert np.isneginf(lo).any() and np.array_equal(np.isneginf(lo), np.isposinf(hi))
 
