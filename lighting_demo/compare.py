@@ -140,10 +140,11 @@ class Comparison:
         """One line: the errors, the worst error as a share of its bound, the pixel counts."""
         column, row = self.worst
         status = "ok" if self.passed else "FAIL: " + "; ".join(self.problems())
+        open_bounds = self.open_bounds
         return (f"{self.label:<40} max {self.max_error:.1e}  mean {self.mean_error:.1e}  "
                 f"worst error/bound {ratio_text(self.ratio[row, column])} at ({column}, {row})  "
                 f"compared {np.count_nonzero(self.compared & ~self.coverage_mismatch)}"
-                f"{f' ({self.open_bounds} with an open bound)' if self.open_bounds else ''}  "
+                f"{f' ({open_bounds} with an open bound)' if open_bounds else ''}  "
                 f"excluded {np.count_nonzero(self.excluded)} "
                 f"({self.excluded_covered} covered: "
                 f"{self.excluded_share:.1%})  "

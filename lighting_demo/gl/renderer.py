@@ -93,16 +93,13 @@ class Renderer:
             self._draw_objects(scene, self._lit_program(scene, features, view), features, view,
                                scene.objects, per_object=_set_material)
             return
-        if self.msaa:   # depth peeling reads back single-sampled layers
-            first = next((i for i, o in enumerate(scene.objects)
-                          if max(scene.materials[o.material].kt) > 0), None)
-            what = "the transparency stage is on" if first is None else \
-                f"object[{first}] is transparent (material " \
-                f"{scene.objects[first].material!r}, k_t > 0)"
-            raise UserError(f"{scene.source}: {what}, which --msaa cannot draw; render "
-                            f"without --msaa")
         opaque = [o for o in scene.objects if max(scene.materials[o.material].kt) == 0]
         clear = [o for o in scene.objects if max(scene.materials[o.material].kt) > 0]
+        if self.msaa:   # depth peeling reads back single-sampled layers
+            what = f"object[{scene.objects.index(clear[0])}] is transparent (material " \
+                f"{clear[0].material!r}, k_t > 0)" if clear else "the transparency stage is on"
+            raise UserError(f"{scene.source}: {what}, which --msaa cannot draw; render "
+                            f"without --msaa")
         opaque_features = replace(features, transparency=False, refraction=False)
         program = self._lit_program(scene, features, view)
         _set_matrix(program, "u_eye_to_world", view[:3, :3].T)

@@ -112,9 +112,9 @@ class Geometry:
     eye-space meshes, the rays' hits, the front-most fragments and what their interpolation
     takes from the geometry: for Phong shading the positions and normals there, for Gouraud
     the vertices at each pixel's corners, their depths and the triangles across the edges
-    near it. `check` passes one Geometry to its renders of
-    each stage set and of each light alone, `figures --check` to a figure's panels. It keeps
-    one geometry: a render of other objects, another camera or size starts it anew."""
+    near it. `check` passes one Geometry to its renders of each stage set and of each light
+    alone, `figures --check` to a figure's panels. It keeps one geometry: a render of other
+    objects, another camera or size starts it anew."""
 
     def __init__(self) -> None:
         self._of = None   # the objects, camera, size, … that the parts kept are of
