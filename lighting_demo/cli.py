@@ -32,6 +32,18 @@ def _size(text: str) -> tuple[int, int]:
     return width, height
 
 
+def _attach_negative_sizes(argv: list[str]) -> list[str]:
+    """`--size -1x5` as `--size=-1x5`: argparse takes a value that starts with '-' and is not
+    a plain number for an option ("expected one argument"), where _size says what is wrong."""
+    attached = []
+    for arg in argv:
+        if attached and attached[-1] == "--size" and arg[:1] == "-" and arg[1:2].isdigit():
+            attached[-1] = f"--size={arg}"
+        else:
+            attached.append(arg)
+    return attached
+
+
 def _stages(text: str) -> tuple[str, ...]:
     from .features import parse_stages
     try:
@@ -230,7 +242,8 @@ def main(argv=None) -> int:
 def _main(argv) -> int:
     if not _import_the_work():
         raise KeyboardInterrupt   # it came while the modules were importing
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser().parse_args(_attach_negative_sizes(argv))
     try:
         status = args.run(args)
         sys.stdout.flush()   # inside the try: a reader gone at the last line is caught too

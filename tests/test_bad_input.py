@@ -193,6 +193,8 @@ def test_an_unreadable_mesh_file_is_one_line(folder, capsys, monkeypatch):
 
 @pytest.mark.parametrize("args, words", [
     (["--size", "16385x16"], ["--size", "[1, 16384]"]),
+    # a negative side is named as one, not taken for an option ("expected one argument")
+    (["--size", "-1x5"], ["--size", "'-1x5'", "[1, 16384]"]),
     (["--size", "16384x16384"], ["size 16384x16384", "4.0 GiB", "at most 1 GiB"]),
     (["--size", "8192x8192", "--msaa", "4"], ["size 8192x8192", "4.0 GiB"]),
     (["--stages", "ambient,difuse"], ["--stages", "unknown stage 'difuse'"]),
