@@ -5,12 +5,15 @@ centres) it must match the closed form to within float64 rounding: 1e-12 relativ
 """
 from __future__ import annotations
 
+import importlib
+
 import numpy as np
 import pytest
 
 from lighting_demo import Features, oracle
 from lighting_demo.models import load_mesh
-from lighting_demo.oracle.terms import f_angatten, f_radatten
+from lighting_demo.oracle.terms import (diffuse, f_angatten, f_radatten, refraction_T,
+                                        specular_blinn, specular_phong, transmit)
 
 EXACT = 1e-12   # float64 rounding of a few dozen operations, relative
 SIZE = 33       # odd: the centre pixel's ray is the camera's axis
@@ -145,6 +148,111 @@ def test_local_viewer_highlight_peaks_at_the_mirror_point(scene_from):
         image = render(scene, stages=("specular",), specular=model)
         assert np.allclose(image.image[SIZE // 2, :, 0], expected ** 10, rtol=1e-10, atol=EXACT)
         assert image.image[SIZE // 2, SIZE // 2, 0] == pytest.approx(1.0, rel=EXACT)
+
+
+def test_ambient_is_k_a_times_I_a_whatever_k_d(scene_from):
+    """k_a, k_d and I_a all differ (channel by channel): an ambient term that took k_d, or
+    left I_a out, fails here; with the diffuse stage the two simply add (N·L = 1)."""
+    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]')
+                       .replace("ambient = 0.0", "ambient = [0.5, 0.25, 0.125]")
+                       .replace("ka = 0.0", "ka = [0.2, 0.4, 0.6]"))
+    ambient = np.array([0.2 * 0.5, 0.4 * 0.25, 0.6 * 0.125])
+    assert np.allclose(render(scene, stages=("ambient",)).image, ambient, rtol=EXACT, atol=0)
+    assert np.allclose(render(scene, stages=("ambient", "diffuse")).image, ambient + 0.8,
+                       rtol=EXACT, atol=0)
+
+
+def test_a_surface_lit_from_behind_has_no_diffuse_and_no_highlight():
+    """N·L ≤ 0: the light is behind the surface, and the lecture gates both terms off, even
+    where V·R or N·H is 1 (a grazing view, the light beyond the surface along it)."""
+    NoL = -np.logspace(-7, 0, 50)
+    ks, Il = np.array([0.5, 0.6, 0.7]), np.array([1.0, 0.9, 0.8])
+    assert (diffuse(ks, Il, NoL) == 0).all()
+    for specular in (specular_phong, specular_blinn):
+        assert (specular(ks, Il, NoL, np.ones_like(NoL), 24.0) == 0).all()
+        assert (specular(ks, Il, np.zeros_like(NoL), np.ones_like(NoL), 0.0) == 0).all()
+    # the control: in front, the same cosine gives the full highlight
+    assert specular_phong(ks, Il, 1e-7, 1.0, 24.0) == pytest.approx(ks * Il, rel=EXACT)
+
+
+def test_transmit_is_the_blend_of_what_is_reflected_and_what_is_seen_through():
+    """I = (1 − k_t) I_refl + k_t I_trans: k_t = 0 is the surface alone, 1 what lies behind,
+    ½ their mean, channel by channel."""
+    I_refl, I_trans = np.array([0.9, 0.6, 0.3]), np.array([0.1, 0.2, 0.5])
+    assert np.array_equal(transmit([0.0, 0.0, 0.0], I_refl, I_trans), I_refl)
+    assert np.array_equal(transmit([1.0, 1.0, 1.0], I_refl, I_trans), I_trans)
+    assert np.allclose(transmit([0.5, 0.5, 0.5], I_refl, I_trans), (I_refl + I_trans) / 2,
+                       rtol=EXACT, atol=0)
+    assert np.allclose(transmit([0.0, 0.5, 1.0], I_refl, I_trans), [0.9, 0.4, 0.5],
+                       rtol=EXACT, atol=0)
+
+
+def test_a_glass_floor_over_an_opaque_one_shows_the_blend_of_the_two(scene_from):
+    """A transparent plane above the floor, both lit straight from above (N·L = 1), seen from
+    above: each pixel the glass covers is (1 − k_t) k_d,glass + k_t k_d,floor, with k_t = 0, ½
+    and 1 in the three channels."""
+    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]') + """
+        [material.glass]
+        ka = 0.0
+        kd = 0.3
+        kt = [0.0, 0.5, 1.0]
+        [[object]]
+        mesh = "plane"
+        material = "glass"
+        translate = [0.0, 0.5, 0.0]
+    """)
+    image = render(scene, stages=("diffuse", "transparency"))
+    glass = image.fragments.object == 1
+    assert glass[SIZE // 2, SIZE // 2] and not glass[0, 0]
+    assert np.allclose(image.image[glass], [0.3, (0.3 + 0.8) / 2, 0.8], rtol=EXACT, atol=0)
+    assert np.allclose(image.image[~glass], 0.8, rtol=EXACT, atol=0)
+
+
+def test_a_value_outside_its_own_bound_is_an_error_of_the_oracle(scene_from, monkeypatch):
+    """The bound of each term comes from the same function as its value. Where the two part
+    (here transmit swapped for the layers' blend, its bound left as it was) the bound no
+    longer tests what the value shows, and the oracle says so rather than pass or fail the
+    GPU by it."""
+    oracle_render = importlib.import_module("lighting_demo.oracle.render")   # (not the function)
+    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]') + """
+        [material.glass]
+        kt = 0.25
+        [[object]]
+        mesh = "plane"
+        material = "glass"
+        translate = [0.0, 0.5, 0.0]
+    """)
+    render(scene, stages=("diffuse", "transparency"))   # the control
+    monkeypatch.setattr(oracle_render, "transmit", lambda kt, I_refl, I_trans: transmit(
+        1.0 - np.asarray(kt), I_refl, I_trans))
+    with pytest.raises(RuntimeError, match=r"value at pixel \(\d+, \d+\).*outside its own bound"):
+        render(scene, stages=("diffuse", "transparency"))
+
+
+def test_refraction_obeys_snells_law():
+    """T is a unit vector in the plane of N and V, on the far side of the surface, with
+    sin θ_r = (η_i/η_r) sin θ_i; past the critical angle (sin θ_i > η_r/η_i) it is V mirrored
+    about N: total internal reflection."""
+    rng = np.random.default_rng(7)
+    N = rng.normal(size=(2000, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    V = rng.normal(size=(2000, 3))
+    V /= np.linalg.norm(V, axis=1, keepdims=True)
+    V = np.where((np.einsum("ij,ij->i", N, V) < 0)[:, None], -V, V)   # the viewer's side
+    cos_i = np.einsum("ij,ij->i", N, V)
+    sin_i = np.sqrt(1 - cos_i**2)
+    for eta_r in (1.0, 1.33, 1.5, 2.0, 0.7):
+        T = refraction_T(N, V, 1.0, eta_r)
+        assert np.allclose(np.linalg.norm(T, axis=1), 1.0, atol=1e-12)
+        assert np.allclose(np.einsum("ij,ij->i", np.cross(N, V), T), 0.0, atol=1e-12)
+        reflected = sin_i > eta_r
+        sin_r = np.linalg.norm(np.cross(N, T), axis=1)
+        assert np.allclose(sin_r[~reflected], sin_i[~reflected] / eta_r, atol=1e-12)
+        assert (np.einsum("ij,ij->i", N[~reflected], T[~reflected]) <= 0).all()
+        mirror = 2 * cos_i[:, None] * N - V
+        assert np.allclose(T[reflected], mirror[reflected], atol=1e-12)
+        assert reflected.any() == (eta_r < 1.0)
+    assert np.allclose(refraction_T(N, V, 1.0, 1.0), -V, atol=1e-12), "η = 1: straight on"
 
 
 def test_the_nearer_surface_wins_the_depth_test(scene_from):

@@ -233,9 +233,24 @@ def render(scene: Scene, features: Features, width: int, height: int,
     for surface in surfaces[1:] if features.transparency and not features.refraction else ():
         seen_through |= edges(surface.fragments)
     shape = (height, width, 3)
+    _require_own_bound(image, low, high, width)
     return OracleImage(scene, features, image.reshape(shape), low.reshape(shape),
                        high.reshape(shape), front, flags.reshape(height, width), seen_through,
                        surfaces)
+
+
+def _require_own_bound(image: np.ndarray, low: np.ndarray, high: np.ndarray, width: int) -> None:
+    """Every value lies in its own [lo, hi]. Each term's value and its bound come from the
+    same functions of terms.py; where they part (a formula written twice), the bound no
+    longer tests the formula that the value shows: an error in the oracle, not the GPU's."""
+    outside = ~((low <= image) & (image <= high)).all(axis=1)
+    if outside.any():
+        i = int(np.argmax(outside))
+        rgb = lambda v: "(" + ", ".join(f"{x:.6g}" for x in v) + ")"
+        raise RuntimeError(f"the oracle's value at pixel ({i % width}, {i // width}), "
+                           f"{rgb(image[i])}, lies outside its own bound [{rgb(low[i])}, "
+                           f"{rgb(high[i])}]: a formula of lighting_demo.oracle disagrees "
+                           "with itself")
 
 
 def _kt(scene: Scene, fragments: Fragments) -> np.ndarray:

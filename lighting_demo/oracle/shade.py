@@ -147,8 +147,8 @@ def transmit_interval(kt, refl_lo, refl_hi, trans_lo, trans_hi):
     sum; five allowed, as before)."""
     ends = [np.clip(kt * (1.0 + side * U), 0.0, 1.0) for side in (-1, 1)]
 
-    def transmitted(k, refl, trans):   # transmit(k, refl, trans), where a zero share gives 0
-        return error.product(1.0 - k, refl) + error.product(k, trans)  # even of an inf bound
+    def transmitted(k, refl, trans):   # transmit, where a share of 0 gives 0 even of an inf
+        return transmit(k, np.where(k < 1.0, refl, 0.0), np.where(k > 0.0, trans, 0.0))
     lo = np.minimum(*(transmitted(k, refl_lo, trans_lo) for k in ends))
     hi = np.maximum(*(transmitted(k, refl_hi, trans_hi) for k in ends))
     return error.widen(lo, hi, 5 * U)
