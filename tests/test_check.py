@@ -219,6 +219,48 @@ def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broke
     assert [c for c in report.comparisons if c.expected.term_names] == [first]
 
 
+# A floor seen at a grazing angle, its one light under the far side and travelling toward the
+# eye: N·L < 0 at every pixel, while V·R and N·H come near 1 (by the oracle: V·R > 0.9 on
+# three quarters of the floor, N·H > 0.8 on more than a quarter). Only the gate N·L > 0
+# keeps the highlight off; no other scene here has a large cosine where N·L ≤ 0.
+LIT_FROM_BEHIND = f"""
+    ambient = 0.1
+    [render]
+    width = {SIZE}
+    height = {SIZE}
+    [camera]
+    eye = [0.0, 0.25, 2.0]
+    target = [0.0, 0.0, -2.0]
+    fov_y = 40.0
+    [material.tiles]
+    kd = 0.6
+    ks = 0.8
+    ns = 24.0
+    [[object]]
+    mesh = "plane_fine"
+    material = "tiles"
+    scale = 12.0
+    [[light]]
+    type = "directional"
+    direction = [0.0, 0.08, 1.0]
+"""
+WITHOUT_THE_GATE = {"phong": ("NoL > 0.0 && VoR > 0.0", "VoR > 0.0"),
+                    "blinn": ("NoL > 0.0 && NoH > 0.0", "NoH > 0.0")}
+
+
+@pytest.mark.parametrize("specular", WITHOUT_THE_GATE)
+def test_a_highlight_on_a_surface_lit_from_behind_fails_and_is_named(backend, scene_from,
+                                                                     broken_shaders, specular):
+    scene = scene_from(LIT_FROM_BEHIND)
+    with Renderer(SIZE, SIZE, backend=backend) as renderer:   # the control: the gate kept
+        assert_passes(check_scene(renderer, scene, specular=specular))
+    broken_shaders(*WITHOUT_THE_GATE[specular])
+    with Renderer(SIZE, SIZE, backend=backend) as renderer:
+        report = check_scene(renderer, scene, specular=specular)
+    assert not report.passed, f"{specular} specular without its N·L gate was not caught"
+    assert "the stage `specular` is added (term specular)" in report.findings[0], report.findings
+
+
 def test_a_set_too_small_to_check_does_not_hide_a_wrong_formula(backend, broken_shaders):
     """The default scene at 64²: every set excludes too many pixels (a reason to render
     larger, and no formula's fault), and the first such was explained, so the mistake in
