@@ -421,10 +421,12 @@ def test_the_bounds_know_the_guards_thresholds():
     for guard, literal, constant in (("max(a.x + a.y * d + a.z * d * d, 1e-6)", 1e-6, "RADATTEN_FLOOR"),
                                      ("s2 > 1e-12 ?", 1e-12, "HALFWAY_FLOOR"),
                                      ("n2 >= 1e-6 ?", 1e-6, "NORMAL_FLOOR")):
-        assert source.count(guard) == 1
+        assert source.count(guard) == 1, f"lighting.glsl no longer holds the guard {guard!r}, " \
+            "whose threshold harness.bound() reasons about"
         assert getattr(harness_module, constant) == getattr(terms, constant) == literal
     # refraction_T's guard compares with 0.0, exact in float32: no literal error
-    assert source.count("cos2_r >= 0.0 ?") == 1
+    assert source.count("cos2_r >= 0.0 ?") == 1, "lighting.glsl no longer holds refraction_T's " \
+        "guard 'cos2_r >= 0.0 ?', whose branches harness.bound() reasons about"
 
 
 # -- the harness can fail ------------------------------------------------------------------
@@ -469,7 +471,9 @@ def _refraction_branch(N, V, eta_i, eta_r):
 
 def _mutated(old, new):
     source = chunk("lighting.glsl")
-    assert source.count(old) == 1
+    assert source.count(old) == 1, (
+        f"this test breaks lighting.glsl on purpose, replacing {old!r}, which is no longer "
+        "there once: the file was changed (whether it is right, the test of that function says)")
     return source.replace(old, new)
 
 
@@ -508,9 +512,11 @@ def test_points_land_one_per_pixel_across_rows(harness):
     # N not a multiple of the width: the last row is partly empty; alpha checks every pixel
     n = 3 * harness.width + 7
     d = np.arange(n, dtype=F32)
-    a = np.broadcast_to(F32([1.0, 1.0, 0.0]), (n, 3))
-    out = harness.run("f_radatten", [d, a])
-    assert np.array_equal(out, (1.0 / (1.0 + d)).astype(F32))
+    a = np.broadcast_to(F32([0.25, 0.5, 1.0]), (n, 3))
+    # a probe of the layout's own, not a formula: a wrong formula fails its own test, not this
+    probe = "vec3 layout_probe(float i, vec3 a) { return vec3(i) + a; }"
+    out = harness.run("layout_probe", [d, a], source=with_functions(probe))
+    assert np.array_equal(out, d[:, None] + a)   # exact in float32: integers below 2²⁴ plus quarters
 
 
 def test_compare_reports_the_worst_input_gpu_numpy_and_bound():
