@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import re
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -19,7 +20,8 @@ import pytest
 from PIL import Image
 
 from lighting_demo import Features, Renderer, default_scene, load_scene, oracle
-from lighting_demo.apps.check import check_scene, stage_sets
+from lighting_demo.cli import main
+from lighting_demo.apps.check import FIRST_USED, check_scene, stage_sets
 from lighting_demo.compare import MAX_EXCLUDED, Comparison
 from lighting_demo.scene import SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS
 
@@ -213,6 +215,13 @@ def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broke
     first = report.first_failure
     assert first.outside.any()
     assert f"(term {term})" in report.findings[0], report.findings
+    stage = first.label.rsplit("+", 1)[-1]
+    assert (report.findings[1] == FIRST_USED.get(stage)) == (stage in FIRST_USED), report.findings
+    # the last line is the `explain` of the pixel shown, in the render that failed
+    pixel = re.search(r"^at pixel \((\d+), (\d+)\)", "\n".join(report.findings), re.M)
+    assert report.findings[-1] == ("each formula there with its inputs: lighting-demo explain "
+                                   f"{scene.source} --pixel {pixel[1]} {pixel[2]} --stages "
+                                   f"{first.label.replace('+', ',')}"), report.findings
     # the stages before the one that is wrong still pass
     assert all(c.passed for c in report.comparisons[:report.comparisons.index(first)])
     # only the render explained keeps its terms (a check's memory)
@@ -259,6 +268,24 @@ def test_a_highlight_on_a_surface_lit_from_behind_fails_and_is_named(backend, sc
         report = check_scene(renderer, scene, specular=specular)
     assert not report.passed, f"{specular} specular without its N·L gate was not caught"
     assert "the stage `specular` is added (term specular)" in report.findings[0], report.findings
+
+
+def test_the_explain_a_failing_check_prints_runs_on_the_pixel_and_render_that_failed(
+        backend, scene_from, broken_shaders, capsys):
+    broken_shaders("2.0 * dot(N, L) * N - L", "dot(N, L) * N - L")
+    scene = scene_from(CLOSE_SPHERE.replace(f"width = {SIZE}", "width = 80")
+                       + "".join(LIGHTS.values()))
+    with Renderer(SIZE, SIZE, backend=backend) as renderer:   # not the scene's own size
+        report = check_scene(renderer, scene, shading="gouraud", viewer="infinite")
+    command = shlex.split(report.findings[-1].split(": ", 1)[1])
+    assert command[:2] == ["lighting-demo", "explain"]
+    assert command[-6:] == ["--size", f"{SIZE}x{SIZE}", "--shading", "gouraud", "--viewer",
+                            "infinite"]
+    column, row = command[command.index("--pixel") + 1:][:2]
+    assert main(command[1:]) == 0   # (on the default backend, with the same broken shaders)
+    shown = capsys.readouterr().out.splitlines()[0]
+    assert shown == (f"pixel ({column}, {row}) of {SIZE}x{SIZE}, gouraud shading, stages: "
+                     "ambient, diffuse, specular"), shown
 
 
 def test_a_set_too_small_to_check_does_not_hide_a_wrong_formula(backend, broken_shaders):
@@ -547,6 +574,6 @@ def test_a_light_too_small_to_check_alone_is_not_the_one_explained(backend, scen
     lit = report.comparisons[-1].gpu[row, column]
     assert lit.max() > 0, "the pixel explained is lit by the light that is wrong"
     # its terms under the scene's name for it (alone, it was its own scene's light[0])
-    terms = report.findings[-1]
+    terms = report.findings[-2]
     assert terms.startswith("oracle terms there: ") and "light[1] (directional).NoL" in terms
     assert "light[0]" not in terms, terms

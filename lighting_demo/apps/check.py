@@ -7,7 +7,9 @@ checked one at a time, and the oracle's terms at the worst pixel are printed.
 """
 from __future__ import annotations
 
+import shlex
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -23,6 +25,15 @@ STAGE_TERM = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular"
               "radial": "f_radatten", "angular": "f_angatten", "transparency": "transmit",
               "refraction": "refraction_T"}
 PER_LIGHT = ("diffuse", "specular", "radial", "angular")   # the stages in each light's term
+# What else a stage is the first to use: a mistake there shows first where the stage is added
+# (a mutation audit: a wrong normal matrix was named diffuse, a spot's lost f_radatten angular).
+FIRST_USED = {
+    "diffuse": "diffuse is the first stage to use N and L and to vary across a triangle: a "
+               "wrong normal (the normal matrix, its interpolation), L or interpolation of the "
+               "shading shows here first too",
+    "angular": "with the angular stage off a spotlight lights as a point light: its own code "
+               "runs first here, its f_radatten too",
+}
 # The terms printed at a failing pixel, in the order the lecture forms them.
 LIGHT_TERMS = ("d", "f_radatten", "VobjoVlight", "f_angatten", "NoL", "diffuse", "R", "VoR",
                "H", "NoH", "specular")
@@ -102,7 +113,7 @@ def _explain(renderer, scene, features, subset, comparison, choices, geometry) -
     if stage is None or not comparison.outside.any():
         return [f"not a formula: {'; '.join(comparison.problems())}"]
     lines = [f"the difference appears when the stage `{stage}` is added "
-             f"(term {STAGE_TERM[stage]})"]
+             f"(term {STAGE_TERM[stage]})"] + ([FIRST_USED[stage]] if stage in FIRST_USED else [])
     worst, explained = comparison, None   # the light whose scene of its own is explained
     if stage in PER_LIGHT:
         for i, light in enumerate(scene.lights):
@@ -133,7 +144,23 @@ def _explain(renderer, scene, features, subset, comparison, choices, geometry) -
     shown = [f"{name} = {_value(terms[name])}" for name in terms
              if name in ("ambient", "N", "V") or name.rsplit(".", 1)[-1] in LIGHT_TERMS]
     lines.append("oracle terms there: " + ", ".join(shown))
+    if Path(scene.source).is_file():
+        lines.append("each formula there with its inputs: "
+                     + _explain_command(scene, features, renderer, column, row))
     return lines
+
+
+def _explain_command(scene: Scene, features: Features, renderer: Renderer, column: int,
+                     row: int) -> str:
+    """The `lighting-demo explain` of the pixel in the render that failed."""
+    words = ["lighting-demo explain", shlex.quote(scene.source), f"--pixel {column} {row}",
+             f"--stages {','.join(features.stages)}"]
+    if (renderer.width, renderer.height) != (scene.render.width, scene.render.height):
+        words.append(f"--size {renderer.width}x{renderer.height}")
+    for choice in ("shading", "specular", "viewer"):
+        if getattr(features, choice) not in (None, getattr(scene.render, choice)):   # None: unused
+            words.append(f"--{choice} {getattr(features, choice)}")
+    return " ".join(words)
 
 
 def _rgb(v) -> str:
