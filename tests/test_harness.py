@@ -527,6 +527,8 @@ def test_compare_reports_the_worst_input_gpu_numpy_and_bound():
     assert message.startswith("diffuse: 6 of 6 outputs outside the float32 bound")
     assert "NoL=0.5" in message and "GPU (0.5001" in message and "NumPy (0.5, 0.5, 0.5)" in message
     assert "> bound 5.96e-08" in message   # 2 roundings of 0.5: 2 · 2^-24 · 0.5
+    # either side may be the wrong one: the student is told where each lives
+    assert "shaders/lighting.glsl's diffuse or its twin in lighting_demo/oracle/terms.py" in message
 
 
 def test_compare_refuses_inputs_whose_glsl_result_is_undefined():

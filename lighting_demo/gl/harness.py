@@ -651,7 +651,9 @@ def compare(name: str, inputs, gpu, expected, *, stage: str | None = None) -> fl
         f"{name}{f' ({stage} stage)' if stage else ''}: {int((~ok).sum())} of {ok.size} outputs "
         f"outside the float32 bound; worst at input #{_row(row)}: {_inputs(names, x, row)}; "
         f"GPU {_value(gpu[row])} vs NumPy {_value(expected[row])}{where}: "
-        f"|GPU − NumPy| = {difference[worst]:.3g} > bound {tolerance[worst]:.3g}")
+        f"|GPU − NumPy| = {difference[worst]:.3g} > bound {tolerance[worst]:.3g} (one of the "
+        f"two is wrong: shaders/lighting.glsl's {name} or its twin in lighting_demo/oracle/"
+        "terms.py, which tests/test_oracle.py checks against closed forms)")
 
 
 def _row(row) -> str:
