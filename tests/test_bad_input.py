@@ -141,13 +141,20 @@ def snapshot(folder: Path) -> dict[str, tuple[bytes, int]]:
             if p.is_file()}
 
 
-def cli(*args: str, capsys) -> tuple[int, str]:
-    """(exit status, stderr) of `lighting-demo ARGS`; argparse's own errors exit 2 too."""
+def cli_out_err(*args: str, capsys) -> tuple[int, str, str]:
+    """(exit status, stdout, stderr) of `lighting-demo ARGS`; argparse's own errors exit 2 too."""
     try:
         status = main(list(args))
     except SystemExit as exit_:
         status = exit_.code
-    return status, capsys.readouterr().err
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def cli(*args: str, capsys) -> tuple[int, str]:
+    """(exit status, stderr) of `lighting-demo ARGS`."""
+    status, _, err = cli_out_err(*args, capsys=capsys)
+    return status, err
 
 
 def assert_one_clear_line(status: int, err: str, words) -> None:
@@ -250,10 +257,10 @@ def test_an_output_in_a_folder_that_takes_no_files_is_refused_before_any_work(ca
     """/proc exists and refuses every new file, even root's (whom permission bits do not
     stop). This was found only after all the work: every figure rendered, or every check line
     printed and then exit 2 in place of the check's verdict."""
-    status, err = cli(*command, capsys=capsys)
+    status, out, err = cli_out_err(*command, capsys=capsys)
     assert_one_clear_line(status, err, [f"{command[-2]} {command[-1]}: ",
                                         "cannot write in the folder /proc"])
-    assert capsys.readouterr().out == ""   # no check line, no progress: nothing was done
+    assert out == ""   # no check line, no progress: nothing was done
 
 
 def test_an_output_with_the_longest_name_the_system_allows_is_written(tmp_path, capsys):

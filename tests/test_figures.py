@@ -163,11 +163,15 @@ def test_a_copied_and_changed_figure_renders_from_its_own_file(tmp_path):
     # the indexes link to it by URL: a bare '#' would start a fragment, a space end the link
     assert 'src="my%20spotlight%231.png"' in (tmp_path / "out" / "index.html").read_text()
     assert "(my%20spotlight%231.png)" in (tmp_path / "out" / "index.md").read_text()
-    shipped_one = tmp_path / "shipped"
-    figures(shipped_one, only={3}, progress=False)
-    # the same panels (only the heading's number differs: it is the first figure of this run)
+    # the same panels as the shipped figure's, bit for bit (only the heading's number
+    # differs: the copy is the first figure of its run)
+    [copy] = figures(tmp_path / "again", paths=[mine], progress=False, say=lambda line: None)
+    [original] = figures(tmp_path / "shipped", only={3}, progress=False, say=lambda line: None)
+    assert len(copy.panels) == len(original.panels) > 1
+    for a, b in zip(copy.panels, original.panels):
+        assert np.array_equal(a.image, b.image), a.label
     assert Image.open(tmp_path / "out" / "my spotlight#1.png").size == \
-        Image.open(shipped_one / "03_spotlight.png").size
+        Image.open(tmp_path / "shipped" / "03_spotlight.png").size
 
 
 FIGURE_MISTAKES = {   # a mistake in a [figure] table → the field the one line names

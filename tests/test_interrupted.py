@@ -35,12 +35,14 @@ def test_a_killed_render_leaves_the_old_png_whole(tmp_path, delay):
     out.write_bytes(old)
     process = subprocess.Popen([sys.executable, "-m", "lighting_demo.cli", "render", "-o",
                                 str(out), "--size", "2048x2048"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     time.sleep(delay)
     process.send_signal(signal.SIGKILL)
-    process.wait()
+    _, errors = process.communicate()
     data = out.read_bytes()
-    if data != old:   # it finished first: then the new PNG is whole
+    if data == old:   # the kill came first, not an error of its own (which would test nothing)
+        assert process.returncode == -signal.SIGKILL, errors
+    else:   # it finished first: then the new PNG is whole
         from PIL import Image
         assert Image.open(out).size == (2048, 2048)
         Image.open(out).load()

@@ -72,6 +72,8 @@ def test_f_angatten_never_rises_away_from_the_axis_and_steps_once(renderer_of, c
     assert never_rises(f, bound("f_angatten", [x, cos_cutoff, F32(a_l)], f))
     inside = x >= cos_cutoff
     assert (f[~inside] == 0).all()   # outside the cone: exactly 0, one step at the edge
+    # on the axis (V_obj·V_light = 1) the full light, 1^a_l, up to pow's own error at 1
+    assert abs(f[0] - 1.0) <= pow_relative_error(1.0, a_l) + 8 * U
 
 
 @GPU_SETTINGS
@@ -88,6 +90,8 @@ def test_specular_never_rises_with_the_angle_from_R_or_N(renderer_of, model, ns,
     # (V·R)^n_s ≤ 1 up to pow's own error at 1, and 0 where the cosine is not positive
     assert (out <= ks * Il * (1 + pow_relative_error(1.0, ns) + 4 * U)).all()
     assert (out[cosine <= 0] == 0).all()
+    # at the cosine 1 (V = R, or N = H) the full highlight k_s I_l, up to the same errors
+    assert (out[0] >= ks[0] * Il[0] * (1 - pow_relative_error(1.0, ns) - 4 * U)).all()
     assert never_rises(out.max(axis=1), bound(name, [ks, Il, NoL, cosine, ns_], out).max(axis=1))
 
 

@@ -9,6 +9,8 @@ The scenes fill the frame, so few pixels touch a silhouette (the 2 % rule of the
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -91,9 +93,11 @@ def test_no_transparent_material_means_no_transparency_code_and_no_extra_pass(sc
     with Renderer(SIZE, SIZE, backend=backend) as renderer:
         image = renderer.render(scene)
         assert renderer._peeling is None and renderer.programs.builds == 1
-        # k_t = 0: exactly the opaque render (the transparency stage has nothing to do)
-        assert np.array_equal(image, renderer.render(scene, stages=(
-            "ambient", "diffuse", "specular", "radial", "angular")))
+        # k_t = 0: the transparency stage, forced on (the peeling program and its passes),
+        # draws exactly the opaque render: (1 − 0) I_refl + 0 I_trans is I_refl, bit for bit
+        peeled = renderer.render_features(scene, replace(features, transparency=True))
+        assert renderer._peeling is not None and renderer.programs.builds == 2
+        assert np.array_equal(image, peeled)
 
 
 def test_a_transparent_material_switches_the_stages_on(scene_from):
