@@ -69,8 +69,9 @@ def test_the_errors_are_what_check_reports(report):
     features = Features.from_scene(scene, None, "phong", "phong", "local")
     with Renderer(int(row["width"]), int(row["height"])) as renderer:
         comparison = compare_render(renderer, scene, features)
-    assert float(row["error_max"]) == pytest.approx(comparison.max_error, rel=1e-5)
-    assert float(row["error_mean"]) == pytest.approx(comparison.mean_error, rel=1e-5)
+    # the CSV holds 6 significant digits (bench.table_csv's .6g): at most 5·10⁻⁶ relative
+    assert float(row["error_max"]) == pytest.approx(comparison.max_error, rel=5e-6)
+    assert float(row["error_mean"]) == pytest.approx(comparison.mean_error, rel=5e-6)
 
 
 def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(backend):
@@ -147,7 +148,7 @@ def test_blinn_at_four_times_ns_is_measured_against_phongs_picture(report):
     reference = oracle.render(phong, Features.from_scene(phong, None, "phong", "phong", "local"),
                               *size)
     versus = np.abs(gpu - reference.image)[reference.covered]
-    assert float(row["vs_reference_mean"]) == pytest.approx(versus.mean(), rel=1e-5)
+    assert float(row["vs_reference_mean"]) == pytest.approx(versus.mean(), rel=5e-6)   # .6g
 
 
 def test_a_pyrender_that_fails_is_reported_with_its_last_words(monkeypatch, tmp_path):

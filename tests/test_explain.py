@@ -24,7 +24,7 @@ def run(capsys, *args) -> tuple[int, str, str]:
     return status, out, err
 
 
-def test_the_readmes_example_is_what_explain_prints(capsys, renderer_of):
+def test_the_readmes_example_is_what_explain_prints(capsys, monkeypatch, backend, renderer_of):
     """The README shows `lighting-demo explain --pixel 200 300` of the default scene: every
     line as printed, but for the GPU's own digits (llvmpipe's there; another GPU's differ
     within the bound), where the oracle's value and the verdict are compared, and the bound
@@ -32,6 +32,7 @@ def test_the_readmes_example_is_what_explain_prints(capsys, renderer_of):
     from pathlib import Path
     readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
     block = readme.split("$ lighting-demo explain --pixel 200 300\n", 1)[1].split("```", 1)[0]
+    monkeypatch.setenv("LIGHTING_DEMO_BACKEND", backend)   # the backend whose bits are read below
     status, out, _ = run(capsys, "--pixel", "200", "300")
     assert status == 0
     shown, printed = block.splitlines(), out.splitlines()

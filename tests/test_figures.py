@@ -8,6 +8,7 @@ from markdown_it import MarkdownIt
 from PIL import Image
 
 from lighting_demo.apps.figures import figures, shipped
+from lighting_demo.oracle.error import U
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +63,9 @@ def test_1_a_distant_light_lights_a_flat_floor_evenly(panels):
     point, distant = panels[1]
     floor = distant.max(axis=2) > 0.2
     inner = floor & np.roll(floor, 3, 0) & np.roll(floor, -3, 0) & np.roll(floor, 3, 1) & np.roll(floor, -3, 1)
-    assert np.ptp(distant[inner]) < 1e-5               # the same L everywhere
+    # the same L everywhere: the same k_d I_l (N·L) but for the float32 roundings of the one
+    # normal interpolated (b₀ + b₁ + b₂ = 1 ± 2u), made unit (2u), the dot and the product (4u)
+    assert np.ptp(distant[inner]) <= 8 * U * distant[inner].max()
     assert np.ptp(point[inner][:, 0]) > 0.3            # L changes across the floor
 
 
@@ -86,7 +89,7 @@ def test_4_ambient_alone_is_flat_and_rises_with_ka(panels):
     for image in panels[4]:
         disc = lit(image, 0.01)
         core = disc & np.roll(disc, 3, 0) & np.roll(disc, -3, 0) & np.roll(disc, 3, 1) & np.roll(disc, -3, 1)
-        assert np.ptp(image[core], axis=0).max() < 1e-6   # no shape at all
+        assert np.ptp(image[core], axis=0).max() == 0   # no shape: one product k_a I_a everywhere
         means.append(image[core].mean())
     assert means == sorted(means) and len(set(means)) == 4
 
@@ -133,7 +136,9 @@ def test_10_each_coloured_light_lights_in_its_colour_and_they_add(panels):
     # them has the ambient term k_a I_a = 0.05 (on the sphere, in proportion to its coverage)
     extra = red + green + blue - every
     sphere = every.min(axis=2) > 0.05
-    assert np.allclose(extra[sphere], 0.1, atol=1e-5)
+    # each light's term is the same float32 computation alone and in the sum: what differs is
+    # the roundings of the sums of up to four terms, in each panel and in `every`
+    assert np.allclose(extra[sphere], 0.1, rtol=0, atol=8 * U * every.max())
 
 
 def test_11_phong_keeps_the_highlight_that_gouraud_loses(panels):

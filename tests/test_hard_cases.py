@@ -19,6 +19,7 @@ from lighting_demo.apps.check import check_scene
 from lighting_demo.compare import compare
 from lighting_demo.gl.transforms import model_matrix, normal_matrix
 from lighting_demo.images import to_8bit
+from lighting_demo.oracle.error import U, pow_relative_error
 from lighting_demo.oracle.raster import eye_meshes
 from lighting_demo.scene import SHADINGS
 
@@ -100,7 +101,8 @@ def test_ns_ten_thousand_peaks_at_the_mirror_point_and_vanishes_elsewhere(render
     c = SIZE // 2
     assert expected.image[c, c, 0] == 0.5                      # (V·R)^n_s = 1 at the peak
     assert comparison.bound[c, c, 0] >= abs(gpu[c, c, 0] - 0.5)
-    assert gpu[c, c, 0] == pytest.approx(0.5, rel=0.01)       # pow's error at n_s = 10⁴ ≤ 0.4 %
+    # pow's own error at n_s = 10⁴: 2^(10⁴·2⁻²¹) − 1 = 0.33 %, and the product with k_s
+    assert gpu[c, c, 0] == pytest.approx(0.5, rel=pow_relative_error(1.0, 1e4) + 2 * U)
     far = np.abs(np.arange(SIZE) - c) > 3
     assert (gpu[np.ix_(far, far)] < 1e-30).all(), "(V·R)^10⁴ is 0 well away from the peak"
 
@@ -249,16 +251,17 @@ def test_the_cone_edge_is_one_step_with_no_flicker(renderer_of, scene_from, shad
     h = 2 * (SIZE // 2 - 8 + 0.5) / SIZE * 3.0 * np.tan(np.radians(30))   # a pixel centre's x
     scene = scene_from(plane(spot(f"[0.0, {float(h)!r}, 0.0]", "[0.0, -1.0, 0.0]", 45.0, 4.0),
                              mesh="plane_fine"))
-    gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene, stages=("diffuse", "angular"),
-                                shading=shading)
+    gpu, expected, comparison = rendered(renderer_of(SIZE, SIZE), scene,
+                                         stages=("diffuse", "angular"), shading=shading)
     row = gpu[SIZE // 2, :, 0]
     lit = row > 0
     assert lit.any() and not lit.all()
     edges = np.flatnonzero(np.diff(lit.astype(int)))
     assert len(edges) == 2, f"the lit run should be one interval, got {lit.astype(int)}"
-    if shading == "phong":
-        half = row[SIZE // 2:][lit[SIZE // 2:]]
-        assert (np.diff(half) <= 1e-6).all(), "f_angatten falls away from the axis"
+    if shading == "phong":   # "falls" up to both neighbours' float32 bounds
+        lit_half = np.flatnonzero(lit)[np.flatnonzero(lit) >= SIZE // 2]
+        half, slack = row[lit_half], comparison.bound[SIZE // 2, lit_half, 0]
+        assert (np.diff(half) <= slack[1:] + slack[:-1]).all(), "f_angatten falls away from the axis"
 
 
 # 9. degenerate normals and zero-area triangles ---------------------------------------------------
@@ -464,14 +467,14 @@ def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
     2⁻⁴⁰ was refused as "eye and target must differ" (an absolute 10⁻⁹); 2⁵⁷ is near the
     largest allowed, everything within 10¹⁸ of the eye.
     k is a power of two, so the oracle's float64 scaled scene is the same computation scaled
-    exactly: its image equals the one at scale 1 up to a few float64 roundings (10⁻¹²)."""
+    exactly (every product, quotient and square root of it too): its image is the one at
+    scale 1, bit for bit."""
     renderer = renderer_of(48, 48)
     one = scene_from(sphere_scaled_by(1.0), "one.toml")
     scaled = scene_from(sphere_scaled_by(k), "scaled.toml")
     at_one = oracle.render(one, Features.from_scene(one, shading=shading), 48, 48)
     features = Features.from_scene(scaled, shading=shading)
-    np.testing.assert_allclose(oracle.render(scaled, features, 48, 48).image, at_one.image,
-                               rtol=0, atol=1e-12)
+    assert np.array_equal(oracle.render(scaled, features, 48, 48).image, at_one.image)
     comparison = compare(renderer.render_features(scaled, features), renderer.read_depth(),
                          at_one)
     assert comparison.passed, comparison.summary()
@@ -522,9 +525,14 @@ def test_a_non_uniform_scale_lights_like_the_same_mesh_scaled_in_its_file(render
     for shading in ("phong", "gouraud"):
         a, b = (oracle.render(s, Features.from_scene(s, shading=shading), 96, 96)
                 for s in (in_scene, in_file))
-        np.testing.assert_allclose(a.image, b.image, rtol=0, atol=1e-6)   # float32 normals in the file
         gpu, _, _ = rendered(renderer, in_scene, shading=shading)
-        assert np.abs(gpu - b.image).max() < 1e-4
+        against_file = compare(gpu, renderer.read_depth(), b)
+        assert against_file.passed, against_file.summary()
+        # the file's float32 positions and normals are rounded as the GPU rounds the
+        # scene's: the scaled scene's oracle lies in the file's bound, wherever it compares
+        compared = b.covered & ~against_file.excluded
+        assert compared.mean() > 0.2
+        assert ((b.lo <= a.image) & (a.image <= b.hi))[compared].all()
 
 
 @pytest.mark.parametrize("scale", ["[1.0, 1.0, 1e-6]", "[1.0, 1.0, 1e-8]"])   # a disc facing the eye

@@ -477,16 +477,22 @@ def _mutated(old, new):
     return source.replace(old, new)
 
 
+# one id per guard: power has two (0⁰, and a cosine past 1)
+GUARD_IDS = ["power-0^0", "power-past-1", "halfway_H", "unit_normal", "shading_normal",
+             "f_radatten-floor", "refraction_T-TIR"]
+assert len(GUARD_IDS) == len(GUARDS) and all(i.startswith(g[0]) for i, g in zip(GUARD_IDS, GUARDS))
+
+
 @pytest.mark.parametrize("stage", ["fragment", "vertex"])
 @pytest.mark.parametrize("name, old, new", MUTATIONS + [g[:3] for g in GUARDS],
-                         ids=[m[0] for m in MUTATIONS] + [f"{g[0]}-guard" for g in GUARDS])
+                         ids=[m[0] for m in MUTATIONS] + [f"{i}-guard" for i in GUARD_IDS])
 def test_a_wrong_formula_fails_and_names_its_function(harness, name, old, new, stage):
     with pytest.raises(HarnessMismatch, match=rf"^{name} \({stage} stage\): .* worst at input"):
         harness.check(name, inputs_for(name), FORMULAS[name], stage, source=_mutated(old, new))
 
 
 @pytest.mark.parametrize("stage", ["fragment", "vertex"])
-@pytest.mark.parametrize("name, old, new, hard_case, shown", GUARDS, ids=[g[0] for g in GUARDS])
+@pytest.mark.parametrize("name, old, new, hard_case, shown", GUARDS, ids=GUARD_IDS)
 def test_removing_a_guard_fails_on_every_input_of_its_hard_case(harness, name, old, new,
                                                                 hard_case, shown, stage):
     inputs = inputs_for(name)

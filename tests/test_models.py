@@ -38,7 +38,7 @@ def test_bundled_mesh_is_well_formed(name):
 def test_bundled_path():
     for name in BUNDLED:
         assert bundled_path(name).resolve() == (MODELS / f"{name}.ply").resolve()
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="no bundled mesh 'teapot'; there are sphere, "):
         bundled_path("teapot")
 
 

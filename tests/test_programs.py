@@ -5,22 +5,21 @@ from dataclasses import replace
 
 import pytest
 
-from lighting_demo import Features, default_scene
+from lighting_demo import Features, Renderer, default_scene
 from lighting_demo.gl import programs
 from lighting_demo.gl.programs import ProgramCache, ShaderError, build
 
 
-def test_the_cache_compiles_each_variant_once(renderer_of):
-    renderer = renderer_of(32, 32)
-    cache = renderer.programs
+def test_the_cache_compiles_each_variant_once(backend):
     scene = default_scene()
-    before = cache.builds
-    renderer.render(scene, shading="flat", stages=("ambient", "diffuse"))
-    renderer.render(scene, shading="flat", stages=("diffuse", "ambient"))
-    renderer.render(scene, shading="flat", stages=("ambient", "diffuse"), viewer="infinite")
-    assert cache.builds == before + 1   # the viewer does not matter without specular
-    renderer.render(scene, shading="flat", stages=("ambient", "diffuse", "specular"))
-    assert cache.builds == before + 2
+    with Renderer(32, 32, backend=backend) as renderer:   # its own cache: no earlier variants
+        cache = renderer.programs
+        renderer.render(scene, shading="flat", stages=("ambient", "diffuse"))
+        renderer.render(scene, shading="flat", stages=("diffuse", "ambient"))
+        renderer.render(scene, shading="flat", stages=("ambient", "diffuse"), viewer="infinite")
+        assert cache.builds == 1   # the viewer does not matter without specular
+        renderer.render(scene, shading="flat", stages=("ambient", "diffuse", "specular"))
+        assert cache.builds == 2
 
 
 def test_the_cache_is_bounded_and_releases_what_it_evicts(renderer_of):

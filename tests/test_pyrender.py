@@ -55,10 +55,15 @@ def test_a_point_lights_falloff_is_one_over_d_squared(renderer_of):
     expected = oracle.render(scene, features, SIZE, SIZE)
     c = SIZE // 2
     d = expected.terms_at(c + 20, c)["light[0] (point).d"]
-    assert expected.terms_at(c, c)["light[0] (point).f_radatten"] == pytest.approx(1 / h**2, rel=1e-6)
-    # the diffuse floor: k_d I_l (N·L)/d², N·L = h/d, so centre / off-centre = (d/h)³
-    gpu = comparison.gpu
-    assert gpu[c, c, 0] / gpu[c, c + 20, 0] == pytest.approx((d / h) ** 3, rel=1e-5)
+    # pyrender's 1/d² fall-off under the light: the centre pixel's ray meets the floor's top
+    # (y = 0) at the origin, d = h, in float64
+    f = expected.terms_at(c, c)["light[0] (point).f_radatten"]
+    assert f == pytest.approx(1 / h**2, rel=1e-12)
+    # the diffuse floor: k_d I_l (N·L)/d², N·L = h/d, so centre / off-centre = (d/h)³, each
+    # pixel within its own float32 bound
+    gpu, bound = comparison.gpu, comparison.bound
+    slack = bound[c, c, 0] / gpu[c, c, 0] + bound[c, c + 20, 0] / gpu[c, c + 20, 0]
+    assert gpu[c, c, 0] / gpu[c, c + 20, 0] == pytest.approx((d / h) ** 3, rel=slack + 1e-12)
 
 
 def test_a_spotlights_cone_edge_lands_where_the_mapping_says():

@@ -343,8 +343,8 @@ def test_mesh_error_lists_the_bundled_names(tmp_path, monkeypatch, mesh_file):
     err = info.value
     assert err.field == "object[2].mesh" and str(err).startswith("s.toml: object[2].mesh: ")
     assert "(sphere, torus)" in err.message and "did you mean 'sphere'?" in err.message
-    with pytest.raises(SceneError):
-        resolve_mesh(".", tmp_path, "s.toml", "object[0].mesh")  # a directory is not a mesh
+    with pytest.raises(SceneError, match=r"object\[0\]\.mesh: '\.' is a folder, not a mesh file"):
+        resolve_mesh(".", tmp_path, "s.toml", "object[0].mesh")
 
 
 def test_bundled_models_are_the_packaged_ply_files():
