@@ -1,4 +1,5 @@
-"""Shared fixtures. Every GL test runs on EGL and on OSMesa and never skips: CI has Mesa."""
+"""Shared fixtures. Every GL test through `backend` or `renderer_of` runs on EGL and on
+OSMesa (the commands' own tests run on the default, EGL), and none skips: CI has Mesa."""
 from __future__ import annotations
 
 import os

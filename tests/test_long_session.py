@@ -41,7 +41,8 @@ def test_a_thousand_renders_hold_a_bounded_set_of_gl_objects_and_memory(backend)
     # the program cache is bounded (32 variants), and with it the vertex arrays
     assert max(counts) <= 32 + 32 * len(base.objects) + 8
     assert counts[-1] <= counts[2], "nothing accumulates once every variant has been seen"
-    # a few megabytes of allocator noise at most, not a leak per render (1000 renders)
+    # a few megabytes of allocator noise at most, not a leak per render: over the last 700
+    # renders, 25 MB is 36 KB a render, less than one leaked program or 24² float target each
     assert memory[-1] - memory[2] < 25, memory
 
 
