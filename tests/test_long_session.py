@@ -42,7 +42,8 @@ def test_a_thousand_renders_hold_a_bounded_set_of_gl_objects_and_memory(backend)
     assert max(counts) <= 32 + 32 * len(base.objects) + 8
     assert counts[-1] <= counts[2], "nothing accumulates once every variant has been seen"
     # a few megabytes of allocator noise at most, not a leak per render: over the last 700
-    # renders, 25 MB is 36 KB a render, less than one leaked program or 24² float target each
+    # renders 25 MB is 36 KB a render, so a program compiled anew for each (llvmpipe keeps
+    # its machine code, far more) fails it; the GL objects themselves are counted above
     assert memory[-1] - memory[2] < 25, memory
 
 
