@@ -113,6 +113,16 @@ def test_specular_models_and_viewers_with_every_light_type(renderer_of, scene_fr
     assert np.nanmax(spec.term("light[0] (point).specular")) > 0.05, "a visible highlight"
 
 
+@pytest.mark.parametrize("width, height", [(80, 48), (48, 80)])
+def test_a_wide_and_a_tall_image(renderer_of, scene_from, width, height):
+    """Every other scene here is square, where an aspect ratio taken upside down (h/w for
+    w/h) or a viewport with its sides swapped draws the same picture."""
+    scene = scene_from(CLOSE_SPHERE.replace(f"width = {SIZE}", f"width = {width}")
+                       .replace(f"height = {SIZE}", f"height = {height}")
+                       + "".join(LIGHTS.values()))
+    assert_passes(check_scene(renderer_of(width, height), scene))
+
+
 FLOOR = f"""
     ambient = 0.1
     [render]

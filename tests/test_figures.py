@@ -55,6 +55,22 @@ def test_the_index_lists_every_figure_with_caption_formula_and_parameters(checke
         "every row of the panel tables has two cells"
 
 
+def test_each_panel_is_the_mean_of_its_4x4_samples(checked):
+    """Antialiased as the README says: a panel's pixel is the mean of the 4 × 4 samples the
+    renderer drew in its square (not one of them, nor a sum over the wrong count), so a
+    silhouette pixel lies between the surface and the background."""
+    from lighting_demo import Renderer
+    from lighting_demo.apps.figures import SUPERSAMPLE as s
+    figure = checked[1][11]   # flat, Gouraud and Phong: silhouettes against black
+    w, h = figure.size
+    with Renderer(w * s, h * s) as renderer:
+        for panel in figure.panels:
+            samples = renderer.render_features(panel.scene, panel.features).astype(np.float64)
+            assert np.array_equal(panel.image, samples.reshape(h, s, w, s, 3).mean(axis=(1, 3)))
+            covered = (samples.reshape(h, s, w, s, 3).max(axis=4) > 0).mean(axis=(1, 3))
+            assert ((covered > 0) & (covered < 1)).any(), "some pixels are partly covered"
+
+
 def lit(image, threshold=0.05):
     return image.max(axis=2) > threshold
 
