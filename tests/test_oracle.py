@@ -187,20 +187,24 @@ def test_transmit_is_the_blend_of_what_is_reflected_and_what_is_seen_through():
                        rtol=EXACT, atol=0)
 
 
+# A transparent plane above top_down's floor, k_t = 0, ½ and 1 in its three channels
+GLASS_OVER_THE_FLOOR = top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]') + """
+    [material.glass]
+    ka = 0.0
+    kd = 0.3
+    kt = [0.0, 0.5, 1.0]
+    [[object]]
+    mesh = "plane"
+    material = "glass"
+    translate = [0.0, 0.5, 0.0]
+"""
+
+
 def test_a_glass_floor_over_an_opaque_one_shows_the_blend_of_the_two(scene_from):
     """A transparent plane above the floor, both lit straight from above (N·L = 1), seen from
     above: each pixel the glass covers is (1 − k_t) k_d,glass + k_t k_d,floor, with k_t = 0, ½
     and 1 in the three channels."""
-    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]') + """
-        [material.glass]
-        ka = 0.0
-        kd = 0.3
-        kt = [0.0, 0.5, 1.0]
-        [[object]]
-        mesh = "plane"
-        material = "glass"
-        translate = [0.0, 0.5, 0.0]
-    """)
+    scene = scene_from(GLASS_OVER_THE_FLOOR)
     image = render(scene, stages=("diffuse", "transparency"))
     glass = image.fragments.object == 1
     assert glass[SIZE // 2, SIZE // 2] and not glass[0, 0]
@@ -214,14 +218,7 @@ def test_a_value_outside_its_own_bound_is_an_error_of_the_oracle(scene_from, mon
     longer tests what the value shows, and the oracle says so rather than pass or fail the
     GPU by it."""
     oracle_render = importlib.import_module("lighting_demo.oracle.render")   # (not the function)
-    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]') + """
-        [material.glass]
-        kt = 0.25
-        [[object]]
-        mesh = "plane"
-        material = "glass"
-        translate = [0.0, 0.5, 0.0]
-    """)
+    scene = scene_from(GLASS_OVER_THE_FLOOR)
     render(scene, stages=("diffuse", "transparency"))   # the control
     monkeypatch.setattr(oracle_render, "transmit", lambda kt, I_refl, I_trans: transmit(
         1.0 - np.asarray(kt), I_refl, I_trans))
