@@ -1,4 +1,4 @@
-"""Issue 7's speed target (run: python benchmarks/figures_speed.py): all twelve figures, in a
+"""The figures' speed target (run: python benchmarks/figures_speed.py): all twelve figures, in a
 new process as a teacher runs it, without --check, in under 60 s on 2 cores. With --check
 (every panel confirmed by the oracle first) for comparison."""
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """What each further light costs, by kind, measured side by side in one process (run:
 python benchmarks/light_count_speed.py).
 
-Issue 8 asks that time grow no faster than linearly in the number of lights. With one loop
+Time should grow no faster than linearly in the number of lights. With one loop
 over a kind's lights, Mesa stopped unrolling it from 10 point lights (8 spotlights) on, and
 every light then cost about 1.7 times as much; illuminate.glsl sums them in runs of 4
 instead. This prints, for point, directional and spot lights, the 512² Phong frame time of

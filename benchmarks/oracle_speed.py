@@ -1,4 +1,4 @@
-"""Issue 3's speed target (run: python benchmarks/oracle_speed.py).
+"""The oracle's speed target (run: python benchmarks/oracle_speed.py).
 
 The oracle's 512² Phong render of the default scene, in float64 on the CPU: under 1 s on
 2 cores. It runs side by side with the GPU render of the same scene, alternating, so the

@@ -1,4 +1,4 @@
-"""Issue 2's speed targets, measured side by side in one process (run: python benchmarks/render_speed.py).
+"""The renderer's speed targets, measured side by side in one process (run: python benchmarks/render_speed.py).
 
 1. A 512² Phong render of the ~20k-triangle sphere with 4 point lights, against a
    pass-through shader drawing the same mesh with the same float readback: ratio ≤ 1.5.

@@ -1,4 +1,4 @@
-"""Issue 6's speed targets (run: python benchmarks/view_speed.py; it starts Xvfb if there is no
+"""The live window's speed targets (run: python benchmarks/view_speed.py; it starts Xvfb if there is no
 display).
 
 1. `lighting-demo view` of the default scene at 1280×720: at least 30 frames per second on

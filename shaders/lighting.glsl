@@ -1,7 +1,7 @@
 // The lecture's formulas, one pure function each (no uniforms: the harness calls them alone).
 // The NumPy oracle has a function of the same name with the same arguments in the same order.
 // Vectors are unit vectors; intensities and coefficients are RGB.
-// Each guard against a hard case (DESIGN.md §5) is marked "guard:" and mirrored in the oracle.
+// Each guard against a hard case (docs/numerics.md) is marked "guard:" and mirrored in the oracle.
 
 // x^n for a cosine x in [0, 1] and n ≥ 0, with x^0 = 1 for every x (the limit n → 0). GLSL
 // leaves pow(0, 0) undefined (llvmpipe gives 0, NumPy 1); taken literally, exp2(0·log2 0) is

@@ -1,4 +1,4 @@
-"""Every kind of bad input of issue 10, as the command line meets it: one line naming the file,
+"""Every kind of bad input, as the command line meets it: one line naming the file,
 the field and what is allowed, exit status 2, no traceback, and the outputs already there
 left exactly as they were (same bytes, same modification time, no temporary file beside them).
 

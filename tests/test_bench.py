@@ -1,5 +1,5 @@
-"""`lighting-demo bench --quick` (issue 8): the table, the CSV and the plots, with the columns
-named in the issue; the errors are those `check` reports for the same configuration. No
+"""`lighting-demo bench --quick`: the table, the CSV and the plots, with the columns
+the bench promises; the errors are those `check` reports for the same configuration. No
 timing is asserted (speed is measured in benchmarks, not in tests)."""
 from __future__ import annotations
 

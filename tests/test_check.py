@@ -1,4 +1,4 @@
-"""Whole renders against the oracle (issue 3): every stage, shading, light type, specular
+"""Whole renders against the oracle: every stage, shading, light type, specular
 model and viewer, on EGL and OSMesa; and deliberately wrong shaders are caught and named.
 
 The bound is the oracle's interval [lo, hi], derived in lighting_demo/oracle/error.py from

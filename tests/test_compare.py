@@ -1,4 +1,4 @@
-"""`lighting-demo compare` (issue 9): lighting_demo and pyrender side by side, both present."""
+"""`lighting-demo compare`: lighting_demo and pyrender side by side, both present."""
 from __future__ import annotations
 
 import subprocess

@@ -1,4 +1,4 @@
-"""`lighting-demo explain --pixel X Y` (issue 6): the printed quantities add up to the oracle's
+"""`lighting-demo explain --pixel X Y`: the printed quantities add up to the oracle's
 pixel, and the GPU's value beside it is within the bound."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""`lighting-demo figures` (issue 7): the twelve figures exist, show what their captions say,
+"""`lighting-demo figures`: the twelve figures exist, show what their captions say,
 are byte-identical over two runs, are listed in the index, and pass the oracle's check."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""DESIGN.md §5: every hard case gives finite values with the documented limit, on the GPU
+"""Every hard case of docs/numerics.md gives finite values with the documented limit, on the GPU
 (EGL and OSMesa) and in the oracle, and the two agree within the derived bound.
 
 Each test renders a scene that puts the hazard under pixel centres, checks the float image

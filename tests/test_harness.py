@@ -1,9 +1,9 @@
-"""Tier 2 (DESIGN.md §3): each GLSL function of lighting.glsl against its NumPy twin.
+"""Tier 2 (docs/checking.md): each GLSL function of lighting.glsl against its NumPy twin.
 
 Every formula runs on ≥ 10,000 inputs (random with a fixed seed, a grid, and values at and
 next to each threshold) in the fragment and the vertex stage, on both backends, within the
 bound harness.bound() derives from GLSL float32 precision. A broken copy of lighting.glsl
-must fail, naming its function, and so must a copy with a guard (DESIGN.md §5) removed.
+must fail, naming its function, and so must a copy with a guard (docs/numerics.md) removed.
 
 The guards' hard cases are all tested: power(0, 0) = 1 (f_angatten on the cone edge at
 V_obj·V_light = cos θ_l = 0 with a_l = 0, n_s = 0), f_radatten with a0 = 0 at d = 0 (10⁶),
@@ -439,7 +439,7 @@ MUTATIONS = [   # a deliberately wrong copy of lighting.glsl: (function, text, r
     ("refraction_T", "- ratio * V", "- V"),
 ]
 # the guards removed; each must be caught on its own hard case: (function, text, replaced by,
-# the hard case's rows, GPU vs NumPy there). Observed on llvmpipe (DESIGN.md §4): pow(0, 0)
+# the hard case's rows, GPU vs NumPy there). Observed on llvmpipe (docs/design.md): pow(0, 0)
 # is 0, normalize(vec3(0)) NaN, 1/0 inf.
 GUARDS = [
     ("power", "n == 0.0 ? 1.0 : pow(min(x, 1.0), n)", "pow(min(x, 1.0), n)",

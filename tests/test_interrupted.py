@@ -1,4 +1,4 @@
-"""Nothing half-written (issue 10): an interrupted write or a killed render leaves the previous
+"""Nothing half-written: an interrupted write or a killed render leaves the previous
 file whole."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""No leaks (issue 10): a thousand renders of changing scenes, stages and shading in one
+"""No leaks: a thousand renders of changing scenes, stages and shading in one
 process, as an hour of toggling in class; the GL objects the renderer holds and the process's
 memory stay flat."""
 from __future__ import annotations

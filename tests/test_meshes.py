@@ -1,4 +1,4 @@
-"""Real meshes (issue 9): any format trimesh loads, smooth or faceted normals, several parts,
+"""Real meshes: any format trimesh loads, smooth or faceted normals, several parts,
 fit to unit size, polygons triangulated, duplicate vertices merged."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tier 1 (DESIGN.md §3): the oracle itself against closed forms, no GPU involved.
+"""Tier 1 (docs/checking.md): the oracle itself against closed forms, no GPU involved.
 
 The oracle works in float64, so where its geometry is exact (a plane, rays through pixel
 centres) it must match the closed form to within float64 rounding: 1e-12 relative.
@@ -45,7 +45,7 @@ def top_down(lights: str, ks: float = 0.0, ns: float = 20.0) -> str:
 
 
 def plane_points() -> np.ndarray:
-    """(H, W, 3) the world point of y = 0 under each pixel centre (DESIGN.md §2)."""
+    """(H, W, 3) the world point of y = 0 under each pixel centre (docs/design.md)."""
     ndc = (np.arange(SIZE) + 0.5) / SIZE * 2.0 - 1.0
     half = HEIGHT * np.tan(np.radians(FOV) / 2.0)
     x, z = np.meshgrid(ndc * half, ndc * half)   # row 0 (the top) is −z

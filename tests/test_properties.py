@@ -1,4 +1,4 @@
-"""Property-based tests (hypothesis) over random valid parameters and scenes (issue 4).
+"""Property-based tests (hypothesis) over random valid parameters and scenes.
 
 For the harness, each GLSL formula on the GPU: f_radatten never rises with d, f_angatten never
 rises away from the cone's axis and changes across the edge only by the formula's own step,

@@ -1,4 +1,4 @@
-"""From pyrender (issue 9): a pyrender.Scene built here converts to the lecture's model and
+"""From pyrender: a pyrender.Scene built here converts to the lecture's model and
 renders; the mapped attenuation and cone behave as the mapping says."""
 from __future__ import annotations
 

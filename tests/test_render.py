@@ -1,4 +1,4 @@
-"""Whole renders against closed forms that need no oracle (issue 2).
+"""Whole renders against closed forms that need no oracle.
 
 The scenes are a plane seen straight down, so every pixel centre maps to a known point of
 the plane, and a sphere for coverage.
@@ -46,7 +46,7 @@ TOP_DOWN = f"""
 
 
 def plane_points(shift: float = 0.0) -> np.ndarray:
-    """(H, W, 3) world points under the pixel centres (DESIGN.md §2), shifted by `shift` px."""
+    """(H, W, 3) world points under the pixel centres (docs/design.md), shifted by `shift` px."""
     centres = (np.arange(SIZE) + 0.5 + shift) / SIZE * 2.0 - 1.0   # NDC x of column i
     half = HEIGHT * np.tan(np.radians(FOV) / 2.0)
     x = centres[None, :] * half * np.ones((SIZE, 1))

@@ -1,4 +1,4 @@
-"""A fuzz test of the scene loader (issue 10): random TOML documents and random values in every
+"""A fuzz test of the scene loader: random TOML documents and random values in every
 field. Only SceneError ever escapes, and it always names the file and a field."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""`lighting-demo step` (issue 6): the stages one at a time, as an HTML page and a contact sheet.
+"""`lighting-demo step`: the stages one at a time, as an HTML page and a contact sheet.
 
 The page is driven in headless Chromium (Debian `chromium`) through the DevTools protocol:
 after each arrow-key press the screenshot changes and the next step is the one shown.

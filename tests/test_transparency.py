@@ -1,4 +1,4 @@
-"""Transparency and refraction (issue 5), on EGL and OSMesa, against the oracle and exactly.
+"""Transparency and refraction, on EGL and OSMesa, against the oracle and exactly.
 
     transparency  I = (1 − k_t) I_refl + k_t I_trans, the layers behind each pixel peeled on
                   the GPU and composited back to front; in the oracle every hit along the ray

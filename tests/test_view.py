@@ -1,4 +1,4 @@
-"""`lighting-demo view` under Xvfb (issue 6): a key press toggles a stage, and the window's
+"""`lighting-demo view` under Xvfb: a key press toggles a stage, and the window's
 pixels change as the offscreen render of that stage set predicts.
 
 The window's 8-bit pixels are GL's conversion of the same float32 values that the offscreen

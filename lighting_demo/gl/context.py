@@ -1,4 +1,4 @@
-"""A headless OpenGL 3.3 core context: EGL first, OSMesa second (DESIGN.md §4).
+"""A headless OpenGL 3.3 core context: EGL first, OSMesa second.
 
 `LIGHTING_DEMO_BACKEND=egl|osmesa` forces one. Where neither works the user gets one line
 naming the Debian packages to install.

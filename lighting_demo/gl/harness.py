@@ -1,6 +1,6 @@
 """Run one function of shaders/lighting.glsl on N inputs and read the results back exactly.
 
-The dEQP ShaderExecutor idea, for the per-formula tier of tests (DESIGN.md §3):
+The dEQP ShaderExecutor idea, for the per-formula tier of tests (tier 2 of docs/checking.md):
 
 - fragment stage: one GL_POINTS point per input, each on its own pixel of an RGBA32F
   framebuffer; a trivial vertex shader hands the inputs on in `flat` varyings and the fragment

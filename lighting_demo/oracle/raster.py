@@ -1,6 +1,6 @@
 """The oracle's own camera and rasteriser, in float64, vectorised over (triangle, pixel) pairs.
 
-Every pixel centre (DESIGN.md §2) casts a ray from the eye. Its perspective-correct
+Every pixel centre (docs/design.md) casts a ray from the eye. Its perspective-correct
 barycentrics in a triangle are exactly the barycentrics of the ray's hit point, the signed
 volumes b_i ∝ r·(P_j × P_k) of the eye-space vertices, so no projection is needed for the
 shading itself. Clipping against the near and far planes becomes a test on the hit distance.

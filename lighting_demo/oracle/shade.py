@@ -3,7 +3,7 @@
     I = k_a I_a + Σ_l f_radatten f_angatten [k_d I_l (N·L) + k_s I_l S_l]
 
 Evaluation points are pixels (Phong), vertices (Gouraud) or triangle centroids (flat), as
-the GPU path defines them (DESIGN.md §1). Each term is kept under its lecture name, per light,
+the GPU path defines them (docs/design.md). Each term is kept under its lecture name, per light,
 and each point also gets the interval [lo, hi] a float32 GPU may produce (see error.py).
 """
 from __future__ import annotations

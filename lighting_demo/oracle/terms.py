@@ -3,7 +3,7 @@
 Each function has the GLSL function's name and arguments in the same order, and broadcasts
 over leading axes: a vector is an array whose last axis has length 3, a scalar an array of
 any shape (or a number). Nothing here is shared with the GPU path. The guards against the
-hard cases (DESIGN.md §5) are the GLSL's, marked "guard:" in both.
+hard cases (docs/numerics.md) are the GLSL's, marked "guard:" in both.
 """
 from __future__ import annotations
 
