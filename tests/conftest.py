@@ -3,6 +3,7 @@ OSMesa (the commands' own tests run on the default, EGL), and none skips: CI has
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 import textwrap
 
@@ -69,6 +70,23 @@ def broken_shaders(monkeypatch):
             return text
         monkeypatch.setattr(programs, "chunk", chunk)
     return install
+
+
+@pytest.fixture
+def chromium_page():
+    """A page of headless Debian Chromium, driven by Playwright through a pipe (no DevTools
+    port, so no origin check to trip on), at 1000×800. The system's browser is used as it is:
+    nothing is downloaded."""
+    from playwright.sync_api import sync_playwright
+    executable = shutil.which("chromium") or shutil.which("chromium-browser")
+    assert executable, "CI installs Debian's chromium (.ci/run); Ubuntu's is chromium-browser"
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=executable, headless=True,
+                                             args=["--disable-gpu"])
+        try:
+            yield browser.new_page(viewport={"width": 1000, "height": 800})
+        finally:
+            browser.close()
 
 
 def pytest_sessionfinish(session, exitstatus):

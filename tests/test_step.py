@@ -1,17 +1,11 @@
 """`lighting-demo step`: the stages one at a time, as an HTML page and a contact sheet.
 
-The page is driven in headless Chromium (Debian `chromium`) through the DevTools protocol:
-after each arrow-key press the screenshot changes and the next step is the one shown.
+The page is driven in headless Chromium (Debian `chromium`, through Playwright): after each
+arrow-key press the screenshot changes and the next step is the one shown.
 """
 from __future__ import annotations
 
-import base64
-import json
 import re
-import shutil
-import subprocess
-import time
-import urllib.request
 from importlib.resources import files
 
 import numpy as np
@@ -122,84 +116,24 @@ def test_a_folder_named_like_a_slide_is_left_alone(tmp_path):
 
 # -- the page in a browser ------------------------------------------------------------------
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-
-class Browser:
-    """Headless Chromium with its DevTools protocol over a websocket."""
-
-    def __init__(self, url: str, profile):
-        import websocket
-        self.process = subprocess.Popen(
-            [CHROMIUM or "chromium", "--headless=new", "--no-sandbox",
-             "--disable-gpu", "--remote-debugging-port=0", f"--user-data-dir={profile}",
-             "--window-size=1000,800", url],
-            stderr=subprocess.PIPE, text=True)
-        endpoint = None
-        while endpoint is None:
-            line = self.process.stderr.readline()
-            assert line, "chromium exited before its DevTools endpoint was up"
-            found = re.search(r"ws://127\.0\.0\.1:(\d+)/", line)
-            endpoint = found and found.group(1)
-        pages = []
-        for _ in range(100):
-            pages = [p for p in json.load(urllib.request.urlopen(
-                f"http://127.0.0.1:{endpoint}/json/list")) if p["type"] == "page"]
-            if pages:
-                break
-            time.sleep(0.05)
-        self.socket = websocket.create_connection(pages[0]["webSocketDebuggerUrl"], timeout=30)
-        self.counter = 0
-
-    def call(self, method: str, **params):
-        self.counter += 1
-        self.socket.send(json.dumps({"id": self.counter, "method": method, "params": params}))
-        while True:
-            reply = json.loads(self.socket.recv())
-            if reply.get("id") == self.counter:
-                return reply.get("result", {})
-
-    def evaluate(self, expression: str):
-        return self.call("Runtime.evaluate", expression=expression,
-                         returnByValue=True)["result"].get("value")
-
-    def press(self, key: str, code: int) -> None:
-        for kind in ("keyDown", "keyUp"):
-            self.call("Input.dispatchKeyEvent", type=kind, key=key, code=key,
-                      windowsVirtualKeyCode=code)
-
-    def screenshot(self) -> bytes:
-        return base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
-
-    def close(self) -> None:
-        self.socket.close()
-        self.process.terminate()
-        self.process.wait(timeout=10)
-
-
-def test_arrow_keys_step_through_the_page_in_headless_chromium(written, tmp_path):
-    assert CHROMIUM, "CI installs Debian's chromium (.ci/run); Ubuntu's is chromium-browser"
-    browser = Browser((written / "steps.html").as_uri(), tmp_path / "profile")
-    try:
-        for _ in range(100):   # until the page has run its script
-            if browser.evaluate("document.body && document.body.dataset.step") == "1":
-                break
-            time.sleep(0.05)
-        n = len(Features.from_scene(default_scene()).stages)
-        shots = [browser.screenshot()]
-        for k in range(2, n + 1):
-            browser.press("ArrowRight", 39)
-            assert browser.evaluate("document.body.dataset.step") == str(k)
-            assert browser.evaluate("document.querySelector('.slide:not([hidden])').id") == f"step{k}"
-            shots.append(browser.screenshot())
-            assert shots[-1] != shots[-2], "the screenshot shows the next step"
-        browser.press("ArrowRight", 39)
-        assert browser.evaluate("document.body.dataset.step") == str(n), "the last step stays"
-        browser.press("ArrowLeft", 37)
-        assert browser.evaluate("document.body.dataset.step") == str(n - 1)
-        assert browser.screenshot() == shots[n - 2], "back to the step before, pixel for pixel"
-    finally:
-        browser.close()
+def test_arrow_keys_step_through_the_page_in_headless_chromium(written, chromium_page):
+    page = chromium_page
+    page.goto((written / "steps.html").as_uri())
+    page.wait_for_function("document.body && document.body.dataset.step === '1'")
+    step_shown = lambda: page.evaluate("document.body.dataset.step")
+    n = len(Features.from_scene(default_scene()).stages)
+    shots = [page.screenshot()]
+    for k in range(2, n + 1):
+        page.keyboard.press("ArrowRight")
+        assert step_shown() == str(k)
+        assert page.evaluate("document.querySelector('.slide:not([hidden])').id") == f"step{k}"
+        shots.append(page.screenshot())
+        assert shots[-1] != shots[-2], "the screenshot shows the next step"
+    page.keyboard.press("ArrowRight")
+    assert step_shown() == str(n), "the last step stays"
+    page.keyboard.press("ArrowLeft")
+    assert step_shown() == str(n - 1)
+    assert page.screenshot() == shots[n - 2], "back to the step before, pixel for pixel"
 
 
 def test_a_term_that_both_adds_and_takes_away_is_said_to_change_the_light():
@@ -252,3 +186,4 @@ def test_a_scene_with_no_stage_to_step_through_says_why(tmp_path, capsys, chosen
     assert main(["step", str(scene), "-o", str(tmp_path / "out"), "--size", "16x16"]) == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and "no stage to step through: " + says in error, error
+
