@@ -5,6 +5,7 @@ arrow-key press the screenshot changes and the next step is the one shown.
 """
 from __future__ import annotations
 
+import io
 import re
 from importlib.resources import files
 
@@ -116,6 +117,7 @@ def test_a_folder_named_like_a_slide_is_left_alone(tmp_path):
 
 # -- the page in a browser ------------------------------------------------------------------
 
+@pytest.mark.browser
 def test_arrow_keys_step_through_the_page_in_headless_chromium(written, chromium_page):
     page = chromium_page
     page.goto((written / "steps.html").as_uri())
@@ -187,3 +189,73 @@ def test_a_scene_with_no_stage_to_step_through_says_why(tmp_path, capsys, chosen
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and "no stage to step through: " + says in error, error
 
+
+# -- the Chinese captions, from the pixels -----------------------------------------------------
+
+def _glyph(character: str, font) -> np.ndarray:
+    """The pixels of one character drawn alone in `font` (a FontProperties) by matplotlib."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    figure = Figure(figsize=(0.4, 0.4), dpi=100)
+    figure.text(0.1, 0.2, character, fontproperties=font, fontsize=20)
+    canvas = FigureCanvasAgg(figure)
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())
+
+
+def test_the_contact_sheets_chinese_captions_are_drawn_whatever_matplotlibs_cache_holds(
+        tmp_path):
+    """A matplotlib font cache made before fonts-wqy-microhei was installed (a fresh
+    MPLCONFIGDIR's cache with the CJK font's entry taken out) would have every caption drawn
+    as empty boxes. The `step` command, run with that cache, draws the same sheet pixel for
+    pixel as this process does; and the font of that sheet's captions draws "增" and "减"
+    (本项增加的光强, what diffuse added; 本项减少的光强, what radial took away) as two
+    different glyphs, where a font without Chinese glyphs draws the same empty box for both
+    (DejaVu Sans, below)."""
+    import json
+    import os
+    import subprocess
+    import sys
+    import warnings
+
+    from matplotlib.font_manager import FontProperties
+
+    from lighting_demo.apps import step as step_module
+    assert step_module.cjk_font_file(), "CI installs Debian's fonts-wqy-microhei (.ci/run)"
+    config = tmp_path / "mpl"
+    env = dict(os.environ, MPLCONFIGDIR=str(config))
+    subprocess.run([sys.executable, "-c", "import matplotlib.font_manager"], env=env, check=True)
+    (cache,) = config.glob("fontlist-*.json")
+    fonts = json.loads(cache.read_text(encoding="utf-8"))
+    kept = [f for f in fonts["ttflist"]
+            if os.path.basename(f["fname"]) not in step_module.CJK_FONT_FILES]
+    assert len(kept) < len(fonts["ttflist"]), "the cache listed the CJK font: now it does not"
+    cache.write_text(json.dumps(dict(fonts, ttflist=kept)), encoding="utf-8")
+    out = tmp_path / "slides"
+    result = subprocess.run([sys.executable, "-m", "lighting_demo.cli", "step", "-o", str(out),
+                             "--size", "48x48"], env=env, capture_output=True, text=True)
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    sheet = np.asarray(Image.open(out / "contact_sheet.png").convert("RGB"))
+
+    figure, axes = step_module.contact_sheet_figure(steps(default_scene(), size=(48, 48)), "zh")
+    drawn = Image.open(io.BytesIO(step_module._figure_png(figure))).convert("RGB")
+    assert np.array_equal(sheet, np.asarray(drawn)), "the same sheet, whatever the cache holds"
+    titles = (axes[1, 1].title, axes[3, 1].title)
+    assert [t.get_text() for t in titles] == ["本项增加的光强", "本项减少的光强"]
+    font = titles[0].get_fontproperties()
+    assert not np.array_equal(_glyph("增", font), _glyph("减", font)), "real glyphs"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # "Glyph ... missing from font(s) DejaVu Sans"
+        boxes = FontProperties(family="DejaVu Sans")
+        assert np.array_equal(_glyph("增", boxes), _glyph("减", boxes)), "empty boxes are alike"
+
+
+def test_chinese_captions_without_a_chinese_font_are_a_clear_error(tmp_path, capsys,
+                                                                    monkeypatch):
+    from lighting_demo.apps import step as step_module
+    monkeypatch.setattr(step_module, "cjk_font_file", lambda: None)
+    assert main(["step", "-o", str(tmp_path / "out"), "--size", "16x16"]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and "fonts-wqy-microhei" in error and "--lang en" in error
+    assert not (tmp_path / "out").exists(), "nothing written"
+    assert main(["step", "-o", str(tmp_path / "en"), "--size", "16x16", "--lang", "en"]) == 0

@@ -14,6 +14,8 @@ import base64
 import html
 import io
 from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -144,13 +146,40 @@ def _figure_png(figure) -> bytes:
     return buffer.getvalue()
 
 
+# Fonts that draw the Chinese captions, by file name, the first found wins: Debian's
+# fonts-wqy-microhei, fonts-wqy-zenhei, fonts-noto-cjk, fonts-droid-fallback.
+CJK_FONT_FILES = ("wqy-microhei.ttc", "wqy-zenhei.ttc", "NotoSansCJK-Regular.ttc",
+                  "DroidSansFallbackFull.ttf")
+
+
+@lru_cache(maxsize=1)
+def cjk_font_file() -> str | None:
+    """The path of a font with Chinese glyphs, looked up on disk (the font folders and
+    fontconfig), not in matplotlib's font cache: a cache made before the font was installed
+    never lists it, and matplotlib would draw every caption as empty boxes."""
+    from matplotlib import font_manager
+    found = {Path(path).name: path for path in font_manager.findSystemFonts()}
+    return next((found[name] for name in CJK_FONT_FILES if name in found), None)
+
+
+@lru_cache(maxsize=1)
+def _sans_serif() -> tuple[str, ...]:
+    """matplotlib's font families: the CJK font first where one is installed (for the
+    captions, and for a teacher's Chinese titles in figures), its file added to matplotlib's
+    list of fonts once a process."""
+    path = cjk_font_file()
+    if path is None:
+        return ("DejaVu Sans",)
+    from matplotlib import font_manager
+    font_manager.fontManager.addfont(path)
+    return (font_manager.FontProperties(fname=path).get_name(), "DejaVu Sans")
+
+
 def _pyplot():
     import matplotlib
     matplotlib.use("Agg")
     from matplotlib import pyplot
-    # a CJK font where one is installed (Debian fonts-wqy-microhei), for the Chinese captions
-    pyplot.rcParams["font.sans-serif"] = ["WenQuanYi Micro Hei", "Noto Sans CJK SC",
-                                          "DejaVu Sans"]
+    pyplot.rcParams["font.sans-serif"] = list(_sans_serif())
     pyplot.rcParams["axes.unicode_minus"] = False
     return pyplot
 
@@ -178,6 +207,14 @@ def difference_png(step: Step, lang: str) -> bytes:
 
 
 def contact_sheet_png(all_steps: list[Step], lang: str) -> bytes:
+    figure, _ = contact_sheet_figure(all_steps, lang)
+    data = _figure_png(figure)
+    _pyplot().close(figure)
+    return data
+
+
+def contact_sheet_figure(all_steps: list[Step], lang: str):
+    """The contact sheet's figure and its (n, 2) axes: each step's render and difference."""
     pyplot = _pyplot()
     n = len(all_steps)
     figure, axes = pyplot.subplots(n, 2, figsize=(7.5, 3.4 * n), squeeze=False)
@@ -190,9 +227,7 @@ def contact_sheet_png(all_steps: list[Step], lang: str) -> bytes:
         for axis in axes[row]:
             axis.set_axis_off()
     figure.tight_layout()
-    data = _figure_png(figure)
-    pyplot.close(figure)
-    return data
+    return figure, axes
 
 
 def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
@@ -255,6 +290,10 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
     """Write DIR/steps.html, DIR/contact_sheet.png and DIR/step_K.png (each render)."""
     if lang not in LANGUAGES:
         raise UserError(f"--lang {lang}: allowed {', '.join(LANGUAGES)}")
+    if lang == "zh" and cjk_font_file() is None:   # before any work
+        raise UserError("--lang zh: no font with Chinese glyphs is installed (looked for "
+                        f"{', '.join(CJK_FONT_FILES)}); install Debian's fonts-wqy-microhei, "
+                        "or use --lang en")
     folder = output_folder(folder)
     all_steps = steps(scene, shading=shading, specular=specular, viewer=viewer, size=size)
     # everything encoded before anything is written: a failure leaves the folder as it was
