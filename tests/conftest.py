@@ -73,16 +73,18 @@ def broken_shaders(monkeypatch):
 
 
 @pytest.fixture
-def chromium_page():
+def chromium_page(tmp_path):
     """A page of headless Debian Chromium, driven by Playwright through a pipe (no DevTools
     port, so no origin check to trip on), at 1000×800. The system's browser is used as it is:
-    nothing is downloaded."""
+    nothing is downloaded. Its temporary files go to the test's folder (Chromium leaves a
+    singleton folder in $TMPDIR)."""
     from playwright.sync_api import sync_playwright
     executable = shutil.which("chromium") or shutil.which("chromium-browser")
     assert executable, "CI installs Debian's chromium (.ci/run); Ubuntu's is chromium-browser"
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=executable, headless=True,
-                                             args=["--disable-gpu"])
+                                             args=["--disable-gpu"],
+                                             env={**os.environ, "TMPDIR": str(tmp_path)})
         try:
             yield browser.new_page(viewport={"width": 1000, "height": 800})
         finally:
