@@ -56,3 +56,16 @@ def test_a_compile_error_names_the_chunk_file(renderer_of, monkeypatch):
         "return ka * Ia;", "return ka * Ia") if name == "lighting.glsl" else real(name))
     with ctx, pytest.raises(ShaderError, match=r"lighting\.glsl:\d+"):
         build(ctx, "phong", Features.from_scene(default_scene()).defines())
+
+
+def test_an_error_inside_an_expression_names_its_chunk_and_line(renderer_of, monkeypatch):
+    """Mesa gives such an error source number 0 (phong.vert's) whatever the #line said."""
+    ctx = renderer_of(32, 32).ctx
+    real = programs.chunk
+    text = real("lighting.glsl")
+    line = text[:text.index("return ka * Ia;")].count("\n") + 1
+    monkeypatch.setattr(programs, "chunk", lambda name: real(name).replace(
+        "return ka * Ia;", "return ka * Ib;") if name == "lighting.glsl" else real(name))
+    with ctx, pytest.raises(ShaderError, match=rf"(?m)^lighting\.glsl:{line}\(\d+\): error: `Ib' "
+                                               "undeclared"):
+        build(ctx, "phong", Features.from_scene(default_scene()).defines())

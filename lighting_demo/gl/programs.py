@@ -1,7 +1,7 @@
 """GLSL program variants: the preamble built from Features, the chunks from shaders/, a cache.
 
 A variant's source is `#version 330 core`, one `#define` per Features name, then the stage's
-file with its `#include "chunk"` lines replaced by the chunks (each once). `#line 1 N` before
+file with its `#include "chunk"` lines replaced by the chunks (each once). A `#line` before
 each chunk makes the compiler's messages point at the right file, which `ShaderError` names.
 """
 from __future__ import annotations
@@ -29,6 +29,9 @@ PROGRAMS = {
     "present": ("screen.vert", None, "present.frag"),
 }
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
+# Source N's lines are numbered from N·LINE_BASE + 1, so that the line alone names the file:
+# Mesa gives an error inside an expression source number 0 whatever the #line said.
+LINE_BASE = 100_000
 
 
 class ShaderError(RuntimeError):
@@ -48,7 +51,8 @@ def expand(name: str) -> tuple[str, list[str]]:
     def splice(current: str) -> str:
         names.append(current)
         number = len(names) - 1
-        out = [f"#line 1 {number}"]
+        first = number * LINE_BASE   # the line before the file's first
+        out = [f"#line {first + 1} {number}"]
         for line_number, line in enumerate(chunk(current).splitlines(), start=1):
             included = _INCLUDE.match(line)
             if not included:
@@ -56,7 +60,7 @@ def expand(name: str) -> tuple[str, list[str]]:
                 continue
             if included.group(1) not in names:
                 out.append(splice(included.group(1)))
-            out.append(f"#line {line_number + 1} {number}")
+            out.append(f"#line {first + line_number + 1} {number}")
         return "\n".join(out)
 
     return splice(name), names
@@ -97,11 +101,14 @@ def build(ctx: moderngl.Context, program: str, defines: dict[str, int]) -> moder
 
 
 def _name_files(message: str, sources) -> str:
-    """Mesa writes `N:line(col)`; put the chunk's file name in place of the number N."""
+    """Mesa writes `N:line(col)`: put the chunk's file name and its own line in their place."""
     names = next((names for stage, (_, names) in sources.items() if stage in message),
                  next(iter(sources.values()))[1])
-    return re.sub(r"(?m)^(\d+):(\d+)",
-                  lambda m: f"{names[int(m[1])] if int(m[1]) < len(names) else m[1]}:{m[2]}", message)
+
+    def place(match) -> str:
+        number, line = divmod(int(match[2]), LINE_BASE)
+        return f"{names[number]}:{line}" if number < len(names) else match[0]
+    return re.sub(r"(?m)^(\d+):(\d+)", place, message)
 
 
 class ProgramCache:
