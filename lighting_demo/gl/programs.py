@@ -3,16 +3,20 @@
 A variant's source is `#version 330 core`, one `#define` per Features name, then the stage's
 file with its `#include "chunk"` lines replaced by the chunks (each once). A `#line` before
 each chunk makes the compiler's messages point at the right file, which `ShaderError` names.
+The files are the package's, or a folder's of the user's in their place (`ShaderFiles`).
 """
 from __future__ import annotations
 
+import os
 import re
 from collections import OrderedDict
 from functools import lru_cache
 from importlib.resources import files
+from pathlib import Path, PurePosixPath
 
 import moderngl
 
+from ..errors import UserError
 from ..features import DEFINE_NAMES, Features
 
 VERSION = "#version 330 core"
@@ -32,6 +36,7 @@ _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 # Source N's lines are numbered from N·LINE_BASE + 1, so that the line alone names the file:
 # Mesa gives an error inside an expression source number 0 whatever the #line said.
 LINE_BASE = 100_000
+SHADER_SUFFIXES = (".glsl", ".vert", ".geom", ".frag")   # the package's shader files
 
 
 class ShaderError(RuntimeError):
@@ -44,22 +49,132 @@ def chunk(name: str) -> str:
     return files("lighting_demo.shaders").joinpath(name).read_text(encoding="utf-8")
 
 
-def expand(name: str) -> tuple[str, list[str]]:
+def package_folder() -> str:
+    """Where the package's shaders are read from (in an editable install, the checkout's)."""
+    return str(files("lighting_demo.shaders"))
+
+
+@lru_cache(maxsize=None)
+def packaged_names() -> tuple[str, ...]:
+    return tuple(sorted(f.name for f in files("lighting_demo.shaders").iterdir()
+                        if f.name.endswith(SHADER_SUFFIXES)))
+
+
+class ShaderFiles:
+    """Where the programs' files are read: the package's shaders/, or a folder of the user's
+    (`--shaders DIR`) whose files replace the package's of the same name, every other file
+    being the package's. An #include resolves in the folder first, then in the package.
+
+    Every file the programs include is found and read when this is made: a mistake in the
+    folder is named before any work, and every program built from one ShaderFiles is built
+    from one text (an edit made later takes effect in a new Renderer)."""
+
+    def __init__(self, folder: str | os.PathLike | None = None):
+        self.folder = None if folder is None else os.fspath(folder)   # as the user typed it
+        self._texts: dict[str, str] = {}   # every file the programs include, by name
+        self._own: list[str] = []   # those read from the user's folder
+        if self.folder is not None:
+            self._root = self._check_folder()
+        for stages in PROGRAMS.values():
+            for name in filter(None, stages):
+                expand(name, self)
+
+    def _check_folder(self) -> Path:
+        folder = Path(self.folder)
+        if not folder.is_dir():
+            raise UserError(f"--shaders {self.folder}: " + (
+                "is not a folder" if os.path.lexists(folder) else "no such folder"))
+        if not any(os.path.lexists(folder / name) for name in packaged_names()):
+            raise UserError(f"--shaders {self.folder}: holds none of the package's shader "
+                            f"files; expected one or more of {', '.join(packaged_names())}")
+        return folder.resolve()
+
+    def text(self, name: str, included_by: tuple[str, int] | None = None) -> str:
+        """The text of the file `name`, included at (file name, line) `included_by`."""
+        if name in self._texts:
+            return self._texts[name]
+        path = None if self.folder is None else self._find(name, included_by)
+        if path is None:
+            self._texts[name] = chunk(name)
+            return self._texts[name]
+        try:
+            self._texts[name] = Path(path).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            why = exc.strerror if isinstance(exc, OSError) else "it is not UTF-8 text"
+            raise UserError(f"{path}: cannot read the shader file ({why})") from None
+        self._own.append(name)
+        return self._texts[name]
+
+    def _find(self, name: str, included_by: tuple[str, int] | None) -> str | None:
+        """The folder's file `name`, or None where the package's is used."""
+        path = os.path.join(self.folder, name)   # as the user typed the folder
+        where = (f"{self.label(included_by[0])}: line {included_by[1]}: #include \"{name}\""
+                 if included_by else path)
+        if PurePosixPath(name).is_absolute() or ".." in PurePosixPath(name).parts:
+            raise UserError(f"{where} names a file outside --shaders {self.folder}; an "
+                            "#include names a file in that folder or one of the package's")
+        if os.path.lexists(path):
+            target = Path(path).resolve()
+            if not target.is_relative_to(self._root):
+                raise UserError(f"{where}: {path} is a link leading outside --shaders "
+                                f"{self.folder} (to {target}); put the file itself in the "
+                                "folder")
+            return path
+        if name in packaged_names():
+            return None
+        raise UserError(f"{where}: no such file in --shaders {self.folder}, nor among the "
+                        "package's shaders")
+
+    def own(self, name: str) -> bool:
+        """Whether `name` is read from the user's folder."""
+        return name in self._own
+
+    def label(self, name: str) -> str:
+        """The file as messages name it: its path in the user's folder as typed, else its
+        name among the package's shaders."""
+        return os.path.join(self.folder, name) if self.own(name) else name
+
+    @property
+    def where(self) -> str:
+        """Which copy of the shaders is used, for `render --explain` and `info`."""
+        package = f"the package's, {package_folder()}"
+        if self.folder is None:
+            return package
+        return ", ".join(map(self.label, self._own)) + f"; every other file {package}"
+
+    def compile_error(self, program: str, message: str) -> UserError:
+        """A failed build of a program that uses a file of the user's, as one line: the file
+        and line of the compiler's first error, and what it says."""
+        errors = [line.strip() for line in message.splitlines() if "error" in line]
+        first = re.match(r"(.+?):(\d+)\(\d+\): (?:error: )?(.*)", errors[0]) if errors else None
+        if first is None:   # a link error names no line
+            what = errors[0] if errors else message.strip().splitlines()[-1]
+            return UserError(f"--shaders {self.folder}: the {program} program does not build: "
+                             f"{what}")
+        file, line, what = first.groups()
+        if file not in map(self.label, self._own):
+            file = f"{file} (the package's, built with --shaders {self.folder})"
+        return UserError(f"{file}: line {line}: GLSL compile error: {what}")
+
+
+def expand(name: str, shaders: ShaderFiles | None = None) -> tuple[str, list[str]]:
     """A file with its includes spliced in (each once), and the file of each source number."""
+    shaders = ShaderFiles() if shaders is None else shaders
     names: list[str] = []
 
-    def splice(current: str) -> str:
+    def splice(current: str, included_by: tuple[str, int] | None = None) -> str:
         names.append(current)
         number = len(names) - 1
         first = number * LINE_BASE   # the line before the file's first
         out = [f"#line {first + 1} {number}"]
-        for line_number, line in enumerate(chunk(current).splitlines(), start=1):
+        for line_number, line in enumerate(shaders.text(current, included_by).splitlines(),
+                                           start=1):
             included = _INCLUDE.match(line)
             if not included:
                 out.append(line)
                 continue
             if included.group(1) not in names:
-                out.append(splice(included.group(1)))
+                out.append(splice(included.group(1), (current, line_number)))
             out.append(f"#line {first + line_number + 1} {number}")
         return "\n".join(out)
 
@@ -80,42 +195,54 @@ def preamble(defines: dict[str, int | str]) -> str:
     return "\n".join(lines)
 
 
-def program_source(program: str, defines: dict[str, int]) -> dict[str, tuple[str, list[str]]]:
+def program_source(program: str, defines: dict[str, int], shaders: ShaderFiles | None = None
+                   ) -> dict[str, tuple[str, list[str]]]:
     """{'vertex_shader': (source, file names), ...} for moderngl's ctx.program."""
     head = preamble(defines)
     sources = {}
     for stage, name in zip(("vertex_shader", "geometry_shader", "fragment_shader"),
                            PROGRAMS[program]):
         if name is not None:
-            body, names = expand(name)
+            body, names = expand(name, shaders)
             sources[stage] = (head + "\n" + body, names)
     return sources
 
 
-def build(ctx: moderngl.Context, program: str, defines: dict[str, int]) -> moderngl.Program:
-    sources = program_source(program, defines)
+def build(ctx: moderngl.Context, program: str, defines: dict[str, int],
+          shaders: ShaderFiles | None = None) -> moderngl.Program:
+    """The program, or ShaderError: a UserError where it uses a file of the user's folder
+    (their code, not ours)."""
+    shaders = ShaderFiles() if shaders is None else shaders
+    sources = program_source(program, defines, shaders)
     try:
         return ctx.program(**{stage: text for stage, (text, _) in sources.items()})
     except moderngl.Error as exc:
-        raise ShaderError(f"{program} program failed to build:\n" + _name_files(str(exc), sources)) from None
+        message = _name_files(str(exc), sources, shaders.label)
+    if any(shaders.own(name) for _, names in sources.values() for name in names):
+        raise shaders.compile_error(program, message)
+    raise ShaderError(f"{program} program failed to build:\n" + message)
 
 
-def _name_files(message: str, sources) -> str:
-    """Mesa writes `N:line(col)`: put the chunk's file name and its own line in their place."""
+def _name_files(message: str, sources, label) -> str:
+    """Mesa writes `N:line(col)`: put the chunk's file (as `label` names it) and its own line
+    in their place."""
     names = next((names for stage, (_, names) in sources.items() if stage in message),
                  next(iter(sources.values()))[1])
 
     def place(match) -> str:
         number, line = divmod(int(match[2]), LINE_BASE)
-        return f"{names[number]}:{line}" if number < len(names) else match[0]
+        return f"{label(names[number])}:{line}" if number < len(names) else match[0]
     return re.sub(r"(?m)^(\d+):(\d+)", place, message)
 
 
 class ProgramCache:
-    """Program variants keyed by Features, least recently used released beyond `capacity`."""
+    """Program variants keyed by Features, least recently used released beyond `capacity`.
+    All are built from one ShaderFiles, whose text is fixed: no two texts' variants mix."""
 
-    def __init__(self, ctx: moderngl.Context, capacity: int = 32):
+    def __init__(self, ctx: moderngl.Context, capacity: int = 32,
+                 shaders: ShaderFiles | None = None):
         self.ctx, self.capacity = ctx, capacity
+        self.shaders = ShaderFiles() if shaders is None else shaders
         self._programs: OrderedDict[Features, moderngl.Program] = OrderedDict()
         self.builds = 0  # how many variants were compiled (the cache's misses)
 
@@ -124,7 +251,7 @@ class ProgramCache:
         if features in self._programs:
             self._programs.move_to_end(features)
             return self._programs[features], None
-        program = build(self.ctx, features.shading, features.defines())
+        program = build(self.ctx, features.shading, features.defines(), self.shaders)
         self.builds += 1
         self._programs[features] = program
         evicted = None

@@ -6,6 +6,7 @@ for the Features lights them; the image is read back unclamped with row 0 at the
 from __future__ import annotations
 
 import numbers
+import os
 from collections import OrderedDict
 from dataclasses import replace
 
@@ -17,7 +18,7 @@ from ..features import UBER_MAX_LIGHTS, Features
 from ..models import MeshData, mesh_key, object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, Scene, readback_problem
 from .context import GLContext, create_context
-from .programs import ProgramCache, build
+from .programs import ProgramCache, ShaderFiles, build
 from .transparency import DepthPeeling
 from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspective
 
@@ -27,13 +28,18 @@ MESH_CAPACITY = MAX_OBJECTS   # meshes kept on the GPU: one scene's worth never 
 
 
 class Renderer:
-    """`with Renderer(512, 512) as r: image = r.render(scene, shading="phong")`."""
+    """`with Renderer(512, 512) as r: image = r.render(scene, shading="phong")`.
+
+    `shaders`: a folder whose files replace the package's shaders of the same name (or a
+    ShaderFiles), read and checked here, before any GL work."""
 
     def __init__(self, width: int = 512, height: int = 512, *, msaa: int = 0,
-                 backend: str | None = None, context: GLContext | None = None):
+                 backend: str | None = None, context: GLContext | None = None,
+                 shaders: str | os.PathLike | ShaderFiles | None = None):
         for name, value in (("width", width), ("height", height), ("msaa", msaa)):
             if isinstance(value, bool) or not isinstance(value, numbers.Integral):
                 raise UserError(f"Renderer {name}: must be an integer, got {value!r}")
+        self.shaders = shaders if isinstance(shaders, ShaderFiles) else ShaderFiles(shaders)
         self.gl = context or create_context(backend)   # a window's context, for `view`
         self.ctx = ctx = self.gl.ctx
         problem = _size_problem(ctx, width, height, msaa)
@@ -42,7 +48,7 @@ class Renderer:
             raise UserError(problem)
         self.width, self.height, self.msaa = width, height, msaa
         self.cull = True   # skip the back faces of closed meshes seen from outside (exact)
-        self.programs = ProgramCache(ctx)
+        self.programs = ProgramCache(ctx, shaders=self.shaders)
         self._meshes: OrderedDict[tuple, tuple[MeshData, moderngl.Buffer, moderngl.Buffer]] = \
             OrderedDict()   # least recently used first, at most MESH_CAPACITY
         self._vertex_arrays: dict[tuple[object, tuple], moderngl.VertexArray] = {}
@@ -123,7 +129,7 @@ class Renderer:
                 cube.release()
             return
         if self._peeling is None:
-            self._peeling = DepthPeeling(self.ctx, (self.width, self.height))
+            self._peeling = DepthPeeling(self.ctx, (self.width, self.height), self.shaders)
         peeling = self._peeling
         peeling.begin_opaque(scene.render.background)
         self._draw_objects(scene, self._lit_program(scene, opaque_features, view),
@@ -190,7 +196,7 @@ class Renderer:
             key = (program, count)
             if key not in self._baselines:
                 self._baselines[key] = build(self.ctx, program, {"NUM_POINT_LIGHTS": count}
-                                             if count else {})
+                                             if count else {}, self.shaders)
             baseline = self._baselines[key]
             view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
             _set(baseline, "u_Ia", scene.ambient)

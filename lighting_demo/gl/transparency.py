@@ -19,13 +19,13 @@ from contextlib import contextmanager
 
 import moderngl
 
-from .programs import build
+from .programs import ShaderFiles, build
 
 MAX_LAYERS = 64   # a bound on the passes; real scenes stop when a pass draws nothing
 
 
 class DepthPeeling:
-    def __init__(self, ctx: moderngl.Context, size: tuple[int, int]):
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], shaders: ShaderFiles):
         self.ctx = ctx
         self.depth = ctx.depth_texture(size)
         self.depth.compare_func = ""            # sampled as a value, not compared
@@ -38,8 +38,8 @@ class DepthPeeling:
         self.layer = ctx.texture(size, 4, dtype="f4")
         self.peel = ctx.framebuffer([self.layer_colour, self.layer], ctx.depth_renderbuffer(size))
         self.composited = [ctx.framebuffer([self.images[i], self.behind[i]]) for i in range(2)]
-        self.composite_program = build(ctx, "composite", {})
-        self.present_program = build(ctx, "present", {})
+        self.composite_program = build(ctx, "composite", {}, shaders)
+        self.present_program = build(ctx, "present", {}, shaders)
         self._screens = {p: ctx.vertex_array(p, []) for p in (self.composite_program,
                                                               self.present_program)}
         self.query = ctx.query(samples=True)
