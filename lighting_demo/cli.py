@@ -62,14 +62,14 @@ def _render(args) -> None:
     png = "render.png" if args.output is None and args.npy is None else args.output
     render(_scene(args.scene), png=png, npy=args.npy, size=args.size, shading=args.shading,
            specular=args.specular, viewer=args.viewer, stages=args.stages, msaa=args.msaa,
-           explain=args.explain, say=_say)
+           explain=args.explain, shaders=args.shaders, say=_say)
 
 
 def _check(args) -> int:
     from .apps.check import check
     passed = check(_scene(args.scene), size=args.size, shading=args.shading,
                    specular=args.specular, viewer=args.viewer, stages=args.stages,
-                   diff=args.diff, say=_say)
+                   diff=args.diff, shaders=args.shaders, say=_say)
     return 0 if passed else 1
 
 
@@ -77,13 +77,14 @@ def _explain(args) -> None:
     from .apps.explain import explain
     column, row = args.pixel
     explain(_scene(args.scene), column, row, size=args.size, shading=args.shading,
-            specular=args.specular, viewer=args.viewer, stages=args.stages, say=_say)
+            specular=args.specular, viewer=args.viewer, stages=args.stages, shaders=args.shaders,
+            say=_say)
 
 
 def _step(args) -> None:
     from .apps.step import step
     step(_scene(args.scene), args.output, lang=args.lang, size=args.size, shading=args.shading,
-         specular=args.specular, viewer=args.viewer, say=_say)
+         specular=args.specular, viewer=args.viewer, shaders=args.shaders, say=_say)
 
 
 def _view(args) -> None:
@@ -189,6 +190,10 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("-o", "--output", required=True, metavar="OUT.png")
     compare.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
     compare.set_defaults(run=_compare)
+    for command in (render, check, explain, step):
+        command.add_argument("--shaders", metavar="DIR", help=(
+            "a folder of shader files that replace the package's of the same name (the "
+            "others are the package's); `info` says where the package's are"))
     for command in commands.choices.values():   # `render --debug` too; absent, the top's stands
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show tracebacks of internal errors")

@@ -160,6 +160,8 @@ def _explain_command(scene: Scene, features: Features, renderer: Renderer, colum
     for choice in ("shading", "specular", "viewer"):
         if getattr(features, choice) not in (None, getattr(scene.render, choice)):   # None: unused
             words.append(f"--{choice} {getattr(features, choice)}")
+    if renderer.shaders.folder is not None:
+        words.append(f"--shaders {shlex.quote(renderer.shaders.folder)}")
     return " ".join(words)
 
 
@@ -185,13 +187,15 @@ def heat_map(comparison: Comparison) -> np.ndarray:
 
 
 def check(scene: Scene, *, size=None, shading=None, specular=None, viewer=None, stages=None,
-          diff=None, backend=None, say=print) -> bool:
+          diff=None, backend=None, shaders=None, say=print) -> bool:
     width, height = size or (scene.render.width, scene.render.height)
     oracle.require_size(width, height)
     if diff is not None:
         diff = output_file(diff, "--diff", inputs=scene.files)
-    with Renderer(width, height, backend=backend) as renderer:
+    with Renderer(width, height, backend=backend, shaders=shaders) as renderer:
         say(f"{scene.source}: {width}x{height} on {renderer.backend} ({renderer.gl.renderer})")
+        if shaders is not None:
+            say(f"shaders: {renderer.shaders.where}")
         for line in idle_stages(decide(scene, stages, shading, specular, viewer)[1], stages):
             say(f"not checked: {line}")
         report = check_scene(renderer, scene, shading=shading, specular=specular,

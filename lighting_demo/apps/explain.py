@@ -101,13 +101,13 @@ def surface_value(surface, pixel: int) -> np.ndarray:
 
 
 def explain(scene: Scene, column: int, row: int, *, size=None, shading=None, specular=None,
-            viewer=None, stages=None, backend=None, say=print) -> None:
+            viewer=None, stages=None, backend=None, shaders=None, say=print) -> None:
     width, height = size or (scene.render.width, scene.render.height)
     if not (0 <= column < width and 0 <= row < height):
         raise UserError(f"--pixel {column} {row}: the column must be in [0, {width - 1}] and the "
                         f"row in [0, {height - 1}] (row 0 is the top)")
     features = Features.from_scene(scene, stages, shading, specular, viewer)
-    with Renderer(width, height, backend=backend) as renderer:
+    with Renderer(width, height, backend=backend, shaders=shaders) as renderer:
         gpu = renderer.render_features(scene, features)
         depth = renderer.read_depth()
         bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]

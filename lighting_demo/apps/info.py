@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from ..gl.context import create_context
+from ..gl.programs import package_folder
 
 
 def info(backend=None, say=print) -> None:
@@ -10,5 +11,6 @@ def info(backend=None, say=print) -> None:
         say(f"backend:     {gl.backend}")
         say(f"GL_RENDERER: {gl.renderer}")
         say(f"GL_VERSION:  {gl.version}")
+        say(f"shaders:     {package_folder()}")
     finally:
         gl.release()

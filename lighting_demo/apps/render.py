@@ -3,13 +3,15 @@ from __future__ import annotations
 
 from ..errors import UserError
 from ..features import decide, idle_stages
+from ..gl.programs import ShaderFiles
 from ..gl.renderer import Renderer
 from ..images import npy_bytes, output_file, png_bytes, write_together
 from ..scene import Scene
 
 
 def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specular=None,
-           viewer=None, stages=None, msaa=0, explain=False, say=print) -> None:
+           viewer=None, stages=None, msaa=0, explain=False, shaders=None, say=print) -> None:
+    shaders = ShaderFiles(shaders)   # checked before any work, and named by --explain
     png, npy = (output_file(path, option, suffix, scene.files) if path is not None else None
                 for path, option, suffix in ((png, "-o", ".png"), (npy, "--npy", ".npy")))
     if png and npy and png.resolve() == npy.resolve():
@@ -21,8 +23,9 @@ def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specula
         say(f"features for {scene.source}:")
         for reason in reasons:
             say(f"  {reason}")
+        say(f"shaders: {shaders.where}")
     width, height = size or (scene.render.width, scene.render.height)
-    with Renderer(width, height, msaa=msaa) as renderer:
+    with Renderer(width, height, msaa=msaa, shaders=shaders) as renderer:
         image = renderer.render_features(scene, features)
     # both encoded, then written together: a failure leaves neither changed
     outputs = {path: encode(image) for path, encode in ((png, png_bytes), (npy, npy_bytes))

@@ -108,7 +108,7 @@ def parameters(stage: str, scene: Scene, features: Features) -> list[str]:
 
 
 def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
-          backend=None, renderer: Renderer | None = None) -> list[Step]:
+          backend=None, shaders=None, renderer: Renderer | None = None) -> list[Step]:
     """The accumulating steps, for the command line and for notebooks alike."""
     full = Features.from_scene(scene, None, shading, specular, viewer)
     if not full.stages:
@@ -118,7 +118,7 @@ def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
             if chosen is not None else "the scene calls for none (nothing is lit)"))
     width, height = size or (scene.render.width, scene.render.height)
     own = renderer is None
-    renderer = renderer or Renderer(width, height, backend=backend)
+    renderer = renderer or Renderer(width, height, backend=backend, shaders=shaders)
     try:
         # step 0: no stage at all, the objects black on the background
         previous = renderer.render_features(scene, Features.from_scene(scene, (), shading,
@@ -286,7 +286,7 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
 
 
 def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, specular=None,
-         viewer=None, say=print) -> list[Step]:
+         viewer=None, shaders=None, say=print) -> list[Step]:
     """Write DIR/steps.html, DIR/contact_sheet.png and DIR/step_K.png (each render)."""
     if lang not in LANGUAGES:
         raise UserError(f"--lang {lang}: allowed {', '.join(LANGUAGES)}")
@@ -295,7 +295,8 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
                         f"{', '.join(CJK_FONT_FILES)}); install Debian's fonts-wqy-microhei, "
                         "or use --lang en")
     folder = output_folder(folder)
-    all_steps = steps(scene, shading=shading, specular=specular, viewer=viewer, size=size)
+    all_steps = steps(scene, shading=shading, specular=specular, viewer=viewer, size=size,
+                      shaders=shaders)
     # everything encoded before anything is written: a failure leaves the folder as it was
     outputs = {f"step_{k}_{s.stage}.png": png_bytes(s.image.array)
                for k, s in enumerate(all_steps, start=1)}
