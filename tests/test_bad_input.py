@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import builtins
 import os
+from importlib.resources import files
 from pathlib import Path
 
 import pytest
@@ -545,3 +546,73 @@ def test_the_renderer_refuses_sizes_that_are_not_integers(width, height, msaa):
     from lighting_demo.errors import UserError
     with pytest.raises(UserError, match="must be an integer"):
         Renderer(width, height, msaa=msaa)
+
+
+def _lab(folder: Path, first_lines: str) -> Path:
+    """folder/lab: the package's lighting.glsl, `first_lines` before it."""
+    lab = folder / "lab"
+    lab.mkdir()
+    packaged = files("lighting_demo.shaders").joinpath("lighting.glsl").read_text(encoding="utf-8")
+    (lab / "lighting.glsl").write_text(first_lines + packaged, encoding="utf-8")
+    return lab
+
+
+def _leading_out(folder: Path) -> Path:
+    lab = _lab(folder, "// the lab's\n\n#include \"helpers.glsl\"\n")
+    (folder / "helpers.glsl").write_text("float helper() { return 1.0; }\n")
+    (lab / "helpers.glsl").symlink_to(folder / "helpers.glsl")
+    return lab
+
+
+def _wrong_folder(folder: Path) -> Path:
+    (folder / "notes").mkdir()
+    (folder / "notes" / "lightning.glsl").write_text("// a misspelt name\n")
+    return folder / "notes"
+
+
+# (what is wrong, the --shaders folder it makes in the scene folder, words of the one line;
+# {dir} is the folder, {lab} its lighting.glsl)
+SHADER_FOLDER_MISTAKES = [
+    ("no such folder", lambda folder: folder / "nowhere", ["--shaders {dir}: no such folder"]),
+    ("a file", lambda folder: folder / "out.png", ["--shaders {dir}: is not a folder"]),
+    ("none of the package's files", _wrong_folder,
+     ["--shaders {dir}: holds none of the package's shader files", "expected one or more of ",
+      "illuminate.glsl", "lighting.glsl", "phong.frag"]),
+    ("an #include of ..", lambda folder: _lab(folder, '#include "../secret.glsl"\n'),
+     ['{lab}: line 1: #include "../secret.glsl" names a file outside --shaders {dir}']),
+    ("an absolute #include", lambda folder: _lab(folder, '\n#include "/etc/passwd"\n'),
+     ['{lab}: line 2: #include "/etc/passwd" names a file outside --shaders {dir}']),
+    ("an #include of a link leading out", _leading_out,
+     ['{lab}: line 3: #include "helpers.glsl": {dir}/helpers.glsl is a link leading outside '
+      "--shaders {dir}"]),
+    ("an #include found nowhere", lambda folder: _lab(folder, '//\n#include "helpers.glsl"\n'),
+     ['{lab}: line 2: #include "helpers.glsl": no such file in --shaders {dir}, nor among the '
+      "package's shaders"]),
+]
+
+
+@pytest.mark.parametrize("what, make, words", SHADER_FOLDER_MISTAKES,
+                         ids=[m[0] for m in SHADER_FOLDER_MISTAKES])
+def test_each_kind_of_bad_shader_folder_is_one_line_exit_2_before_any_work(folder, capsys, what,
+                                                                           make, words):
+    shaders = make(folder)
+    before = snapshot(folder)
+    status, out, err = cli_out_err("render", "-o", str(folder / "out.png"), "--npy",
+                                   str(folder / "out.npy"), "--explain", "--shaders",
+                                   str(shaders), capsys=capsys)
+    assert_one_clear_line(status, err, [word.format(dir=shaders, lab=shaders / "lighting.glsl")
+                                        for word in words])
+    assert out == "", "nothing explained or rendered first"
+    assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("command", [["render", "-o", "{folder}/out.png"], ["check"],
+                                     ["explain", "--pixel", "1", "1"],
+                                     ["step", "-o", "{folder}/slides"]])
+def test_every_command_with_shaders_checks_the_folder_before_any_work(folder, capsys, command):
+    before = snapshot(folder)
+    args = [part.format(folder=folder) for part in command]
+    status, out, err = cli_out_err(*args, "--shaders", str(folder / "nowhere"), capsys=capsys)
+    assert_one_clear_line(status, err, [f"--shaders {folder / 'nowhere'}: no such folder"])
+    assert out == ""
+    assert snapshot(folder) == before
