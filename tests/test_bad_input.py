@@ -522,7 +522,7 @@ def test_the_python_api_refuses_stage_names_it_does_not_know(stages):
 
 
 def test_stages_empty_in_the_scene_turns_every_stage_off(tmp_path):
-    """`[render] stages = []`, as the README says, is no stage at all (not "all")."""
+    """`[render] stages = []`, as docs/scene-files.md says, is no stage at all (not "all")."""
     from lighting_demo import Features, load_scene
     scene = tmp_path / "scene.toml"
     scene.write_text("[render]\nstages = []\n" + OBJECT.format(mesh="sphere") + LIGHT)

@@ -176,7 +176,7 @@ def test_every_light_of_the_most_a_scene_may_have_is_summed(renderer_of, scene_f
 
 
 def test_default_scene_passes_at_its_own_size(renderer_of):
-    """The README's scene: silhouettes of a sphere and a torus over a floor at 512²."""
+    """The built-in scene: silhouettes of a sphere and a torus over a floor at 512²."""
     scene = default_scene()
     report = check_scene(renderer_of(512, 512), scene, stages=scene.render.stages)
     assert_passes(report)
@@ -186,11 +186,11 @@ def test_default_scene_passes_at_its_own_size(renderer_of):
 
 
 def test_the_documented_example_passes_at_its_own_size(renderer_of, tmp_path):
-    """The README's "Scene files" example: one sphere of radius ~120 pixels at 512², whose
-    silhouette band is about 2 % of its pixels (it once failed a cap that counted the band
-    over the background too)."""
-    readme = (Path(__file__).parent.parent / "README.md").read_text(encoding="utf-8")
-    example = readme.split("## Scene files", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
+    """The example of docs/scene-files.md: one sphere of radius ~120 pixels at 512², whose
+    silhouette band is about 2 % of its pixels (a cap that counted the band over the
+    background too would fail it)."""
+    page = (Path(__file__).parent.parent / "docs" / "scene-files.md").read_text(encoding="utf-8")
+    example = page.split("```toml\n", 1)[1].split("```", 1)[0]
     (tmp_path / "example.toml").write_text(example, encoding="utf-8")
     scene = load_scene(tmp_path / "example.toml")
     assert (scene.render.width, scene.render.height, len(scene.objects)) == (512, 512, 1)

@@ -3,6 +3,7 @@ pixel, and the GPU's value beside it is within the bound."""
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,26 +25,33 @@ def run(capsys, *args) -> tuple[int, str, str]:
     return status, out, err
 
 
-def test_the_readmes_example_is_what_explain_prints(capsys, monkeypatch, backend, renderer_of):
-    """The README shows `lighting-demo explain --pixel 200 300` of the default scene: every
-    line as printed, but for the GPU's own digits (llvmpipe's there; another GPU's differ
-    within the bound), where the oracle's value and the verdict are compared, and the bound
-    where the GPU samples with llvmpipe's 8 sub-pixel bits, which the bound depends on."""
-    from pathlib import Path
-    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
-    block = readme.split("$ lighting-demo explain --pixel 200 300\n", 1)[1].split("```", 1)[0]
+# where the docs show `explain` of the default scene, and the command shown
+DOCUMENTED = {"docs/teaching.md": ("--pixel", "200", "300"),
+              "README.md": ("--pixel", "200", "300", "--stages", "ambient,diffuse")}
+
+
+@pytest.mark.parametrize("page", DOCUMENTED)
+def test_the_documented_example_is_what_explain_prints(capsys, monkeypatch, backend,
+                                                       renderer_of, page):
+    """The docs show `lighting-demo explain` of the default scene: every line as printed, but
+    for the GPU's own digits (llvmpipe's there; another GPU's differ within the bound), where
+    the oracle's value and the verdict are compared, and the bound where the GPU samples with
+    llvmpipe's 8 sub-pixel bits, which the bound depends on."""
+    args = DOCUMENTED[page]
+    text = (Path(__file__).parents[1] / page).read_text(encoding="utf-8")
+    block = text.split(f"$ lighting-demo explain {' '.join(args)}\n", 1)[1].split("```", 1)[0]
     monkeypatch.setenv("LIGHTING_DEMO_BACKEND", backend)   # the backend whose bits are read below
-    status, out, _ = run(capsys, "--pixel", "200", "300")
+    status, out, _ = run(capsys, *args)
     assert status == 0
     shown, printed = block.splitlines(), out.splitlines()
     assert len(shown) == len(printed)
-    readmes_bits = renderer_of(8, 8).ctx.info["GL_SUBPIXEL_BITS"] == 8
+    documented_bits = renderer_of(8, 8).ctx.info["GL_SUBPIXEL_BITS"] == 8
     for a, b in zip(shown, printed):
         if a.startswith("GPU "):
             a, b = a.split("oracle")[1], b.split("oracle")[1]
         elif a.startswith("|GPU − oracle|"):
             a, b = a.split("bound")[1], b.split("bound")[1]
-            if not readmes_bits:
+            if not documented_bits:
                 a, b = a.split(":")[-1], b.split(":")[-1]
         assert a == b
 

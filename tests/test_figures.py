@@ -56,7 +56,7 @@ def test_the_index_lists_every_figure_with_caption_formula_and_parameters(checke
 
 
 def test_each_panel_is_the_mean_of_its_4x4_samples(checked):
-    """Antialiased as the README says: a panel's pixel is the mean of the 4 × 4 samples the
+    """Antialiased as docs/teaching.md says: a panel's pixel is the mean of the 4 × 4 samples the
     renderer drew in its square (not one of them, nor a sum over the wrong count), so a
     silhouette pixel lies between the surface and the background."""
     from lighting_demo import Renderer

@@ -3,8 +3,8 @@
 
 Each test renders a scene that puts the hazard under pixel centres, checks the float image
 for NaN/Inf, compares GPU and oracle (lighting_demo.compare: the bound of oracle/error.py),
-and checks the limit the README's "Numerical notes" promise. (Refraction at the critical
-angle and k_t = 0 or 1 belong to the transparency issue.)
+and checks the limit that docs/numerics.md promises. (Refraction at the critical angle and
+k_t = 0 or 1 are tested in tests/test_transparency.py.)
 """
 from __future__ import annotations
 

@@ -307,11 +307,10 @@ def test_a0_zero_alone_is_allowed(write):
 
 
 def test_the_documented_example_loads(write, monkeypatch, mesh_file):
-    """The example in the README's "Scene files", with 'sphere' standing for the bundled model."""
+    """The example of docs/scene-files.md, with 'sphere' standing for the bundled model."""
     monkeypatch.setattr(scene_module, "bundled_models", lambda: {"sphere": mesh_file})
-    readme = (Path(__file__).parent.parent / "README.md").read_text(encoding="utf-8")
-    section = readme.split("## Scene files", 1)[1]
-    example = section.split("```toml\n", 1)[1].split("```", 1)[0]
+    page = (Path(__file__).parent.parent / "docs" / "scene-files.md").read_text(encoding="utf-8")
+    example = page.split("```toml\n", 1)[1].split("```", 1)[0]
     scene = load_scene(write(example))
     assert [light.type for light in scene.lights] == ["point", "directional", "spot"]
     assert scene.objects[0].mesh_path == mesh_file
