@@ -1,0 +1,174 @@
+"""The documentation tells the truth: the site builds, the README stays a front page, and the
+commands its tour shows print what it shows."""
+from __future__ import annotations
+
+import doctest
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+from lighting_demo.cli import build_parser, main
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+README_MAX_LINES = 250
+
+
+def blocks(path: Path, language: str) -> list[str]:
+    """The fenced ```LANGUAGE blocks of a Markdown file, in order."""
+    return re.findall(rf"^```{language}\n(.*?)^```$", path.read_text(encoding="utf-8"),
+                      flags=re.MULTILINE | re.DOTALL)
+
+
+def tour() -> list[tuple[list[str], list[str]]]:
+    """The README's console blocks as (the command's words, the lines it is shown printing)."""
+    shown = []
+    for block in blocks(README, "console"):
+        first, *output = block.splitlines()
+        assert first.startswith("$ "), f"a console block starts with its command: {first!r}"
+        shown.append((first[2:].split(), output))
+    return shown
+
+
+def test_the_site_builds_strictly(tmp_path):
+    """`mkdocs build --strict`: every page in the nav, every link and anchor resolves, and
+    the performance page includes the bench's own table (from docs/bench/, not a copy)."""
+    mkdocs = Path(sys.executable).parent / "mkdocs"
+    result = subprocess.run([str(mkdocs), "build", "--strict", "-f", str(ROOT / "mkdocs.yml"),
+                             "-d", str(tmp_path / "site")], capture_output=True, text=True,
+                            timeout=300, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
+    assert result.returncode == 0, result.stderr
+    assert '--8<-- "bench/bench.md"' in (ROOT / "docs" / "performance.md").read_text("utf-8")
+    machine = (ROOT / "docs" / "bench" / "bench.md").read_text(encoding="utf-8").splitlines()[0]
+    page = (tmp_path / "site" / "performance" / "index.html").read_text(encoding="utf-8")
+    assert machine.removesuffix(".") in page
+    assert "--8&lt;--" not in page and "--8<--" not in page, "the include was not expanded"
+
+
+def test_the_readme_is_a_front_page():
+    lines = README.read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= README_MAX_LINES, f"README.md has {len(lines)} lines"
+
+
+# The tour's commands not run here, and where they are tested instead.
+TESTED_ELSEWHERE = {
+    "explain": "tests/test_explain.py compares its lines",
+    "view": "tests/test_view.py opens the window under Xvfb",
+}
+
+
+def test_every_command_of_the_tour_is_run_somewhere():
+    for words, _ in tour():
+        command = words[words.index("lighting-demo") + 1]
+        assert command in TOUR_CHECKS or command in TESTED_ELSEWHERE, " ".join(words)
+
+
+def run_shown(words, tmp_path, monkeypatch, capsys) -> tuple[int, list[str]]:
+    """Run a shown `lighting-demo ...` in tmp_path (a path into the checkout, such as a
+    figure file, is the checkout's), returning its status and printed lines."""
+    monkeypatch.chdir(tmp_path)
+    args = [str(ROOT / word) if "/" in word and (ROOT / word).exists() else word
+            for word in words[1:]]
+    status = main(args)
+    return status, capsys.readouterr().out.splitlines()
+
+
+def option(words: list[str], name: str) -> str:
+    return words[words.index(name) + 1]
+
+
+def check_render(words, shown, printed, tmp_path):
+    assert printed == shown
+    width, height = (int(x) for x in option(words, "--size").split("x"))
+    assert Image.open(tmp_path / option(words, "-o")).size == (width, height)
+
+
+def check_check(words, shown, printed, tmp_path):
+    """The numbers are the GPU's; the stage sets, their verdicts, what is written and the
+    final verdict are the scene's."""
+    assert printed[-1] == shown[-1] == "within the bound"
+    assert printed[0].split(": ", 1)[1].split(" on ")[0] == shown[0].split(": ", 1)[1].split(" on ")[0]
+    verdicts = lambda lines: [(line.split()[0], line.split()[-1]) for line in lines[1:-2]]
+    assert verdicts(printed) == verdicts(shown)
+    assert printed[-2] == shown[-2]
+    assert (tmp_path / option(words, "--diff")).is_file()
+
+
+def check_step(words, shown, printed, tmp_path):
+    assert printed == shown
+    folder = tmp_path / option(words, "-o")
+    assert (folder / "steps.html").is_file() and (folder / "contact_sheet.png").is_file()
+
+
+def check_figures(words, shown, printed, tmp_path):
+    assert printed == shown
+    assert (tmp_path / option(words, "-o") / "index.md").is_file()
+
+
+TOUR_CHECKS = {"render": check_render, "check": check_check, "step": check_step,
+               "figures": check_figures}
+
+
+RUN_HERE = [(words, shown) for words, shown in tour()
+            if words[0] == "lighting-demo" and words[1] in TOUR_CHECKS]
+
+
+@pytest.mark.parametrize("words, shown", RUN_HERE, ids=[words[1] for words, _ in RUN_HERE])
+def test_the_tours_command_prints_what_the_readme_shows(words, shown, tmp_path, monkeypatch,
+                                                        capsys):
+    status, printed = run_shown(words, tmp_path, monkeypatch, capsys)
+    assert status == 0
+    TOUR_CHECKS[words[1]](words, shown, printed, tmp_path)
+
+
+@pytest.mark.parametrize("page", ["README.md", "docs/teaching.md"])
+def test_the_python_sessions_shown_print_what_they_show(page, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    sessions = blocks(ROOT / page, "pycon")
+    assert sessions
+    runner, names = doctest.DocTestRunner(), {}   # the page's sessions are one session
+    for k, text in enumerate(sessions):
+        test = doctest.DocTestParser().get_doctest(text, names, f"{page}[{k}]", page, 0)
+        runner.run(test, clear_globs=False)
+        names = test.globs   # get_doctest ran it on a copy
+    assert runner.summarize(verbose=False).failed == 0
+
+
+def test_every_option_of_every_command_is_documented():
+    """`lighting-demo COMMAND --help` and docs/commands.md list the same options."""
+    page = (ROOT / "docs" / "commands.md").read_text(encoding="utf-8")
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command").choices
+    for name, command in commands.items():
+        assert f"## {name}\n" in page, f"docs/commands.md has no section for {name}"
+        for action in command._actions:
+            for flag in action.option_strings:
+                if flag not in ("-h", "--help"):
+                    assert f"`{flag}" in page, f"{name} {flag} is not in docs/commands.md"
+
+
+def repository_files():
+    for top in ("lighting_demo", "shaders", "tests", "benchmarks", "scripts", "docs"):
+        yield from (path for path in (ROOT / top).rglob("*") if path.is_file()
+                    and "__pycache__" not in path.parts)
+    yield README
+    yield ROOT / "mkdocs.yml"
+
+
+def test_no_file_cites_a_document_outside_the_repository():
+    """The design notes the code was first written to live in docs/design.md now."""
+    outside = "DESIGN" + ".md"
+    citing = []
+    for path in repository_files():
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:   # a PNG, a mesh
+            continue
+        if outside in text:
+            citing.append(str(path.relative_to(ROOT)))
+    assert not citing
