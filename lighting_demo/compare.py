@@ -21,7 +21,7 @@ from .oracle.raster import depth_ties, edges
 # The most of the covered pixels that may go uncompared, so that nothing passes by being all
 # silhouette. The band along a silhouette is about 1.25 pixels deep on the covered side, so a
 # lone sphere of radius r pixels has about 2.5 / r of its pixels excluded: a tenth lets an
-# object of radius 25 pixels or more be checked (the README's sphere at 512² has 2 %).
+# object of radius 25 pixels or more be checked (docs/scene-files.md's sphere at 512²: 2 %).
 MAX_EXCLUDED = 0.10
 
 @dataclass

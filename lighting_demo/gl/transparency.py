@@ -11,7 +11,7 @@
 Every layer behind a pixel is blended in depth order whatever order the objects are listed
 in, including a closed mesh's back faces behind its front faces. Two transparent surfaces at
 exactly the same depth: only the one drawn first is kept (the depth test's tie), documented
-in the README. Textures are made once per renderer size and reused.
+in docs/design.md. Textures are made once per renderer size and reused.
 """
 from __future__ import annotations
 
