@@ -8,7 +8,7 @@ from markdown_it import MarkdownIt
 from PIL import Image
 
 from lighting_demo.apps.figures import figures, shipped
-from lighting_demo.oracle.error import U
+from lighting_demo.float32 import U
 
 
 @pytest.fixture(scope="module")

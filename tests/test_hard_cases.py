@@ -17,9 +17,9 @@ import trimesh
 from lighting_demo import Features, SceneError, oracle
 from lighting_demo.apps.check import check_scene
 from lighting_demo.compare import compare
+from lighting_demo.float32 import U, pow_relative_error
 from lighting_demo.gl.transforms import model_matrix, normal_matrix
 from lighting_demo.images import to_8bit
-from lighting_demo.oracle.error import U, pow_relative_error
 from lighting_demo.oracle.raster import eye_meshes
 from lighting_demo.scene import SHADINGS
 

@@ -18,8 +18,9 @@ from hypothesis import strategies as st
 
 from lighting_demo import Features, oracle
 from lighting_demo.compare import compare
+from lighting_demo.float32 import U, pow_relative_error
 from lighting_demo.gl.harness import Harness, bound
-from lighting_demo.oracle.error import INTERPOLATE, U, pow_relative_error
+from lighting_demo.oracle.error import INTERPOLATE
 from lighting_demo.scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS, parse_scene
 
 F32 = np.float32

@@ -27,6 +27,7 @@ import numpy as np
 
 from . import programs
 from .programs import ShaderError
+from ..float32 import BIG, DIVIDE, INVERSESQRT, TINY, U as U32, pow_relative_error
 
 STAGES = ("fragment", "vertex")
 WIDTH = 256  # framebuffer width of the fragment stage; the height is ceil(N / WIDTH)
@@ -261,12 +262,8 @@ def _columns(sig: Signature, inputs) -> tuple[list[np.ndarray], tuple[int, ...]]
 
 # -- the bound -----------------------------------------------------------------------------
 #
-# GLSL 4.60 §4.7.1, float32 ("highp"): + − × correctly rounded; a / b 2.5 ulp (for |b| in
-# [2^-126, 2^126]); inversesqrt 2 ulp; sqrt inherited from 1 / inversesqrt; exp2(x)
-# (3 + 2|x|) ulp; log2(x) 3 ulp outside [0.5, 2], absolute error < 2^-21 inside; pow(x, y)
-# inherited from exp2(y · log2 x); length and normalize inherited from their definitions,
-# sqrt(dot(x, x)) and x / length(x); max and comparisons exact. Denormals, as inputs or
-# results, may be flushed to 0.
+# GLSL 4.60 §4.7.1's float32 rules are lighting_demo/float32.py's (the oracle's bound reads
+# the same).
 #
 # Conversions used throughout: k roundings of relative error ≤ u each, in any order, give
 # relative error ≤ γ(k) = k u / (1 − k u) (Higham); an ulp of a normal float32 r is at most
@@ -279,10 +276,8 @@ def _columns(sig: Signature, inputs) -> tuple[list[np.ndarray], tuple[int, ...]]
 # nearest the oracle's float64 constant. Within that error of the threshold either side may
 # take either branch, and the bound there covers the gap between the two branches' results.
 
-U32, U64 = 2.0**-24, 2.0**-53
+U64 = 2.0**-53
 U = U32 + U64           # the unit roundoff of one float32 operation plus its float64 twin
-TINY = 2.0**-126        # the smallest normal float32; anything below may be flushed to 0
-BIG = 2.0**126          # the largest divisor the 2.5-ulp rule for a / b covers
 
 # The guards' thresholds: lighting.glsl's literals (float32 there) and terms.py's float64
 # constants of the same names and values (a test checks that the three agree).
@@ -301,31 +296,8 @@ def _gamma(k: float) -> float:
     return k * U / (1.0 - k * U)
 
 
-def _ulps(k: float) -> float:
-    return k * 2.0 * U32
-
-
 def _abs(v):
     return np.abs(np.asarray(v, np.float64))
-
-
-def _pow_relative(x, y):
-    """Relative error of GLSL pow(x, y) = exp2(y · log2 x), for x > 0.
-
-    log2 x errs by e = 2^-21 absolutely for x in [0.5, 2], else by 3 ulp ≤ 3·2u·|log2 x|; the
-    exponent t = y · log2 x then errs by δ = |y| e (1 + u) + u |t| (the product's rounding),
-    which scales the result by 2^δ; exp2 adds (3 + 2(|t| + δ)) ulp of its own. So the
-    relative error grows with |y| (n_s, a_l): at x ≈ 1 and y = 10^4 it is 2^(10^4·2^-21) − 1.
-    x = 0 (y > 0) gives exactly 0 = exp2(−∞): relative error 0.
-    """
-    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        log = np.log2(np.where(x > 0, x, 1.0))
-        log_error = np.where((x >= 0.5) & (x <= 2.0), 2.0**-21, _ulps(3) * np.abs(log))
-        t = np.abs(y * log)
-        delta = np.abs(y) * log_error * (1 + U) + U * t
-        relative = 2.0**delta * (1 + _ulps(3 + 2 * (t + delta))) * (1 + 2 * U64) - 1
-    return np.where(x > 0, relative, 0.0)
 
 
 def _power_relative(x, n):
@@ -336,11 +308,13 @@ def _power_relative(x, n):
     error 0, also at x = 0 and for x < 0, where pow is never called), else pow's error at
     min(x, 1), which is exact in float32.
     """
-    return np.where(np.asarray(n) == 0, 0.0, _pow_relative(np.minimum(x, 1.0), n))
+    # (past float32's range the finite float64 bound, which a pow given x > 1 exceeds with inf)
+    relative = pow_relative_error(np.minimum(x, 1.0), n, reference=U64, unbounded_past_range=False)
+    return np.where(np.asarray(n) == 0, 0.0, relative)
 
 
 def _power(out, x, n):
-    # exactly 1 where n = 0 (bound 0); elsewhere pow(x, n) (see _pow_relative), and an
+    # exactly 1 where n = 0 (bound 0); elsewhere pow(x, n) (see _power_relative), and an
     # underflowed result loses < TINY
     return np.where(np.asarray(n) == 0, 0.0, _power_relative(x, n) * _abs(out) + TINY)
 
@@ -367,7 +341,7 @@ def _f_radatten(out, d, a):
     m = np.maximum(D, RADATTEN_FLOOR)
     lo, hi = np.maximum(D - dD, floor), np.maximum(D + dD, floor)
     spread = np.maximum(m / lo - 1, 1 - m / hi)
-    relative = (1 + spread) * (1 + _ulps(2.5)) * (1 + U64) - 1
+    relative = (1 + spread) * (1 + DIVIDE) * (1 + U64) - 1
     return relative * _abs(out) + TINY
 
 
@@ -427,8 +401,8 @@ def _halfway_H(out, L, V):
     s2 = np.sum(s**2, axis=-1, keepdims=True)
     dv2 = _gamma(7) * s2 + 5 * TINY
     with np.errstate(divide="ignore", invalid="ignore"):
-        relative = ((1 + U) * (1 - dv2 / s2) ** -0.5 * (1 + _ulps(2))
-                    * (1 + _ulps(2.5)) ** 2 - 1)
+        relative = ((1 + U) * (1 - dv2 / s2) ** -0.5 * (1 + INVERSESQRT)
+                    * (1 + DIVIDE) ** 2 - 1)
         return _guarded_unit(s, s2, dv2, relative, TINY * (1 + 1 / np.sqrt(s2)),
                              HALFWAY_FLOOR, 0.0)
 
@@ -457,7 +431,7 @@ def _shading_normal(out, n, geometric):
     n2 = np.sum(n**2, axis=-1, keepdims=True)
     dv2 = _gamma(3) * n2 + 5 * TINY
     with np.errstate(divide="ignore", invalid="ignore"):
-        relative = (1 - dv2 / n2) ** -0.5 * (1 + _ulps(2)) * (1 + _ulps(2.5)) ** 2 - 1
+        relative = (1 - dv2 / n2) ** -0.5 * (1 + INVERSESQRT) * (1 + DIVIDE) ** 2 - 1
         return _guarded_unit(n, n2, dv2, relative, TINY, NORMAL_FLOOR,
                              np.asarray(geometric, np.float64))
 
@@ -471,7 +445,7 @@ def _unit_normal(out, n):
     n2 = np.sum(n**2, axis=-1, keepdims=True)
     dv2 = _gamma(3) * n2 + 5 * TINY
     with np.errstate(divide="ignore", invalid="ignore"):
-        relative = np.where(dv2 < n2, (1 - dv2 / n2) ** -0.5 * (1 + _ulps(2)) * (1 + _ulps(2.5)) ** 2
+        relative = np.where(dv2 < n2, (1 - dv2 / n2) ** -0.5 * (1 + INVERSESQRT) * (1 + DIVIDE) ** 2
                             - 1, np.inf)
         return np.minimum(_guarded_unit(n, n2, dv2, relative, TINY, 0.0, np.zeros(3)), 2.0)
 
@@ -520,7 +494,7 @@ def refraction_parts(N, V, eta_i, eta_r) -> dict[str, np.ndarray]:
     """
     N, V = np.asarray(N, np.float64), np.asarray(V, np.float64)
     rho = np.asarray(eta_i, np.float64) / np.asarray(eta_r, np.float64)
-    e0 = (1 + _ulps(2.5)) * (1 + U64) - 1
+    e0 = (1 + DIVIDE) * (1 + U64) - 1
     rho_hi = rho * (1 + e0)
     c = np.sum(N * V, axis=-1)
     dc = _gamma(3) * np.sum(np.abs(N * V), axis=-1) + 5 * TINY
@@ -534,7 +508,7 @@ def refraction_parts(N, V, eta_i, eta_r) -> dict[str, np.ndarray]:
     r = np.sqrt(np.maximum(cos2_r, 0.0))
     with np.errstate(divide="ignore"):
         dr_in = np.minimum(np.where(r > 0, margin / r, np.inf), np.sqrt(margin))
-    e_sqrt = (1 + _ulps(2.5)) / (1 - _ulps(2)) * (1 + U64) - 1
+    e_sqrt = (1 + DIVIDE) / (1 - INVERSESQRT) * (1 + U64) - 1
     dr = dr_in + e_sqrt * (r + dr_in)
     a_hi = rho_hi * c_hi
     da = rho * e0 * c_hi + rho * dc + U * a_hi

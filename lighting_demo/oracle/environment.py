@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..float32 import U, ULP
+
 AXIS = np.cos(np.radians(10.0))
 CELL = np.radians(15.0)
 AXES = (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]))
@@ -15,7 +17,7 @@ LIGHT, DARK = np.full(3, 0.8), np.full(3, 0.25)
 # every colour it returns lies in [LOWEST, HIGHEST] per channel
 LOWEST, HIGHEST = 0.1, 1.0
 # GLSL's asin and atan, with dEQP's highp bound of 4096 ulp on results up to π
-TRIG_ERROR = 4096 * 2.0**-23 * np.pi
+TRIG_ERROR = 4096 * ULP * np.pi
 
 
 def environment(d):
@@ -103,13 +105,13 @@ class CubeMap:
         s, t = texel[:, 0], texel[:, 1]
         value, lo, hi = (a[face, t, s] for a in (self.value, self.lo, self.hi))
         # √3 e S bounds how far (in texels) an error e in the direction moves (s, t)·S
-        reach = np.sqrt(3) * (np.asarray(radius) + 8 * 2.0**-24) * self.size + 1e-4
+        reach = np.sqrt(3) * (np.asarray(radius) + 8 * U) * self.size + 1e-4
         frac = coords - np.floor(coords)
         crossing = np.minimum(frac, 1 - frac).min(axis=1) <= reach
         lo = np.where(crossing[:, None], self.around_lo[face, t, s], lo)
         hi = np.where(crossing[:, None], self.around_hi[face, t, s], hi)
         second = np.sort(magnitude, axis=1)[:, 1]
-        other_face = ma - second <= 2 * (np.asarray(radius) + 8 * 2.0**-24)
+        other_face = ma - second <= 2 * (np.asarray(radius) + 8 * U)
         lo = np.where(other_face[:, None], self.lowest, lo)
         hi = np.where(other_face[:, None], self.highest, hi)
         return value, lo, hi

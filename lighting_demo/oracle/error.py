@@ -4,10 +4,9 @@ The oracle evaluates every term exactly (float64, far below float32's rounding) 
 it, an interval [lo, hi] that must contain what any conforming float32 GPU computes. The
 interval is built by propagating error radii through the lecture's formulas:
 
-* Rounding. u = 2⁻²⁴ is float32's unit roundoff; one ulp is at most 2u relative. GLSL 4.60
-  §4.7.1 gives: + − × correctly rounded (≤ u relative each); a / b 2.5 ulp; inversesqrt 2 ulp;
-  exp2(x) (3 + 2|x|) ulp; log2(x) 3 ulp outside [0.5, 2] and absolute error < 2⁻²¹ inside;
-  pow(x, y) is inherited from exp2(y·log2(x)). A 3-component dot product of unit vectors is
+* Rounding. GLSL's float32 rules (u = 2⁻²⁴, one ulp at most 2u, a / b 2.5 ulp, pow from
+  exp2(y·log2 x), …) are lighting_demo/float32.py's, where the formula bounds of each GLSL
+  function read them too. From them: a 3-component dot product of unit vectors is
   within 3u (three products and two sums, Higham's γ₃), normalize(v) = v·inversesqrt(v·v)
   within 8u per component (3u for v·v halved by the square root, 4u for inversesqrt, u for
   the product), length within 8u relative.
@@ -43,23 +42,21 @@ interval is built by propagating error radii through the lecture's formulas:
 
 For (V·R)^n_s the interval is n_s-sensitive twice: the argument's radius e gives
 (x ± e)^n_s ≈ x^n_s (1 ± n_s e / x), and pow's own error near x = 1, 2^(n_s·2⁻²¹) − 1, grows
-with n_s (0.33 % of the peak at n_s = 10⁴, 39 % at 10⁶).
+with n_s (0.33 % of the peak at n_s = 10⁴, 39 % at 10⁶; float32.pow_relative_error).
 """
 from __future__ import annotations
 
 import numpy as np
 
-U = 2.0**-24          # float32 unit roundoff
-ULP = 2.0 * U         # one ulp, relative, at most
+from ..float32 import TINY, U
+
 DOT = 3 * U           # a dot product of unit vectors, absolute
 NORMALIZE = 8 * U     # normalize(): per component of the unit result, absolute
 LENGTH = 8 * U        # length(): relative
-DIVIDE = 2.5 * ULP    # a / b: relative
 TRANSFORM = 6 * U     # M·p in float32 with a float32-rounded M: relative to ‖M₃‖‖p‖ + ‖t‖
 INTERPOLATE = 32 * U  # the rasteriser's interpolation: relative to the largest vertex value,
                       # times 1 + the barycentrics' slopes (see above)
 ORIGIN_INTERPOLATE = 16 * U  # and times the planes' lever at the framebuffer's origin (above)
-TINY = 2.0**-126      # the smallest normal float32: anything below may be flushed to zero
 # The depth buffer holds 24 bits; float32 readback and the float32 depth computation add a
 # few ulp: two window depths closer than this may be ordered either way by the GPU.
 DEPTH_PRECISION = 2.0**-22
@@ -69,24 +66,6 @@ def unit_radius(vector_radius, length):
     """The radius of v/‖v‖ given the radius of v (at most 2e/‖v‖, and never above 2)."""
     safe = np.maximum(length, 1e-300)
     return np.minimum(2.0 * vector_radius / safe + NORMALIZE, 2.0)
-
-
-def pow_relative_error(x, y):
-    """GLSL pow(x, y) = exp2(y·log2 x): its relative error at x > 0 (0 where x ≤ 0: pow → 0).
-
-    log2's error (2⁻²¹ absolute in [0.5, 2], else 3 ulp) moves the exponent z = y·log2 x by
-    z_error = |y|·e + u|z|, which scales the result by up to 2^z_error, and exp2 adds
-    (3 + 2|z|) ulp. Exact, not to first order (which falls short near x = 1 from y ≈ 2000 on);
-    inf where 2^z_error passes float32's range: there pow may give anything."""
-    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-    positive = x > 0
-    log2x = np.log2(np.where(positive, x, 1.0))
-    log_error = np.where((x >= 0.5) & (x <= 2.0), 2.0**-21, 3 * ULP * np.abs(log2x))
-    z = y * log2x
-    z_error = np.abs(y) * log_error + U * np.abs(z)
-    with np.errstate(over="ignore"):
-        relative = 2.0**np.minimum(z_error, 128.0) * (1 + (3 + 2 * (np.abs(z) + z_error)) * ULP) - 1
-    return np.where(positive, np.where(z_error < 128.0, relative, np.inf), 0.0)
 
 
 def product(a, b):

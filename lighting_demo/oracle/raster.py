@@ -14,7 +14,8 @@ from functools import lru_cache
 import numpy as np
 
 from ..models import file_stamp, load_mesh, object_mesh
-from .error import DEPTH_PRECISION, TINY, TRANSFORM, unit_radius
+from ..float32 import TINY
+from .error import DEPTH_PRECISION, TRANSFORM, unit_radius
 from .terms import unit_normal
 from ..scene import Camera, Scene
 

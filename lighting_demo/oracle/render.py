@@ -16,7 +16,8 @@ from ..errors import UserError
 from ..features import Features
 from ..scene import Scene
 from . import error
-from .error import DEPTH_PRECISION, INTERPOLATE, ORIGIN_INTERPOLATE, TINY, TRANSFORM, U
+from ..float32 import TINY, U
+from .error import DEPTH_PRECISION, INTERPOLATE, ORIGIN_INTERPOLATE, TRANSFORM
 from ..models import object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE
 from .environment import FACE_COORDINATES, CubeMap

@@ -14,8 +14,9 @@ import numpy as np
 
 from ..features import Features
 from ..scene import Scene
+from ..float32 import DIVIDE, TINY, U, pow_relative_error
 from . import error
-from .error import DOT, LENGTH, TINY, U
+from .error import DOT, LENGTH
 from .raster import view_matrix
 from .environment import HIGHEST, LOWEST, environment, near_an_edge
 from .terms import (HALFWAY_FLOOR, ambient, diffuse, f_angatten, f_radatten, halfway_H,
@@ -199,7 +200,7 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
             # f falls with d; a0 + a1 d + a2 d² takes four roundings, the quotient 2.5 ulp
             f_lo, f_hi = error.widen(f_radatten(d + d_radius, a),
                                      f_radatten(np.maximum(d - d_radius, 0.0), a),
-                                     5 * U + error.DIVIDE)
+                                     5 * U + DIVIDE)
             terms[f"{name}.f_radatten"] = f
         if light.kind == "spot":
             x = -(L @ light.direction)
@@ -208,10 +209,10 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
             g_lo = f_angatten(x - x_radius, light.cos_cutoff, light.exponent)
             g_hi = f_angatten(np.minimum(x + x_radius, 1.0), light.cos_cutoff, light.exponent)
             # (a denormal power may be flushed to 0, before f_radatten multiplies it)
-            g_lo, g_hi = (np.maximum(g_lo * np.maximum(1 - error.pow_relative_error(
+            g_lo, g_hi = (np.maximum(g_lo * np.maximum(1 - pow_relative_error(
                               x - x_radius, light.exponent), 0) - TINY, 0),
-                          error.grow(g_hi, error.pow_relative_error(np.minimum(x + x_radius, 1.0),
-                                                                    light.exponent)))
+                          error.grow(g_hi, pow_relative_error(np.minimum(x + x_radius, 1.0),
+                                                              light.exponent)))
             terms[f"{name}.VobjoVlight"] = x
             terms[f"{name}.f_angatten"] = g
             f, f_lo, f_hi = f * g, error.product(f_lo, g_lo), error.product(f_hi, g_hi)
@@ -274,8 +275,8 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
     S_hi = formula(ks, Il, NoL + NoL_radius, top, ns)
     # pow's own error, and k_s, I_l rounded with two products; a denormal power or product
     # may be flushed to 0, before f_radatten (up to 10⁶) multiplies it
-    S_lo = np.maximum(S_lo * np.maximum(1 - error.pow_relative_error(x - x_radius, ns) - 4 * U,
+    S_lo = np.maximum(S_lo * np.maximum(1 - pow_relative_error(x - x_radius, ns) - 4 * U,
                                         0)[:, None] - TINY, 0)
-    S_hi = error.grow(S_hi, (error.pow_relative_error(top, ns) + 4 * U)[:, None])
+    S_hi = error.grow(S_hi, (pow_relative_error(top, ns) + 4 * U)[:, None])
     terms[f"{name}.specular"] = S
     return S, S_lo, S_hi
