@@ -2,8 +2,9 @@
 
 Every formula runs on ≥ 10,000 inputs (random with a fixed seed, a grid, and values at and
 next to each threshold) in the fragment and the vertex stage, on both backends, within the
-bound harness.bound() derives from GLSL float32 precision. A broken copy of lighting.glsl
-must fail, naming its function, and so must a copy with a guard (docs/numerics.md) removed.
+bound formula_bounds.bound() derives from GLSL float32 precision. A broken copy of
+lighting.glsl must fail, naming its function, and so must a copy with a guard
+(docs/numerics.md) removed.
 
 The guards' hard cases are all tested: power(0, 0) = 1 (f_angatten on the cone edge at
 V_obj·V_light = cos θ_l = 0 with a_l = 0, n_s = 0), f_radatten with a0 = 0 at d = 0 (10⁶),
@@ -32,10 +33,11 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from lighting_demo.gl import harness as harness_module
-from lighting_demo.gl.harness import (Harness, HarnessMismatch, bound, compare, refraction_parts,
-                                      signature, with_functions)
+from lighting_demo import formula_bounds
+from lighting_demo.formula_bounds import HarnessMismatch, bound, compare, refraction_parts
+from lighting_demo.gl.harness import Harness, with_functions
 from lighting_demo.gl.programs import ShaderError, chunk
+from lighting_demo.gl.prototypes import signature
 from lighting_demo.oracle import terms
 from lighting_demo.oracle.terms import FORMULAS
 
@@ -416,17 +418,18 @@ def test_the_glsl_and_numpy_twins_take_the_same_arguments():
 
 
 def test_the_bounds_know_the_guards_thresholds():
-    # harness.bound() reasons about lighting.glsl's literals and terms.py's float64 constants
+    # formula_bounds.bound() reasons about lighting.glsl's literals and terms.py's float64
+    # constants
     source = chunk("lighting.glsl")
     for guard, literal, constant in (("max(a.x + a.y * d + a.z * d * d, 1e-6)", 1e-6, "RADATTEN_FLOOR"),
                                      ("s2 > 1e-12 ?", 1e-12, "HALFWAY_FLOOR"),
                                      ("n2 >= 1e-6 ?", 1e-6, "NORMAL_FLOOR")):
         assert source.count(guard) == 1, f"lighting.glsl no longer holds the guard {guard!r}, " \
-            "whose threshold harness.bound() reasons about"
-        assert getattr(harness_module, constant) == getattr(terms, constant) == literal
+            "whose threshold formula_bounds.bound() reasons about"
+        assert getattr(formula_bounds, constant) == getattr(terms, constant) == literal
     # refraction_T's guard compares with 0.0, exact in float32: no literal error
     assert source.count("cos2_r >= 0.0 ?") == 1, "lighting.glsl no longer holds refraction_T's " \
-        "guard 'cos2_r >= 0.0 ?', whose branches harness.bound() reasons about"
+        "guard 'cos2_r >= 0.0 ?', whose branches formula_bounds.bound() reasons about"
 
 
 # -- the harness can fail ------------------------------------------------------------------

@@ -3,8 +3,8 @@
 For the harness, each GLSL formula on the GPU: f_radatten never rises with d, f_angatten never
 rises away from the cone's axis and changes across the edge only by the formula's own step,
 specular never rises with the angle from R (Phong) or from N (Blinn); "never rises" within
-the float32 bound of harness.bound, since a GPU's division and pow need not be monotone to
-the last ulp. For whole small renders: every value finite and within
+the float32 bound of formula_bounds.bound, since a GPU's division and pow need not be
+monotone to the last ulp. For whole small renders: every value finite and within
 [0, k_a I_a + Σ_l I_l (k_d + k_s) · max f_radatten] per channel, and the GPU agreeing with the
 oracle on every compared pixel.
 """
@@ -19,7 +19,8 @@ from hypothesis import strategies as st
 from lighting_demo import Features, oracle
 from lighting_demo.compare import compare
 from lighting_demo.float32 import U, pow_relative_error
-from lighting_demo.gl.harness import Harness, bound
+from lighting_demo.formula_bounds import bound
+from lighting_demo.gl.harness import Harness
 from lighting_demo.oracle.error import INTERPOLATE
 from lighting_demo.scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS, parse_scene
 
