@@ -6,6 +6,7 @@ It imports nothing from lighting_demo.gl: its camera, rasteriser and formulas ar
     expected = oracle.render(scene, features, 512, 512)
     expected.image, expected.lo, expected.hi, expected.term("light[0] (point).specular")
 """
-from .render import Geometry, OracleImage, render, require_size
+from .render import OracleImage, render, require_size
+from .shading import Geometry
 
 __all__ = ["Geometry", "OracleImage", "render", "require_size"]
