@@ -9,7 +9,8 @@ import pytest
 from PIL import Image
 
 from lighting_demo import Features, Renderer
-from lighting_demo.apps.bench import COLUMNS, bench, bench_scene
+from lighting_demo.apps.bench import bench, bench_scene
+from lighting_demo.apps.bench_table import COLUMNS
 from lighting_demo.apps.check import compare_render
 from lighting_demo.models import bundled_path
 
@@ -69,7 +70,7 @@ def test_the_errors_are_what_check_reports(report):
     features = Features.from_scene(scene, None, "phong", "phong", "local")
     with Renderer(int(row["width"]), int(row["height"])) as renderer:
         comparison = compare_render(renderer, scene, features)
-    # the CSV holds 6 significant digits (bench.table_csv's .6g): at most 5·10⁻⁶ relative
+    # the CSV holds 6 significant digits (bench_table.table_csv's .6g): at most 5·10⁻⁶ relative
     assert float(row["error_max"]) == pytest.approx(comparison.max_error, rel=5e-6)
     assert float(row["error_mean"]) == pytest.approx(comparison.mean_error, rel=5e-6)
 
@@ -125,7 +126,7 @@ def test_a_configuration_several_groups_list_has_one_time_and_one_error(report):
 
 
 def test_the_pareto_front_keeps_what_nothing_faster_beats():
-    from lighting_demo.apps.bench import pareto_front
+    from lighting_demo.apps.bench_plots import pareto_front
     rows = [{"frame_ms": ms, "vs_reference_mean": error, "name": name} for name, ms, error in (
         ("fast, coarse", 1.0, 0.1), ("slow, fine", 9.0, 0.001), ("beaten", 5.0, 0.2),
         ("middle", 4.0, 0.01), ("no better", 6.0, 0.01))]
@@ -156,7 +157,8 @@ def test_a_pyrender_that_fails_is_reported_with_its_last_words(monkeypatch, tmp_
     without the right EGL vendor, say), the report says why, not "not installed"."""
     import subprocess
 
-    from lighting_demo.apps.bench import against_pyrender, configurations, targets
+    from lighting_demo.apps.bench import against_pyrender, configurations
+    from lighting_demo.apps.bench_table import targets
     standard = configurations(tmp_path, quick=True)[0]
     failed = subprocess.CompletedProcess([], 1, "", "Traceback (most recent call last):\n"
                                                      "RuntimeError: no EGL device\n")
@@ -175,7 +177,7 @@ def test_the_pareto_plots_labels_overlap_nothing(report, report_rows):
     configurations put in heaps, several on one point (as the quick grid's do at zero
     error), at times and errors fixed so that the test does not depend on the machine's
     speed; checked after the saved figure's own layout."""
-    from lighting_demo.apps.bench import distinct_points, pareto_figure
+    from lighting_demo.apps.bench_plots import distinct_points, pareto_figure
     from lighting_demo.apps.step import _pyplot
     heaped = {r["measured_as"]: k for k, (*_, r) in enumerate(distinct_points(report_rows))}
     rows = [r | {"frame_ms": 2.0 + heaped[r["measured_as"]] % 4,
