@@ -17,7 +17,7 @@ from .errors import ContextError, SceneError, UserError
 # Imported when first used (PEP 562): `import lighting_demo` stays light, so the command
 # line can take charge of Ctrl-C before trimesh's imports (which swallow it) run.
 _LAZY = {"Features": ".features", "Renderer": ".gl.renderer", "Image": ".images",
-         "STAGES": ".scene", "Scene": ".scene", "default_scene": ".scene",
+         "STAGES": ".lecture", "Scene": ".scene", "default_scene": ".scene",
          "load_scene": ".scene"}
 
 

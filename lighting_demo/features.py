@@ -10,7 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .errors import UserError
-from .scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS, Light, Scene
+from .lecture import STAGES
+from .scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, VIEWERS, Light, Scene
 
 NO_ATTENUATION = (1.0, 0.0, 0.0)
 

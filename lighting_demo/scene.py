@@ -18,11 +18,11 @@ from pathlib import Path
 from typing import Any, Callable
 
 from .errors import SceneError, UserError
+from .lecture import STAGES
 from .models import FLOAT32_MAX, bundled_models, object_mesh
 
 Vec3 = tuple[float, float, float]
 
-STAGES = ("ambient", "diffuse", "specular", "radial", "angular", "transparency", "refraction")
 SHADINGS = ("flat", "gouraud", "phong")
 SPECULAR_MODELS = ("phong", "blinn")
 VIEWERS = ("local", "infinite")

@@ -21,8 +21,9 @@ from PIL import Image
 
 from lighting_demo import Features, Renderer, default_scene, load_scene, oracle
 from lighting_demo.cli import main
-from lighting_demo.apps.check import FIRST_USED, check_scene, stage_sets
+from lighting_demo.apps.check import check_scene, stage_sets
 from lighting_demo.compare import MAX_EXCLUDED, Comparison
+from lighting_demo.lecture import TABLE
 from lighting_demo.scene import SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS
 
 SIZE = 64
@@ -225,8 +226,8 @@ def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broke
     first = report.first_failure
     assert first.outside.any()
     assert f"(term {term})" in report.findings[0], report.findings
-    stage = first.label.rsplit("+", 1)[-1]
-    assert (report.findings[1] == FIRST_USED.get(stage)) == (stage in FIRST_USED), report.findings
+    first_used = TABLE[first.label.rsplit("+", 1)[-1]].first_used
+    assert (report.findings[1] == first_used) == (first_used is not None), report.findings
     # the last line is the `explain` of the pixel shown, in the render that failed
     pixel = re.search(r"^at pixel \((\d+), (\d+)\)", "\n".join(report.findings), re.M)
     assert report.findings[-1] == ("each formula there with its inputs: lighting-demo explain "

@@ -13,30 +13,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import oracle
+from .. import lecture, oracle
 from ..compare import Comparison, compare, ratio_text
 from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_file, png_bytes, write_atomically
 from ..scene import Scene
 
-# The term each stage adds, as the oracle names it per light ("light[0] (point).specular").
-STAGE_TERM = {"ambient": "ambient", "diffuse": "diffuse", "specular": "specular",
-              "radial": "f_radatten", "angular": "f_angatten", "transparency": "transmit",
-              "refraction": "refraction_T"}
-PER_LIGHT = ("diffuse", "specular", "radial", "angular")   # the stages in each light's term
-# What else a stage is the first to use: a mistake there shows first where the stage is added
-# (a mutation audit: a wrong normal matrix was named diffuse, a spot's lost f_radatten angular).
-FIRST_USED = {
-    "diffuse": "diffuse is the first stage to use N and L and to vary across a triangle: a "
-               "wrong normal (the normal matrix, its interpolation), L or interpolation of the "
-               "shading shows here first too",
-    "angular": "with the angular stage off a spotlight lights as a point light: its own code "
-               "runs first here, its f_radatten too",
-}
-# The terms printed at a failing pixel, in the order the lecture forms them.
-LIGHT_TERMS = ("d", "f_radatten", "VobjoVlight", "f_angatten", "NoL", "diffuse", "R", "VoR",
-               "H", "NoH", "specular")
+# The terms printed at a failing pixel: the lecture's quantities but P, and of each light
+# but L and its whole share I.
+SURFACE_TERMS = tuple(name for name in lecture.SURFACE_QUANTITIES if name != "P")
+LIGHT_TERMS = tuple(name for name in lecture.LIGHT_QUANTITIES if name not in ("L", "I"))
 
 
 @dataclass
@@ -112,10 +99,11 @@ def _explain(renderer, scene, features, subset, comparison, choices, geometry) -
     stage = subset[-1] if subset else None
     if stage is None or not comparison.outside.any():
         return [f"not a formula: {'; '.join(comparison.problems())}"]
+    added = lecture.TABLE[stage]
     lines = [f"the difference appears when the stage `{stage}` is added "
-             f"(term {STAGE_TERM[stage]})"] + ([FIRST_USED[stage]] if stage in FIRST_USED else [])
+             f"(term {added.oracle_term})"] + ([added.first_used] if added.first_used else [])
     worst, explained = comparison, None   # the light whose scene of its own is explained
-    if stage in PER_LIGHT:
+    if added.per_light:
         for i, light in enumerate(scene.lights):
             alone = replace(scene, lights=(light,))
             single = Features.from_scene(alone, subset, *choices)
@@ -125,7 +113,7 @@ def _explain(renderer, scene, features, subset, comparison, choices, geometry) -
             if c.outside.any():
                 column, row = c.worst
                 lines.append(f"light[{i}] ({light.type}) alone fails: term "
-                             f"light[{i}] ({light.type}).{STAGE_TERM[stage]}, "
+                             f"light[{i}] ({light.type}).{added.oracle_term}, "
                              f"{np.count_nonzero(c.outside)} pixels outside the bound, "
                              f"worst error/bound {ratio_text(c.ratio[row, column])}")
                 if worst is comparison:
@@ -142,7 +130,7 @@ def _explain(renderer, scene, features, subset, comparison, choices, geometry) -
         terms = {name.replace("light[0] ", f"light[{explained}] ", 1): value
                  for name, value in terms.items()}
     shown = [f"{name} = {_value(terms[name])}" for name in terms
-             if name in ("ambient", "N", "V") or name.rsplit(".", 1)[-1] in LIGHT_TERMS]
+             if name in SURFACE_TERMS or name.rsplit(".", 1)[-1] in LIGHT_TERMS]
     lines.append("oracle terms there: " + ", ".join(shown))
     if Path(scene.source).is_file():
         lines.append("each formula there with its inputs: "

@@ -8,23 +8,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import oracle
+from .. import lecture, oracle
 from ..compare import compare
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
 from ..scene import Scene
 
-# (term, how the lecture writes it), per light, in the order they are formed
-LIGHT_LINES = (
-    ("L", "L"), ("d", "d = ‖P_source − P‖"),
-    ("f_radatten", "f_radatten = 1/(a0 + a1 d + a2 d²)"),
-    ("VobjoVlight", "V_obj·V_light"), ("f_angatten", "f_angatten = (V_obj·V_light)^a_l"),
-    ("NoL", "N·L"), ("diffuse", "diffuse = k_d I_l (N·L)"),
-    ("R", "R = (2 N·L) N − L"), ("VoR", "V·R"), ("H", "H = (L + V)/‖L + V‖"), ("NoH", "N·H"),
-    ("specular", "specular = k_s I_l S_l"),
-    ("I", "f_radatten f_angatten [diffuse + specular]"),
-)
+SUM = f"sum I = {lecture.AMBIENT} + Σ_l f_radatten f_angatten [..]"   # [..]: as each light's above
 WINDOW_MARGIN = 2   # pixels on each side: an edge within a pixel excludes a pixel from the check
 
 
@@ -58,28 +49,25 @@ def explain_lines(scene: Scene, features: Features, expected, gpu: np.ndarray, c
         terms = surface_terms(surface, pixel)
         lines.append(f"{where}: object[{k}] ({obj.mesh}), material {obj.material}"
                      + (f", k_t = {_show(material.kt)}" if max(material.kt) > 0 else ""))
-        for name, label in (("P", "P (eye space)"), ("N", "N"), ("V", "V")):
+        for name, label in lecture.SURFACE_QUANTITIES.items():
             if name in terms:
                 lines.append(f"  {label:<48} {_show(terms[name])}")
-        if "ambient" in terms:
-            lines.append(f"  {'ambient = k_a I_a':<48} {_show(terms['ambient'])}")
         for i, light in enumerate(scene.lights):
             prefix = f"light[{i}] ({light.type})."
-            shown = [(label, terms[prefix + name]) for name, label in LIGHT_LINES
-                     if prefix + name in terms]
+            shown = [(label, terms[prefix + name])
+                     for name, label in lecture.LIGHT_QUANTITIES.items() if prefix + name in terms]
             if shown:
                 lines.append(f"  light[{i}] ({light.type})")
                 lines += [f"    {label:<46} {_show(value)}" for label, value in shown]
         lit = terms.get("I_refl", surface_value(surface, pixel))
-        lines.append(f"  {'sum I = k_a I_a + Σ_l f_radatten f_angatten [..]':<48} {_show(lit)}")
+        lines.append(f"  {SUM:<48} {_show(lit)}")
         if "T" in terms:
-            lines.append(f"  {'T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V':<48} "
+            lines.append(f"  {lecture.REFRACTION_T:<48} "
                          f"{_show(terms['T'])}  (η_r = {material.eta:g})")
             lines.append(f"  {'I_trans, the environment along T':<48} {_show(terms['I_trans'])}")
-            lines.append(f"  {'I = (1 − k_t) I_refl + k_t I_trans':<48} "
-                         f"{_show(surface_value(surface, pixel))}")
+            lines.append(f"  {lecture.BLEND:<48} {_show(surface_value(surface, pixel))}")
     if features.transparency and not features.refraction and len(surfaces) > 1:
-        lines.append(f"  {'composited back to front, I = (1 − k_t) I_refl + k_t I_trans':<48} "
+        lines.append(f"  {'composited back to front, ' + lecture.BLEND:<48} "
                      f"{_show(expected.image[row, column])}")
     error = np.abs(gpu[row, column] - expected.image[row, column])
     verdict = ("excluded from the comparison (a silhouette, a depth step or an edge is within "

@@ -19,25 +19,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import lecture
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import Image, is_one_of, output_folder, png_bytes, write_files
-from ..scene import STAGES, Scene
+from ..scene import Scene
 
-LANGUAGES = ("zh", "en")
-# per stage: (the lecture's name in Chinese, in English, the formula)
-CAPTIONS = {
-    "ambient": ("环境光", "Ambient light", "I = k_a I_a"),
-    "diffuse": ("漫反射", "Diffuse reflection (Lambert)", "I = k_d I_l (N·L)"),
-    "specular": ("镜面反射", "Specular reflection", None),   # Phong or Blinn: see formula()
-    "radial": ("辐射强度衰减", "Radial attenuation", "f_radatten(d) = 1 / (a0 + a1 d + a2 d²)"),
-    "angular": ("角强度衰减", "Angular attenuation",
-                "f_angatten = (V_obj·V_light)^a_l if V_obj·V_light ≥ cos θ_l, else 0"),
-    "transparency": ("透射", "Transparency", "I = (1 − k_t) I_refl + k_t I_trans"),
-    "refraction": ("折射", "Refraction",
-                   "T = ((η_i/η_r) cos θ_i − cos θ_r) N − (η_i/η_r) V,  sin θ_r = (η_i/η_r) sin θ_i"),
-}
+LANGUAGES = ("zh", "en")   # a stage's caption is its name in lecture.TABLE
 TEXT = {  # the page's own words
     "zh": {"title": "光照模型：逐步加入每一项", "step": "第 {k} 步，共 {n} 步", "added": "本项增加的光强",
            "removed": "本项减少的光强", "changed": "本项改变的光强",
@@ -60,8 +49,8 @@ class Step:
     parameters: list[str]
 
     def caption(self, lang: str) -> str:
-        zh, en, _ = CAPTIONS[self.stage]
-        return zh if lang == "zh" else en
+        row = lecture.TABLE[self.stage]
+        return row.zh if lang == "zh" else row.en
 
     def change(self, lang: str) -> str:
         """What the difference panel shows: light added (a term of the sum), taken away (an
@@ -75,11 +64,8 @@ class Step:
 
 def formula(stage: str, features: Features) -> str:
     if stage == "specular":
-        shape = "(N·H)^n_s, H = (L + V)/‖L + V‖" if features.specular == "blinn" \
-            else "(V·R)^n_s, R = (2 N·L) N − L"
-        viewer = "V = (0, 0, 1)" if features.viewer == "infinite" else "V toward the eye"
-        return f"I = k_s I_l {shape};  {viewer}"
-    return CAPTIONS[stage][2]
+        return lecture.specular_formula(features.specular, features.viewer)
+    return lecture.TABLE[stage].formula
 
 
 def parameters(stage: str, scene: Scene, features: Features) -> list[str]:
@@ -304,7 +290,8 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
     outputs["steps.html"] = page_html(all_steps, scene, lang).encode("utf-8")
     # an earlier run's slides that this run does not write (it had more steps) would sit beside
     # this run's as if they belonged to it; a file this run reads is never one of them
-    slides = {f"step_{k}_{stage}.png" for k in range(1, len(STAGES) + 1) for stage in STAGES}
+    slides = {f"step_{k}_{stage}.png" for k in range(1, len(lecture.STAGES) + 1)
+              for stage in lecture.STAGES}
     stale = [folder / name for name in sorted(slides - outputs.keys())
              if ((folder / name).is_file() or (folder / name).is_symlink())
              and not is_one_of(folder / name, scene.files)]

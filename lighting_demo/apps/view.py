@@ -22,30 +22,27 @@ from dataclasses import replace
 
 import numpy as np
 
+from .. import lecture
 from ..errors import UserError
 from ..features import Features
 from ..gl.context import GLContext
 from ..gl.renderer import Renderer
-from ..scene import SHADINGS, STAGES, Scene
-
-FORMULA_TERMS = {   # the pieces of I = k_a I_a + Σ_l f_radatten f_angatten [diffuse + specular]
-    "ambient": "k_a I_a", "diffuse": "k_d I_l (N·L)", "radial": "f_radatten",
-    "angular": "f_angatten",
-}
+from ..scene import SHADINGS, Scene
 
 
 def sum_formula(features: Features) -> str:
-    """The lecture's sum as the stages on make it."""
-    bracket = [FORMULA_TERMS["diffuse"]] if features.diffuse else []
+    """The lecture's sum as the stages on make it, of their pieces (lecture.TABLE's in_sum)."""
+    piece = {name: row.in_sum for name, row in lecture.TABLE.items()}
+    bracket = [piece["diffuse"]] if features.diffuse else []
     if features.specular:
-        bracket.append("k_s I_l " + ("(N·H)^n_s" if features.specular == "blinn" else "(V·R)^n_s"))
-    parts = [FORMULA_TERMS["ambient"]] if features.ambient else []
+        bracket.append(lecture.specular_term(lecture.SPECULAR_SHAPES[features.specular][0]))
+    parts = [piece["ambient"]] if features.ambient else []
     if bracket:
-        factors = [FORMULA_TERMS[s] for s in ("radial", "angular") if s in features.stages]
+        factors = [piece[s] for s in ("radial", "angular") if s in features.stages]
         parts.append("Σ_l " + " ".join(factors + [f"[{' + '.join(bracket)}]"]))
     text = "I = " + (" + ".join(parts) or "0")
     if features.transparency:
-        text += ";  I = (1 − k_t) I_refl + k_t I_trans"
+        text += ";  " + lecture.TABLE["transparency"].formula
     return text
 
 
@@ -118,7 +115,7 @@ class Viewer:
         from pyglet.window import key
         digits = [key._1, key._2, key._3, key._4, key._5, key._6, key._7]
         if symbol in digits:
-            self.stages ^= {STAGES[digits.index(symbol)]}
+            self.stages ^= {lecture.STAGES[digits.index(symbol)]}
         elif symbol in (key.F, key.G, key.P):
             self.shading = SHADINGS[(key.F, key.G, key.P).index(symbol)]
         elif symbol == key.B:
