@@ -104,8 +104,8 @@ def _bench(args) -> None:
 
 
 def _compare(args) -> None:
-    from .apps.compare import compare
-    compare(_scene(args.scene), args.output, size=args.size, say=_say)
+    from .apps.compare import compare_with_pyrender
+    compare_with_pyrender(_scene(args.scene), args.output, size=args.size, say=_say)
 
 
 def _info(args) -> None:

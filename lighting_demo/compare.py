@@ -151,8 +151,8 @@ class Comparison:
                 f"{status}")
 
 
-def compare(gpu: np.ndarray, gpu_depth: np.ndarray, expected: OracleImage,
-            label: str = "") -> Comparison:
+def compare_with_oracle(gpu: np.ndarray, gpu_depth: np.ndarray, expected: OracleImage,
+                        label: str = "") -> Comparison:
     """`gpu` the (H, W, 3) float32 readback, `gpu_depth` its (H, W) depth buffer."""
     fragments = expected.fragments
     gpu_covered = gpu_depth < 1.0

@@ -2,8 +2,8 @@
 
 `bound(name, inputs, expected)` is the largest |GPU − NumPy| that GLSL 4.60 §4.7.1 float32
 precision allows each output of `name` (the rules: lighting_demo/float32.py), derived per
-function below; nothing is tuned. `compare()` checks a GPU's results against the twin's
-within it, and raises HarnessMismatch naming the worst input where they part. The results
+function below; nothing is tuned. `compare_with_twin()` checks a GPU's results against the
+twin's within it, and raises HarnessMismatch naming the worst input where they part. The results
 may come from the harness (gl/harness.py, whose `Harness.check()` runs a function and
 compares it) or from anywhere else that ran the same function on the same float32 inputs.
 """
@@ -345,7 +345,7 @@ def bound(name: str, inputs, expected) -> np.ndarray:
         return np.broadcast_to(_BOUNDS[name](expected, *x), expected.shape)
 
 
-def compare(name: str, inputs, gpu, expected, *, stage: str | None = None) -> float:
+def compare_with_twin(name: str, inputs, gpu, expected, *, stage: str | None = None) -> float:
     """Raise HarnessMismatch unless every |gpu − expected| ≤ bound, naming the output that
     exceeds its bound the most; else return the largest |gpu − expected| / bound (≤ 1). `inputs` are the float32 inputs the GPU saw, `expected`
     the twin's float64 results on them. NaN matches NaN; equal infinities match.

@@ -82,7 +82,7 @@ def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(b
     sphere's silhouette band is more than check's 2% of its pixels, for the variant as well:
     every other condition of `check` is asserted."""
     from lighting_demo import oracle
-    from lighting_demo.compare import compare
+    from lighting_demo.compare import compare_with_oracle
     scene = bench_scene(bundled_path("sphere"))
     features = Features.from_scene(scene, None, "phong", "phong", "local")
     size = 128
@@ -94,11 +94,11 @@ def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(b
         assert renderer.ctx.error == "GL_NO_ERROR"
     assert ((passthrough > 0).all(axis=-1) == (phong > 0).any(axis=-1)).all()
     expected = oracle.render(scene, features, size, size)
-    comparison = compare(naive, depth, expected)
+    comparison = compare_with_oracle(naive, depth, expected)
     assert comparison.finite and comparison.covered.any(), comparison.summary()
     assert not comparison.outside.any() and not comparison.coverage_mismatch.any(), \
         comparison.summary()
-    assert (comparison.excluded == compare(phong, depth, expected).excluded).all()
+    assert (comparison.excluded == compare_with_oracle(phong, depth, expected).excluded).all()
 
 
 def test_every_configuration_is_timed_once_in_one_round(report, rounds):

@@ -493,18 +493,18 @@ def test_coverage_must_agree_away_from_silhouettes(renderer_of, scene_from):
     """A hole in the GPU's image (depth cleared, background colour) inside the sphere: its
     rim is a silhouette in the GPU image and is excluded, its inside is a coverage mismatch."""
     from lighting_demo import oracle
-    from lighting_demo.compare import compare
+    from lighting_demo.compare import compare_with_oracle
 
     scene = scene_from(CLOSE_SPHERE + LIGHTS["point"])
     renderer = renderer_of(SIZE, SIZE)
     features = Features.from_scene(scene)
     gpu, depth = renderer.render_features(scene, features), renderer.read_depth()
     expected = oracle.render(scene, features, SIZE, SIZE)
-    assert compare(gpu, depth, expected).passed
+    assert compare_with_oracle(gpu, depth, expected).passed
     hole = (slice(20, 30), slice(20, 30))
     gpu, depth = gpu.copy(), depth.copy()
     gpu[hole], depth[hole] = 0.0, 1.0
-    comparison = compare(gpu, depth, expected)
+    comparison = compare_with_oracle(gpu, depth, expected)
     assert not comparison.passed
     assert np.count_nonzero(comparison.coverage_mismatch) == 8 * 8   # the rim of 36 is excluded
     assert "coverage differs at 64 pixels" in comparison.summary()
@@ -512,14 +512,14 @@ def test_coverage_must_agree_away_from_silhouettes(renderer_of, scene_from):
 
 def test_an_image_shifted_by_one_pixel_fails(renderer_of, scene_from):
     from lighting_demo import oracle
-    from lighting_demo.compare import compare
+    from lighting_demo.compare import compare_with_oracle
 
     scene = scene_from(CLOSE_SPHERE + LIGHTS["spot"])
     renderer = renderer_of(SIZE, SIZE)
     features = Features.from_scene(scene)
     gpu, depth = renderer.render_features(scene, features), renderer.read_depth()
     expected = oracle.render(scene, features, SIZE, SIZE)
-    shifted = compare(np.roll(gpu, 1, axis=1), depth, expected)
+    shifted = compare_with_oracle(np.roll(gpu, 1, axis=1), depth, expected)
     assert np.count_nonzero(shifted.outside) > SIZE * SIZE // 4
 
 

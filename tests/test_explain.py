@@ -117,7 +117,7 @@ def test_the_window_round_the_pixel_explains_it_as_the_whole_image_would(
     22 s at 2048²). What it prints is what the whole image's oracle and comparison say,
     at pixels inside, at the image's corners and on the sphere's silhouette (excluded)."""
     from lighting_demo.apps.explain import explain_lines
-    from lighting_demo.compare import compare
+    from lighting_demo.compare import compare_with_oracle
     from lighting_demo.gl.renderer import Renderer
     monkeypatch.setenv("LIGHTING_DEMO_BACKEND", backend)
     status, out, _ = run(capsys, "--pixel", str(column), str(row), "--size", "128x128")
@@ -127,7 +127,7 @@ def test_the_window_round_the_pixel_explains_it_as_the_whole_image_would(
     with Renderer(128, 128, backend=backend) as renderer:
         gpu, depth = renderer.render_features(scene, features), renderer.read_depth()
     whole = oracle.render(scene, features, 128, 128)
-    comparison = compare(gpu, depth, whole)
+    comparison = compare_with_oracle(gpu, depth, whole)
     assert out.splitlines() == explain_lines(scene, features, whole, gpu, comparison, column, row)
     if (column, row) == (45, 31):
         assert comparison.excluded[row, column] and "excluded" in out

@@ -16,7 +16,7 @@ import trimesh
 
 from lighting_demo import Features, SceneError, oracle
 from lighting_demo.apps.check import check_scene
-from lighting_demo.compare import compare
+from lighting_demo.compare import compare_with_oracle
 from lighting_demo.float32 import U, pow_relative_error
 from lighting_demo.gl.transforms import model_matrix, normal_matrix
 from lighting_demo.images import to_8bit
@@ -33,7 +33,7 @@ def rendered(renderer, scene, **choices):
     gpu = renderer.render_features(scene, features)
     expected = oracle.render(scene, features, renderer.width, renderer.height,
                              renderer.ctx.info["GL_SUBPIXEL_BITS"])
-    comparison = compare(gpu, renderer.read_depth(), expected)
+    comparison = compare_with_oracle(gpu, renderer.read_depth(), expected)
     assert np.isfinite(gpu).all(), "NaN or Inf in the GPU image"
     assert np.isfinite(expected.image).all(), "NaN or Inf in the oracle image"
     assert comparison.passed, comparison.summary()
@@ -426,7 +426,7 @@ def test_a_scene_far_from_the_origin_renders_like_the_scene_at_the_origin(
     features = Features.from_scene(far, shading=shading)
     gpu_far = renderer.render_features(far, features)
     at_origin = oracle.render(near, Features.from_scene(near, shading=shading), 48, 48)
-    comparison = compare(gpu_far, renderer.read_depth(), at_origin)
+    comparison = compare_with_oracle(gpu_far, renderer.read_depth(), at_origin)
     assert comparison.passed, comparison.summary()
 
 
@@ -475,7 +475,7 @@ def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
     at_one = oracle.render(one, Features.from_scene(one, shading=shading), 48, 48)
     features = Features.from_scene(scaled, shading=shading)
     assert np.array_equal(oracle.render(scaled, features, 48, 48).image, at_one.image)
-    comparison = compare(renderer.render_features(scaled, features), renderer.read_depth(),
+    comparison = compare_with_oracle(renderer.render_features(scaled, features), renderer.read_depth(),
                          at_one)
     assert comparison.passed, comparison.summary()
 
@@ -526,7 +526,7 @@ def test_a_non_uniform_scale_lights_like_the_same_mesh_scaled_in_its_file(render
         a, b = (oracle.render(s, Features.from_scene(s, shading=shading), 96, 96)
                 for s in (in_scene, in_file))
         gpu, _, _ = rendered(renderer, in_scene, shading=shading)
-        against_file = compare(gpu, renderer.read_depth(), b)
+        against_file = compare_with_oracle(gpu, renderer.read_depth(), b)
         assert against_file.passed, against_file.summary()
         # the file's float32 positions and normals are rounded as the GPU rounds the
         # scene's: the scaled scene's oracle lies in the file's bound, wherever it compares

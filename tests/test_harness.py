@@ -21,7 +21,7 @@ Inputs still left out on purpose, because GLSL does not define their result: den
 inputs (GLSL may flush them to 0, so "one ulp below 0" is −2^-126, the smallest normal);
 pow(x, y) with x < 0, or x = 0 and y < 0 (power(x, n) with n ≠ 0; no lecture formula calls
 it there, since V·R, N·H > 0 and cos θ_l ≥ 0); f_radatten whose denominator or d² exceeds
-2^126 (float32 overflow, outside division's 2.5-ulp rule). compare() refuses them, see the
+2^126 (float32 overflow, outside division's 2.5-ulp rule). compare_with_twin() refuses them, see the
 last tests.
 """
 from __future__ import annotations
@@ -34,7 +34,7 @@ import numpy as np
 import pytest
 
 from lighting_demo import formula_bounds
-from lighting_demo.formula_bounds import HarnessMismatch, bound, compare, refraction_parts
+from lighting_demo.formula_bounds import HarnessMismatch, bound, compare_with_twin, refraction_parts
 from lighting_demo.gl.harness import Harness, with_functions
 from lighting_demo.gl.programs import ShaderError, chunk
 from lighting_demo.gl.prototypes import signature
@@ -530,7 +530,7 @@ def test_points_land_one_per_pixel_across_rows(harness):
 
 def test_compare_reports_the_worst_input_gpu_numpy_and_bound():
     with pytest.raises(HarnessMismatch) as failure:
-        compare("diffuse", [np.ones((2, 3)), np.ones((2, 3)), np.full(2, 0.5)],
+        compare_with_twin("diffuse", [np.ones((2, 3)), np.ones((2, 3)), np.full(2, 0.5)],
                 np.full((2, 3), 0.5001), np.full((2, 3), 0.5))
     message = str(failure.value)
     assert message.startswith("diffuse: 6 of 6 outputs outside the float32 bound")
@@ -542,29 +542,29 @@ def test_compare_reports_the_worst_input_gpu_numpy_and_bound():
 
 def test_compare_refuses_inputs_whose_glsl_result_is_undefined():
     with pytest.raises(ValueError, match="pow"):   # inside a cone wider than 90°, a_l ≠ 0
-        compare("f_angatten", [F32([-0.5]), F32([-1.0]), F32([2.0])], F32([0.25]), [0.0])
+        compare_with_twin("f_angatten", [F32([-0.5]), F32([-1.0]), F32([2.0])], F32([0.25]), [0.0])
     with pytest.raises(ValueError, match="pow"):
-        compare("power", [np.zeros(1), F32([-1.0])], F32([np.inf]), [np.inf])
+        compare_with_twin("power", [np.zeros(1), F32([-1.0])], F32([np.inf]), [np.inf])
     with pytest.raises(ValueError, match="2\\^126"):
-        compare("f_radatten", [F32([1e20]), F32([[1.0, 0.0, 1.0]])], np.zeros(1), [1e-40])
+        compare_with_twin("f_radatten", [F32([1e20]), F32([[1.0, 0.0, 1.0]])], np.zeros(1), [1e-40])
     with pytest.raises(ValueError, match="eta_r outside"):   # 1 / 0: no 2.5-ulp rule
-        compare("refraction_T", [F32([[0, 0, 1]]), F32([[0, 0, 1]]), F32([1.0]), F32([0.0])],
+        compare_with_twin("refraction_T", [F32([[0, 0, 1]]), F32([[0, 0, 1]]), F32([1.0]), F32([0.0])],
                 np.zeros((1, 3)), np.zeros((1, 3)))
     with pytest.raises(ValueError, match="denormal"):
-        compare("diffuse", [np.ones((1, 3)), np.ones((1, 3)), np.array([1e-40], F32)],
+        compare_with_twin("diffuse", [np.ones((1, 3)), np.ones((1, 3)), np.array([1e-40], F32)],
                 np.zeros((1, 3)), np.full((1, 3), 1e-40))
 
 
 def test_the_guards_hard_cases_are_compared_not_refused():
     # defined since the guards: 0^0 = 1 (also for the cone edge at 90° with a_l = 0), x^0 = 1
     # for x < 0 (pow is not called), 1 / max(0, 1e-6) = 10⁶, L = −V → 0, n = 0 → geometric
-    assert compare("power", [F32([0.0, -0.0, -1.0]), np.zeros(3)], np.ones(3), np.ones(3)) == 0
-    assert compare("f_angatten", [np.zeros(1), np.zeros(1), np.zeros(1)], F32([1]), [1.0]) == 0
-    assert compare("f_radatten", [np.zeros(1), np.zeros((1, 3))], F32([1e6]), [1e6]) == 0
+    assert compare_with_twin("power", [F32([0.0, -0.0, -1.0]), np.zeros(3)], np.ones(3), np.ones(3)) == 0
+    assert compare_with_twin("f_angatten", [np.zeros(1), np.zeros(1), np.zeros(1)], F32([1]), [1.0]) == 0
+    assert compare_with_twin("f_radatten", [np.zeros(1), np.zeros((1, 3))], F32([1e6]), [1e6]) == 0
     L = F32([[0.6, 0.8, 0.0]])
-    assert compare("halfway_H", [L, -L], np.zeros((1, 3)), np.zeros((1, 3))) == 0
+    assert compare_with_twin("halfway_H", [L, -L], np.zeros((1, 3)), np.zeros((1, 3))) == 0
     g = F32([[0.0, 0.0, 1.0]])
-    assert compare("shading_normal", [np.zeros((1, 3)), g], g, g) == 0
+    assert compare_with_twin("shading_normal", [np.zeros((1, 3)), g], g, g) == 0
     # the bound is exactly 0 where the guard's value is exact
     assert bound("power", [0.0, 0.0], 1.0) == 0 and bound("power", [0.5, 0.0], 1.0) == 0
     assert bound("halfway_H", [L, -L], np.zeros((1, 3))).max() == 0
@@ -574,7 +574,7 @@ def _accepts(name, inputs, gpu) -> bool:
     inputs = [np.asarray(x, F32) for x in inputs]
     expected = FORMULAS[name](*[x.astype(np.float64) for x in inputs])
     try:
-        compare(name, inputs, np.asarray(gpu, F32), expected)
+        compare_with_twin(name, inputs, np.asarray(gpu, F32), expected)
     except HarnessMismatch:
         return False
     return True
@@ -718,13 +718,13 @@ def test_refraction_T_closed_forms_on_the_gpu(harness, stage):
     # normal incidence on exactly unit N = V = ±axis: T = −V exactly, for every η (eta_i 1, 1.5)
     a, e, i = (g.astype(int) for g in _grid(np.arange(6), np.arange(len(ETA_R)), np.arange(2)))
     N, eta_i, eta_r = AXES[a], F32([1.0, 1.5])[i], ETA_R[e].astype(F32)
-    assert compare("refraction_T", [N, N, eta_i, eta_r], run(N, N, eta_i, eta_r), -N) <= 1
+    assert compare_with_twin("refraction_T", [N, N, eta_i, eta_r], run(N, N, eta_i, eta_r), -N) <= 1
     # η_r = η_i bends nothing: (ĉ − √(ĉ²)) N − V = −V for any N·V ≥ 0, unit or not
     N = _unit(rng, 500).astype(F32)
     V = _at_angle(rng, N.astype(np.float64), rng.uniform(0, np.radians(89.9), 500)).astype(F32)
     eta = F32(rng.choice([0.5, 1.0, 1.33, 1.5, 2.5], 500))
     assert (np.sum(N.astype(np.float64) * V, axis=-1) > 0).all()
-    assert compare("refraction_T", [N, V, eta, eta], run(N, V, eta, eta), -V.astype(np.float64)) <= 1
+    assert compare_with_twin("refraction_T", [N, V, eta, eta], run(N, V, eta, eta), -V.astype(np.float64)) <= 1
     # Snell's law over 20 angles below the critical one, for each η, N = ±axis (|N| = 1
     # exactly). For the exact T of the float32 inputs, N × T = −ρ N × V (exactly: T = kN − ρV)
     # and |T|² = 1 + ρ²(|V|² − 1); the GPU's T̂ is within b (bound, per component) of it, so
@@ -767,7 +767,7 @@ def test_refraction_T_closed_forms_on_the_gpu(harness, stage):
     n64, v64 = N.astype(np.float64), V.astype(np.float64)
     mirror = 2 * np.sum(n64 * v64, axis=-1)[:, None] * n64 - v64
     assert np.isfinite(T).all()
-    assert compare("refraction_T", [N, V, np.ones(len(e)), eta_r], T, mirror) <= 1
+    assert compare_with_twin("refraction_T", [N, V, np.ones(len(e)), eta_r], T, mirror) <= 1
     # at, and ±1 ulp around, the critical angle (inputs_for's last rows): finite, no NaN
     assert np.isfinite(run(*inputs_for("refraction_T"))).all()
 

@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lighting_demo import Features, oracle
-from lighting_demo.compare import compare
+from lighting_demo.compare import compare_with_oracle
 from lighting_demo.float32 import U, pow_relative_error
 from lighting_demo.formula_bounds import bound
 from lighting_demo.gl.harness import Harness
@@ -172,7 +172,7 @@ def test_random_scenes_are_finite_bounded_and_agree_with_the_oracle(renderer_of,
     assert (gpu <= largest + slack).all()
     expected = oracle.render(scene, features, SIZE, SIZE, renderer.ctx.info["GL_SUBPIXEL_BITS"])
     assert np.isfinite(expected.image).all()
-    comparison = compare(gpu, renderer.read_depth(), expected)
+    comparison = compare_with_oracle(gpu, renderer.read_depth(), expected)
     # small renders are mostly silhouette, so the 2 % rule is not asked of them here
     assert not comparison.outside.any() and not comparison.coverage_mismatch.any(), \
         comparison.summary()

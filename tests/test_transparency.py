@@ -370,9 +370,9 @@ def test_refraction_through_the_captured_scene(renderer_of, scene_from, shading)
     assert features.environment == "scene" and features.defines()["ENVIRONMENT_SCENE"] == 1
     renderer = renderer_of(SIZE, SIZE)
     gpu = renderer.render_features(scene, features)
-    from lighting_demo.compare import compare
+    from lighting_demo.compare import compare_with_oracle
     expected = oracle.render(scene, features, SIZE, SIZE, renderer.ctx.info["GL_SUBPIXEL_BITS"])
-    comparison = compare(gpu, renderer.read_depth(), expected)
+    comparison = compare_with_oracle(gpu, renderer.read_depth(), expected)
     assert comparison.passed, comparison.summary()
     procedural = renderer.render(type(scene)(**{**vars(scene), "render": type(scene.render)(
         **{**vars(scene.render), "environment": "procedural"})}), shading=shading)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import lecture, oracle
-from ..compare import Comparison, compare, ratio_text
+from ..compare import Comparison, compare_with_oracle, ratio_text
 from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_file, png_bytes, write_atomically
@@ -92,7 +92,7 @@ def compare_render(renderer: Renderer, scene: Scene, features: Features,
     bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]
     expected = oracle.render(scene, features, renderer.width, renderer.height, bits,
                              geometry=geometry)
-    return compare(gpu, depth, expected, label)
+    return compare_with_oracle(gpu, depth, expected, label)
 
 
 def _explain(renderer, scene, features, subset, comparison, choices, geometry) -> list[str]:

@@ -38,7 +38,8 @@ def side_by_side_figure(pyplot, panels: list[tuple[np.ndarray, str]]):
     return figure
 
 
-def compare(scene: Scene, output, *, size=None, say=print) -> tuple[np.ndarray, np.ndarray]:
+def compare_with_pyrender(scene: Scene, output, *, size=None,
+                          say=print) -> tuple[np.ndarray, np.ndarray]:
     from tqdm import tqdm
 
     from ..pyrender_bridge import import_pyrender, to_pyrender

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import lecture, oracle
-from ..compare import compare
+from ..compare import compare_with_oracle
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
@@ -106,6 +106,7 @@ def explain(scene: Scene, column: int, row: int, *, size=None, shading=None, spe
     window = (left, top, right - left, bottom - top)
     expected = oracle.render(scene, features, width, height, bits, window=window)
     gpu, depth = gpu[top:bottom, left:right], depth[top:bottom, left:right]
-    for line in explain_lines(scene, features, expected, gpu, compare(gpu, depth, expected),
-                              column, row, (width, height), (left, top)):
+    comparison = compare_with_oracle(gpu, depth, expected)
+    for line in explain_lines(scene, features, expected, gpu, comparison, column, row,
+                              (width, height), (left, top)):
         say(line)

@@ -13,8 +13,9 @@ the renderer compiles (`programs.expand("lighting.glsl")`); `source=` replaces t
 so a test can hand in a deliberately broken copy, or (`with_functions`) one with an extra
 function appended, e.g. a wrapper of GLSL's refract() to run on the same inputs.
 
-`Harness.check()` runs a function and hands its results to `formula_bounds.compare()`, which
-checks them against the float64 NumPy twin within a bound derived from float32 precision.
+`Harness.check()` runs a function and hands its results to
+`formula_bounds.compare_with_twin()`, which checks them against the float64 NumPy twin within
+a bound derived from float32 precision.
 """
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ import re
 import moderngl
 import numpy as np
 
-from ..formula_bounds import compare
+from ..formula_bounds import compare_with_twin
 from . import programs
 from .programs import ShaderError
 from .prototypes import COMPONENTS, Signature, signature
@@ -93,11 +94,11 @@ class Harness:
 
     def check(self, name: str, inputs, twin, stage: str = "fragment",
               source: str | None = None) -> float:
-        """run() then compare() against `twin` (the NumPy function) on the same float32 inputs."""
+        """run() then compare_with_twin() against `twin` (the NumPy function) on the same float32 inputs."""
         inputs = [np.asarray(x, np.float32) for x in inputs]
         gpu = self.run(name, inputs, stage, source)
         expected = twin(*[x.astype(np.float64) for x in inputs])
-        return compare(name, inputs, gpu, expected, stage=stage)
+        return compare_with_twin(name, inputs, gpu, expected, stage=stage)
 
     def _fragment(self, program, vao, n: int, k: int) -> np.ndarray:
         ctx = self.ctx
