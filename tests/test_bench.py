@@ -178,15 +178,15 @@ def test_the_pareto_plots_labels_overlap_nothing(report, report_rows):
     error), at times and errors fixed so that the test does not depend on the machine's
     speed; checked after the saved figure's own layout."""
     from lighting_demo.apps.bench_plots import distinct_points, pareto_figure
-    from lighting_demo.apps.step import _pyplot
+    from lighting_demo.apps import plotting
     heaped = {r["measured_as"]: k for k, (*_, r) in enumerate(distinct_points(report_rows))}
     rows = [r | {"frame_ms": 2.0 + heaped[r["measured_as"]] % 4,
                  "vs_reference_mean": 0.0 if heaped[r["measured_as"]] % 2 == 0
                  else 10.0 ** -(2 + heaped[r["measured_as"]] % 3)}
             for r in report_rows if r["group"] != "baseline"]
-    pyplot = _pyplot()
+    pyplot = plotting.pyplot()
     figure = pareto_figure(rows, pyplot)
-    figure.tight_layout()   # as _png does before saving
+    figure.tight_layout()   # as bench_plots.plots does before saving
     figure.canvas.draw()
     renderer = figure.canvas.get_renderer()
     axes = figure.axes[0]

@@ -25,8 +25,8 @@ def test_compare_writes_both_renders_side_by_side(tmp_path):
 def test_the_titles_fit_over_a_small_render(width, height):
     """At 64² the two titles ran into each other: a small render is enlarged to fit them."""
     from lighting_demo.apps.compare import side_by_side_figure
-    from lighting_demo.apps.step import _pyplot
-    pyplot = _pyplot()
+    from lighting_demo.apps import plotting
+    pyplot = plotting.pyplot()
     image = np.zeros((height, width, 3))
     figure = side_by_side_figure(pyplot, [
         (image, "lighting_demo: the lecture's model (gouraud)\n12.3 ms a frame"),

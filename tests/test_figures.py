@@ -325,14 +325,14 @@ def test_a_figure_of_plots_alone_plots_its_own_scenes_light(tmp_path):
     import warnings
 
     from lighting_demo.apps.figures import _plot_radatten
-    from lighting_demo.apps.step import _pyplot
+    from lighting_demo.apps import plotting
     mine = tmp_path / "plots.toml"
     mine.write_text(PLOTS_ONLY, encoding="utf-8")
     with warnings.catch_warnings():
         warnings.simplefilter("error")   # once: "No artists with labels found to put in legend"
         (figure,) = figures(tmp_path / "out", paths=[mine], progress=False)
     assert "Formula" not in (tmp_path / "out" / "index.md").read_text()   # it has none
-    pyplot = _pyplot()
+    pyplot = plotting.pyplot()
     drawn, axis = pyplot.subplots()
     try:
         _plot_radatten(axis, figure)

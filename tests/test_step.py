@@ -220,15 +220,16 @@ def test_the_contact_sheets_chinese_captions_are_drawn_whatever_matplotlibs_cach
 
     from matplotlib.font_manager import FontProperties
 
+    from lighting_demo.apps import plotting
     from lighting_demo.apps import step as step_module
-    assert step_module.cjk_font_file(), "CI installs Debian's fonts-wqy-microhei (.ci/run)"
+    assert plotting.cjk_font_file(), "CI installs Debian's fonts-wqy-microhei (.ci/run)"
     config = tmp_path / "mpl"
     env = dict(os.environ, MPLCONFIGDIR=str(config))
     subprocess.run([sys.executable, "-c", "import matplotlib.font_manager"], env=env, check=True)
     (cache,) = config.glob("fontlist-*.json")
     fonts = json.loads(cache.read_text(encoding="utf-8"))
     kept = [f for f in fonts["ttflist"]
-            if os.path.basename(f["fname"]) not in step_module.CJK_FONT_FILES]
+            if os.path.basename(f["fname"]) not in plotting.CJK_FONT_FILES]
     assert len(kept) < len(fonts["ttflist"]), "the cache listed the CJK font: now it does not"
     cache.write_text(json.dumps(dict(fonts, ttflist=kept)), encoding="utf-8")
     out = tmp_path / "slides"
@@ -238,7 +239,7 @@ def test_the_contact_sheets_chinese_captions_are_drawn_whatever_matplotlibs_cach
     sheet = np.asarray(Image.open(out / "contact_sheet.png").convert("RGB"))
 
     figure, axes = step_module.contact_sheet_figure(steps(default_scene(), size=(48, 48)), "zh")
-    drawn = Image.open(io.BytesIO(step_module._figure_png(figure))).convert("RGB")
+    drawn = Image.open(io.BytesIO(plotting.png_bytes_of(figure))).convert("RGB")
     assert np.array_equal(sheet, np.asarray(drawn)), "the same sheet, whatever the cache holds"
     titles = (axes[1, 1].title, axes[3, 1].title)
     assert [t.get_text() for t in titles] == ["本项增加的光强", "本项减少的光强"]

@@ -4,7 +4,6 @@ measures them).
 """
 from __future__ import annotations
 
-import io
 import textwrap
 
 import numpy as np
@@ -15,10 +14,12 @@ TRADE_OFFS = ("shading × mesh", "specular", "viewer")
 
 
 def plots(rows: list[dict]) -> dict[str, bytes]:
-    from .step import _pyplot
-    pyplot = _pyplot()
-    return {"pareto.png": _png(pareto_figure(rows, pyplot), pyplot),
-            "scaling.png": _png(scaling_figure(rows, pyplot), pyplot)}
+    from .plotting import png_bytes_of, pyplot
+    figures = {"pareto.png": pareto_figure(rows, pyplot()),
+               "scaling.png": scaling_figure(rows, pyplot())}
+    for figure in figures.values():
+        figure.tight_layout()
+    return {name: png_bytes_of(figure) for name, figure in figures.items()}
 
 
 def pareto_figure(rows: list[dict], pyplot):
@@ -150,9 +151,3 @@ def pareto_front(rows: list[dict]) -> list[dict]:
     return front
 
 
-def _png(figure, pyplot) -> bytes:
-    figure.tight_layout()
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
-    pyplot.close(figure)
-    return buffer.getvalue()

@@ -7,7 +7,6 @@ does not do compared with physically based shading.
 """
 from __future__ import annotations
 
-import io
 
 import numpy as np
 
@@ -65,18 +64,14 @@ def compare_with_pyrender(scene: Scene, output, *, size=None,
     left_out = lights_left_out(scene, pyrender.constants.MAX_N_LIGHTS)
     for line in left_out:
         say(f"note: {line} from pyrender's picture")
-    from .step import _pyplot
-    pyplot = _pyplot()
-    figure = side_by_side_figure(pyplot, [
+    from .plotting import png_bytes_of, pyplot
+    figure = side_by_side_figure(pyplot(), [
         (np.clip(ours, 0, 1), f"lighting_demo: the lecture's model ({features.shading})\n"
                               f"{ours_ms:.1f} ms a frame"),
         # pyrender draws into a 4× multisampled buffer, always (its renderer fixes it)
         (theirs, f"pyrender: PBR (metallic-roughness), 4× MSAA\n{theirs_ms:.1f} ms a frame"
                  + "".join(f"\n{line}" for line in left_out))])
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=DPI, metadata={"Software": None})
-    pyplot.close(figure)
-    write_atomically(output, buffer.getvalue())
+    write_atomically(output, png_bytes_of(figure, dpi=DPI))
     say(f"wrote {output}: lighting_demo {ours_ms:.1f} ms, pyrender {theirs_ms:.1f} ms a frame")
     return ours, theirs
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import copy
 import html
-import io
 import math
 import re
 import urllib.parse
@@ -236,14 +235,13 @@ def check_panels(figure: Figure, renderer: Renderer) -> list[str]:
 
 
 def figure_png(figure: Figure) -> bytes:
-    from .step import _pyplot
-    pyplot = _pyplot()
+    from .plotting import png_bytes_of, pyplot
     n = len(figure.panels)
     columns = min(figure.columns, n)
     rows = -(-n // columns)
     width, height = figure.size
     scale = 2.6 / max(width, height) * 100
-    fig, axes = pyplot.subplots(rows, columns, squeeze=False,
+    fig, axes = pyplot().subplots(rows, columns, squeeze=False,
                                 figsize=(columns * width / 100 * scale / 1.0 + 0.4,
                                          rows * (height / 100 * scale + 0.45) + 0.9))
     for axis in axes.ravel():
@@ -262,10 +260,7 @@ def figure_png(figure: Figure) -> bytes:
         axis.set_title(panel.label, fontsize=8)
     fig.suptitle(f"{figure.number}. {figure.title}\n{figure.formula}", fontsize=10)
     fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=100, metadata={"Software": None})
-    pyplot.close(fig)
-    return buffer.getvalue()
+    return png_bytes_of(fig)
 
 
 def _plot_radatten(axis, figure: Figure) -> None:

@@ -12,10 +12,7 @@ from __future__ import annotations
 
 import base64
 import html
-import io
 from dataclasses import dataclass
-from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
@@ -25,6 +22,7 @@ from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import Image, is_one_of, output_folder, png_bytes, write_files
 from ..scene import Scene
+from .plotting import CJK_FONT_FILES, cjk_font_file, png_bytes_of, pyplot
 
 LANGUAGES = ("zh", "en")   # a stage's caption is its name in lecture.TABLE
 TEXT = {  # the page's own words
@@ -126,50 +124,6 @@ def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
 
 # -- the figures ------------------------------------------------------------------------------
 
-def _figure_png(figure) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=100)
-    return buffer.getvalue()
-
-
-# Fonts that draw the Chinese captions, by file name, the first found wins: Debian's
-# fonts-wqy-microhei, fonts-wqy-zenhei, fonts-noto-cjk, fonts-droid-fallback.
-CJK_FONT_FILES = ("wqy-microhei.ttc", "wqy-zenhei.ttc", "NotoSansCJK-Regular.ttc",
-                  "DroidSansFallbackFull.ttf")
-
-
-@lru_cache(maxsize=1)
-def cjk_font_file() -> str | None:
-    """The path of a font with Chinese glyphs, looked up on disk (the font folders and
-    fontconfig), not in matplotlib's font cache: a cache made before the font was installed
-    never lists it, and matplotlib would draw every caption as empty boxes."""
-    from matplotlib import font_manager
-    found = {Path(path).name: path for path in font_manager.findSystemFonts()}
-    return next((found[name] for name in CJK_FONT_FILES if name in found), None)
-
-
-@lru_cache(maxsize=1)
-def _sans_serif() -> tuple[str, ...]:
-    """matplotlib's font families: the CJK font first where one is installed (for the
-    captions, and for a teacher's Chinese titles in figures), its file added to matplotlib's
-    list of fonts once a process."""
-    path = cjk_font_file()
-    if path is None:
-        return ("DejaVu Sans",)
-    from matplotlib import font_manager
-    font_manager.fontManager.addfont(path)
-    return (font_manager.FontProperties(fname=path).get_name(), "DejaVu Sans")
-
-
-def _pyplot():
-    import matplotlib
-    matplotlib.use("Agg")
-    from matplotlib import pyplot
-    pyplot.rcParams["font.sans-serif"] = list(_sans_serif())
-    pyplot.rcParams["axes.unicode_minus"] = False
-    return pyplot
-
-
 def _show_difference(axes, step: Step):
     """|ΔI_r| + |ΔI_g| + |ΔI_b| in false colour on `axes`, from 0 to its largest. Summed in
     float64: in float32 three large channels (an I_a of 3·10³⁸) overflow to inf."""
@@ -180,30 +134,23 @@ def _show_difference(axes, step: Step):
 
 def difference_png(step: Step, lang: str) -> bytes:
     """The difference in false colour (magnitude summed over r, g, b), with its scale."""
-    pyplot = _pyplot()
-    figure, axes = pyplot.subplots(figsize=(4.2, 3.6))
+    figure, axes = pyplot().subplots(figsize=(4.2, 3.6))
     shown = _show_difference(axes, step)
     axes.set_axis_off()
     axes.set_title(step.change(lang) + "  |ΔI_r| + |ΔI_g| + |ΔI_b|", fontsize=9)
     figure.colorbar(shown, ax=axes, fraction=0.046, pad=0.04)
     figure.tight_layout()
-    data = _figure_png(figure)
-    pyplot.close(figure)
-    return data
+    return png_bytes_of(figure)
 
 
 def contact_sheet_png(all_steps: list[Step], lang: str) -> bytes:
-    figure, _ = contact_sheet_figure(all_steps, lang)
-    data = _figure_png(figure)
-    _pyplot().close(figure)
-    return data
+    return png_bytes_of(contact_sheet_figure(all_steps, lang)[0])
 
 
 def contact_sheet_figure(all_steps: list[Step], lang: str):
     """The contact sheet's figure and its (n, 2) axes: each step's render and difference."""
-    pyplot = _pyplot()
     n = len(all_steps)
-    figure, axes = pyplot.subplots(n, 2, figsize=(7.5, 3.4 * n), squeeze=False)
+    figure, axes = pyplot().subplots(n, 2, figsize=(7.5, 3.4 * n), squeeze=False)
     for row, step in enumerate(all_steps):
         axes[row, 0].imshow(np.clip(step.image.array, 0, 1))
         axes[row, 0].set_title(f"{row + 1}. {step.caption(lang)}\n{step.formula}", fontsize=8)
