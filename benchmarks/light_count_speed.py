@@ -1,15 +1,16 @@
 """What each further light costs, by kind, measured side by side in one process (run:
 python benchmarks/light_count_speed.py).
 
-Time should grow no faster than linearly in the number of lights. With one loop
-over a kind's lights, Mesa stopped unrolling it from 10 point lights (8 spotlights) on, and
-every light then cost about 1.7 times as much; illuminate.glsl sums them in runs of 4
-instead. This prints, for point, directional and spot lights, the 512² Phong frame time of
-the 20k-triangle sphere for 1 to 16 lights, and the cost of a light below and above 8: the
-two should be about equal. The lights are the first n of one fixed set of 16, so that adding
-one adds a light and moves none. It also prints how long the slowest variant to build, the
-depth-peeling Phong one with 32 spotlights (the most a scene may have, in eight runs of the
-largest body), takes to compile.
+Time should grow no faster than linearly in the number of lights. With one loop over a
+kind's lights, Mesa stopped unrolling it from 10 point lights (8 spotlights) on, and every
+light then cost about 1.7 times as much; the program builder splits illuminate.glsl's loop
+of each kind into runs of 4 instead (gl/programs.py, split_light_loops). This prints, for
+point, directional and spot lights, the 512² Phong frame time of the 20k-triangle sphere for
+1 to 16 lights, and the cost of a light below and above 8: the two should be about equal.
+The lights are the first n of one fixed set of 16, so that adding one adds a light and moves
+none. It also prints how long the slowest variant to build, the depth-peeling Phong one with
+32 spotlights (the most a scene may have, in eight runs of the largest body), takes to
+compile.
 
 Frames are timed with ctx.finish() (timer queries mean nothing on llvmpipe), all the counts
 of a kind frame by frame in turn, so that a noisy neighbour slows them alike.

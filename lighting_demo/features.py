@@ -89,8 +89,6 @@ _DEFINES = {
     "STAGE_TRANSPARENCY": lambda f: int(f.transparency),
     "STAGE_REFRACTION": lambda f: int(f.refraction),
     "ENVIRONMENT_SCENE": lambda f: int(f.environment == "scene"),
-    # the light counts are uniforms: one loop a kind (illuminate.glsl's SUM_OVER_LIGHTS)
-    "UBER_SHADER": lambda f: int(f.uber),
 }
 DEFINE_NAMES = frozenset(_DEFINES)  # the program builder rejects any other name
 # what the uber-shader decides at run time (the rest, transparency included, stays compiled in)

@@ -60,26 +60,6 @@ vec3 spot_light(int i, vec3 P, vec3 N, vec3 V) {
 }
 #endif
 
-// I += Σ_i `share` (an expression of the light's index i) over `count` lights, in runs of 4
-// lights, each run its own loop: Mesa's compiler unrolls a loop only while its trip count
-// times its body stays small, and a loop it keeps makes every light cost about 1.7 times as
-// much on llvmpipe (from 10 point lights or 8 spotlights in one loop). A run past `count` is
-// cut by its `if`, a constant the front end folds: left to Mesa's loop passes as an empty
-// loop, seven of them made the depth-peeling Phong variant take a minute to compile. Eight
-// runs: the most lights of a kind a scene may have (scene.MAX_LIGHTS, 32).
-// The uber-shader, whose counts are uniforms, unrolls nothing: one loop, as it would be
-// written (eight loops with bounds known only at run time cost it four times as much).
-#if UBER_SHADER
-#define SUM_OVER_LIGHTS(count, share) for (int i = 0; i < count; ++i) { I += share; }
-#else
-#define LIGHT_RUN(first, count, share) \
-    if (first < count) { for (int i = first; i < min(count, first + 4); ++i) { I += share; } }
-#define SUM_OVER_LIGHTS(count, share) \
-    LIGHT_RUN(0, count, share) LIGHT_RUN(4, count, share) LIGHT_RUN(8, count, share) \
-    LIGHT_RUN(12, count, share) LIGHT_RUN(16, count, share) LIGHT_RUN(20, count, share) \
-    LIGHT_RUN(24, count, share) LIGHT_RUN(28, count, share)
-#endif
-
 // The intensity at eye-space point P with unit normal N.
 vec3 illuminate(vec3 P, vec3 N) {
     vec3 I = vec3(0.0);
@@ -87,14 +67,17 @@ vec3 illuminate(vec3 P, vec3 N) {
         I += ambient(u_ka, u_Ia);
     }
     vec3 V = viewer(P);
+    // Σ over the lights, a loop per kind (in a variant, whose counts are constants, the
+    // program builder splits each loop into runs that the compiler unrolls:
+    // gl/programs.py, split_light_loops)
 #if MAX_POINT_LIGHTS > 0
-    SUM_OVER_LIGHTS(NUM_POINT_LIGHTS, point_light(i, P, N, V))
+    for (int i = 0; i < NUM_POINT_LIGHTS; ++i) I += point_light(i, P, N, V);
 #endif
 #if MAX_DIRECTIONAL_LIGHTS > 0
-    SUM_OVER_LIGHTS(NUM_DIRECTIONAL_LIGHTS, directional_light(i, N, V))
+    for (int i = 0; i < NUM_DIRECTIONAL_LIGHTS; ++i) I += directional_light(i, N, V);
 #endif
 #if MAX_SPOT_LIGHTS > 0
-    SUM_OVER_LIGHTS(NUM_SPOT_LIGHTS, spot_light(i, P, N, V))
+    for (int i = 0; i < NUM_SPOT_LIGHTS; ++i) I += spot_light(i, P, N, V);
 #endif
     return I;
 }

@@ -37,6 +37,11 @@ _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 # Mesa gives an error inside an expression source number 0 whatever the #line said.
 LINE_BASE = 100_000
 SHADER_SUFFIXES = (".glsl", ".vert", ".geom", ".frag")   # the package's shader files
+# illuminate.glsl's sum over one kind of light, a one-line loop up to a light count:
+#   for (int i = 0; i < NUM_POINT_LIGHTS; ++i) I += point_light(i, P, N, V);
+_LIGHT_LOOP = re.compile(r"^([ \t]*)for \(int i = 0; i < (NUM_[A-Z]+_LIGHTS); \+\+i\) ([^{}\n]*;)$",
+                         re.MULTILINE)
+RUN = 4  # lights per loop in a variant (split_light_loops)
 
 
 class ShaderError(RuntimeError):
@@ -181,6 +186,31 @@ def expand(name: str, shaders: ShaderFiles | None = None) -> tuple[str, list[str
     return splice(name), names
 
 
+def split_light_loops(source: str, defines: dict[str, int | str]) -> str:
+    """Each light loop whose count is a constant split into runs of at most RUN lights, each
+    its own loop with constant bounds, all on the loop's own line (the lines after it keep
+    their numbers, so the `#line` directives stay true):
+        for (int i = 0; i < 4; ++i) I += point_light(i, P, N, V); for (int i = 4; i < 6; ...
+
+    Mesa's compiler unrolls a loop only while its trip count times its body stays small, and
+    a loop it keeps made every light cost about 1.7 times as much on llvmpipe (from 10 point
+    lights or 8 spotlights in one loop); a run of 4 lights of any kind is unrolled. Only the
+    runs the count needs are written: runs past it, left to Mesa's loop passes as empty
+    loops, made the depth-peeling Phong variant take a minute to compile, and written out
+    light by light it took four times as long to compile as in runs. The uber-shader, whose
+    counts are uniforms (their names, in `defines`), keeps the one loop: split at bounds
+    known only at run time, its lights cost four times as much.
+    """
+    def split(loop: re.Match) -> str:
+        indent, name, body = loop.groups()
+        count = defines.get(name)
+        if not isinstance(count, int):
+            return loop[0]
+        return indent + " ".join(f"for (int i = {first}; i < {min(count, first + RUN)}; ++i) {body}"
+                                 for first in range(0, count, RUN))
+    return _LIGHT_LOOP.sub(split, source)
+
+
 def preamble(defines: dict[str, int | str]) -> str:
     """`#version`, then one `#define` per name; a name whose value is a uniform's name (the
     uber-shader) gets that uniform declared first."""
@@ -204,7 +234,7 @@ def program_source(program: str, defines: dict[str, int], shaders: ShaderFiles |
                            PROGRAMS[program]):
         if name is not None:
             body, names = expand(name, shaders)
-            sources[stage] = (head + "\n" + body, names)
+            sources[stage] = (head + "\n" + split_light_loops(body, defines), names)
     return sources
 
 
