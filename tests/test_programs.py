@@ -126,6 +126,7 @@ def _error_line(ctx, monkeypatch, old: str, new: str) -> str:
 
 @pytest.mark.parametrize("old, new", [
     ("I += spot_light(i, P, N, V);", "I += spot_light(i, P, N, V) V;"),   # in a split loop
+    ("return illuminate(P, N);", "return illuminate(P, N) N;"),   # below a skipped #include
 ])
 def test_a_compile_error_names_its_line_of_illuminate_glsl(renderer_of, monkeypatch, old, new):
     lines = programs.chunk("illuminate.glsl").splitlines()

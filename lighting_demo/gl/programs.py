@@ -2,7 +2,8 @@
 
 A variant's source is `#version 330 core`, one `#define` per Features name, then the stage's
 file with its `#include "chunk"` lines replaced by the chunks (each once). A `#line` before
-each chunk makes the compiler's messages point at the right file, which `ShaderError` names.
+each chunk makes the compiler's messages point at the right file, which `ShaderError` names;
+one after it, and after each `#else`/`#elif`/`#endif`, at the right line.
 The files are the package's, or a folder's of the user's in their place (`ShaderFiles`).
 """
 from __future__ import annotations
@@ -37,6 +38,7 @@ _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 # Mesa gives an error inside an expression source number 0 whatever the #line said.
 LINE_BASE = 100_000
 SHADER_SUFFIXES = (".glsl", ".vert", ".geom", ".frag")   # the package's shader files
+_BRANCH_END = re.compile(r"^\s*#\s*(?:else|elif|endif)\b")
 # illuminate.glsl's sum over one kind of light, a one-line loop up to a light count:
 #   for (int i = 0; i < NUM_POINT_LIGHTS; ++i) I += point_light(i, P, N, V);
 _LIGHT_LOOP = re.compile(r"^([ \t]*)for \(int i = 0; i < (NUM_[A-Z]+_LIGHTS); \+\+i\) ([^{}\n]*;)$",
@@ -177,6 +179,8 @@ def expand(name: str, shaders: ShaderFiles | None = None) -> tuple[str, list[str
             included = _INCLUDE.match(line)
             if not included:
                 out.append(line)
+                if _BRANCH_END.match(line):   # a chunk's `#line`s in a skipped block are skipped too
+                    out.append(f"#line {first + line_number + 1} {number}")
                 continue
             if included.group(1) not in names:
                 out.append(splice(included.group(1), (current, line_number)))
