@@ -11,6 +11,8 @@ from PIL import Image
 
 from lighting_demo.cli import main
 
+from scenes import SPHERE
+
 
 def run(*args, env=None, cwd=None):
     return subprocess.run([sys.executable, "-m", "lighting_demo.cli", *args], capture_output=True,
@@ -50,7 +52,7 @@ def test_no_stages_on_the_command_line_is_an_empty_list(tmp_path):
     background (it was refused as an unknown stage '')."""
     scene = tmp_path / "grey.toml"
     scene.write_text("[render]\nbackground = [0.5, 0.5, 0.5]\nstages = ['ambient']\n"
-                     "[material.m]\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n")
+                     + SPHERE)
     npy = tmp_path / "none.npy"
     assert main(["render", str(scene), "--stages", "", "--npy", str(npy), "--size", "32x32"]) == 0
     image = np.load(npy)

@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from scenes import SPHERE
+
 
 def test_compare_writes_both_renders_side_by_side(tmp_path):
     out = tmp_path / "compare.png"
@@ -51,7 +53,7 @@ def test_the_lights_pyrender_leaves_out_are_named(tmp_path):
     scene = tmp_path / "five.toml"
     scene.write_text(lights + "[[light]]\ntype = 'point'\nposition = [0, 0, 6]\n"
                      "[[light]]\ntype = 'directional'\ndirection = [0, -1, 0]\n"
-                     "[material.m]\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n")
+                     + SPHERE)
     result = subprocess.run([sys.executable, "-m", "lighting_demo.cli", "compare", str(scene),
                              "-o", str(tmp_path / "five.png"), "--size", "32x32"],
                             capture_output=True, text=True, timeout=120)

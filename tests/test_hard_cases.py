@@ -23,6 +23,8 @@ from lighting_demo.images import to_8bit
 from lighting_demo.oracle.raster import eye_meshes
 from lighting_demo.scene import SHADINGS
 
+from scenes import plane_from_above
+
 SIZE = 33        # odd: the centre pixel's ray is the camera's axis and hits the origin
 F32 = np.float32
 
@@ -42,26 +44,8 @@ def rendered(renderer, scene, **choices):
 
 def plane(lights: str, *, eye_y: float = 3.0, ka=0.2, kd=0.8, ks=0.5, ns=20.0, mesh="plane") -> str:
     """A plane y = 0 filling the frame, seen straight down (or up, eye_y < 0)."""
-    return f"""
-        ambient = 0.5
-        [render]
-        width = {SIZE}
-        height = {SIZE}
-        [camera]
-        eye = [0.0, {eye_y}, 0.0]
-        target = [0.0, 0.0, 0.0]
-        up = [0.0, 0.0, -1.0]
-        fov_y = 60.0
-        [material.m]
-        ka = {ka}
-        kd = {kd}
-        ks = {ks}
-        ns = {ns}
-        [[object]]
-        mesh = "{mesh}"
-        material = "m"
-        scale = 4.0
-    """ + lights
+    return plane_from_above(lights, size=SIZE, ambient=0.5, ka=ka, kd=kd, ks=ks, ns=ns,
+                            eye_y=eye_y, mesh=mesh)
 
 
 # 1. N·L < 0 and N·L = 0 ----------------------------------------------------------------------

@@ -15,33 +15,22 @@ from lighting_demo.models import load_mesh
 from lighting_demo.oracle.terms import (diffuse, f_angatten, f_radatten, refraction_T,
                                         specular_blinn, specular_phong, transmit)
 
+from scenes import FOV, HEIGHT, plane_from_above
+
 EXACT = 1e-12   # float64 rounding of a few dozen operations, relative
 SIZE = 33       # odd: the centre pixel's ray is the camera's axis
-HEIGHT = 3.0
-FOV = 60.0
 
 
 def top_down(lights: str, ks: float = 0.0, ns: float = 20.0) -> str:
-    return f"""
-        ambient = 0.0
-        [render]
-        width = {SIZE}
-        height = {SIZE}
-        [camera]
-        eye = [0.0, {HEIGHT}, 0.0]
-        target = [0.0, 0.0, 0.0]
-        up = [0.0, 0.0, -1.0]
-        fov_y = {FOV}
-        [material.m]
-        ka = 0.0
-        kd = 0.8
-        ks = {ks}
-        ns = {ns}
-        [[object]]
-        mesh = "plane"
-        material = "m"
-        scale = 4.0
-    """ + lights
+    return plane_from_above(lights, size=SIZE, ks=ks, ns=ns)
+
+
+FROM_ABOVE = '[[light]]\ntype = "directional"\ndirection = [0, -1, 0]'   # N·L = 1 on the plane
+
+
+def tilted(t: float) -> str:
+    """A directional light t radians from the plane's normal, in the x-y plane."""
+    return f'[[light]]\ntype = "directional"\ndirection = [{-float(np.sin(t))!r}, {-float(np.cos(t))!r}, 0.0]'
 
 
 def plane_points() -> np.ndarray:
@@ -57,7 +46,7 @@ def render(scene, **choices):
 
 
 def test_pixel_centres_hit_the_plane_where_the_closed_form_says(scene_from):
-    image = render(scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]')))
+    image = render(scene_from(top_down(FROM_ABOVE)))
     assert image.covered.all()
     eye_P = image.term("P")             # eye space: world (x, y, z) → (x, −z, y − 3)
     world = plane_points()
@@ -69,7 +58,7 @@ def test_pixel_centres_hit_the_plane_where_the_closed_form_says(scene_from):
 def test_lambert_over_theta(scene_from, theta):
     """A directional light θ from the normal: k_d I_l cos θ on every pixel, 0 beyond 90°."""
     t = np.radians(theta)
-    light = f'[[light]]\ntype = "directional"\ndirection = [{-float(np.sin(t))!r}, {-float(np.cos(t))!r}, 0.0]'
+    light = tilted(t)
     image = render(scene_from(top_down(light)), stages=("diffuse",))
     expected = 0.8 * max(np.cos(t), 0.0)
     assert np.allclose(image.image, expected, rtol=0, atol=EXACT)
@@ -128,7 +117,7 @@ def test_phong_and_blinn_for_a_fixed_viewer_and_distant_light(scene_from, theta)
     angle between V and R is θ, between N and H it is θ/2. So (V·R)^n = cos^n θ and
     (N·H)^n = cos^n (θ/2)."""
     t = np.radians(theta)
-    light = f'[[light]]\ntype = "directional"\ndirection = [{-float(np.sin(t))!r}, {-float(np.cos(t))!r}, 0.0]'
+    light = tilted(t)
     scene = scene_from(top_down(light, ks=0.5, ns=20.0))
     phong = render(scene, stages=("specular",), specular="phong", viewer="infinite")
     blinn = render(scene, stages=("specular",), specular="blinn", viewer="infinite")
@@ -153,7 +142,7 @@ def test_local_viewer_highlight_peaks_at_the_mirror_point(scene_from):
 def test_ambient_is_k_a_times_I_a_whatever_k_d(scene_from):
     """k_a, k_d and I_a all differ (channel by channel): an ambient term that took k_d, or
     left I_a out, fails here; with the diffuse stage the two simply add (N·L = 1)."""
-    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]')
+    scene = scene_from(top_down(FROM_ABOVE)
                        .replace("ambient = 0.0", "ambient = [0.5, 0.25, 0.125]")
                        .replace("ka = 0.0", "ka = [0.2, 0.4, 0.6]"))
     ambient = np.array([0.2 * 0.5, 0.4 * 0.25, 0.6 * 0.125])
@@ -188,7 +177,7 @@ def test_transmit_is_the_blend_of_what_is_reflected_and_what_is_seen_through():
 
 
 # A transparent plane above top_down's floor, k_t = 0, ½ and 1 in its three channels
-GLASS_OVER_THE_FLOOR = top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]') + """
+GLASS_OVER_THE_FLOOR = top_down(FROM_ABOVE) + """
     [material.glass]
     ka = 0.0
     kd = 0.3
@@ -253,7 +242,7 @@ def test_refraction_obeys_snells_law():
 
 
 def test_the_nearer_surface_wins_the_depth_test(scene_from):
-    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]') + """
+    scene = scene_from(top_down(FROM_ABOVE) + """
         [material.red]
         kd = [1.0, 0.0, 0.0]
         ka = 0.0
@@ -274,10 +263,10 @@ def test_the_nearer_surface_wins_the_depth_test(scene_from):
 
 
 def test_nothing_behind_the_eye_or_past_far_is_drawn(scene_from):
-    scene = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]')
+    scene = scene_from(top_down(FROM_ABOVE)
                        .replace("target = [0.0, 0.0, 0.0]", "target = [0.0, 6.0, 0.0]"))
     assert not render(scene).covered.any()
-    far = scene_from(top_down('[[light]]\ntype = "directional"\ndirection = [0, -1, 0]')
+    far = scene_from(top_down(FROM_ABOVE)
                      .replace("fov_y", "far = 2.0\n        fov_y"))
     assert not render(far).covered.any()
 

@@ -18,31 +18,12 @@ import pytest
 
 from lighting_demo.scene import SHADINGS
 
+from scenes import FOV, HEIGHT, plane_from_above
+
 ULP_BUDGET = 64 * 2.0**-24
 SUBPIXEL = 2.0**-8
 SIZE = 64
-HEIGHT = 3.0   # the camera above the plane
-FOV = 60.0
-
-TOP_DOWN = f"""
-    [render]
-    width = {SIZE}
-    height = {SIZE}
-    [camera]
-    eye = [0.0, {HEIGHT}, 0.0]
-    target = [0.0, 0.0, 0.0]
-    up = [0.0, 0.0, -1.0]
-    fov_y = {FOV}
-    [material.matte]
-    ka = 0.25
-    kd = [0.8, 0.5, 0.2]
-    ks = [0.6, 0.6, 0.6]
-    ns = 20.0
-    [[object]]
-    mesh = "plane"
-    material = "matte"
-    scale = 4.0
-"""
+TOP_DOWN = plane_from_above(size=SIZE, ka=0.25, kd=[0.8, 0.5, 0.2], ks=[0.6, 0.6, 0.6])
 
 
 def plane_points(shift: float = 0.0) -> np.ndarray:

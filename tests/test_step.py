@@ -17,6 +17,8 @@ from lighting_demo import Features, Renderer, default_scene
 from lighting_demo.apps.step import steps
 from lighting_demo.cli import main
 
+from scenes import SPHERE, THREE_STEPS
+
 SIZE = 96
 
 
@@ -87,9 +89,7 @@ def test_a_second_run_into_the_folder_leaves_only_its_own_slides(tmp_path):
     assert (tmp_path / "step_5_angular.png").exists()
     (tmp_path / "notes.png").write_bytes(b"mine")
     scene = tmp_path / "three.toml"
-    scene.write_text("ambient = 0.2\n[[light]]\ntype = 'directional'\ndirection = [0, -1, -1]\n"
-                     "[material.m]\nkd = 0.8\nks = 0.5\n[[object]]\nmesh = 'sphere'\n"
-                     "material = 'm'\n")
+    scene.write_text(THREE_STEPS)
     assert main(["step", str(scene), "-o", str(tmp_path), "--size", "32x32"]) == 0
     slides = sorted(p.name for p in tmp_path.glob("step_*.png"))
     assert slides == ["step_1_ambient.png", "step_2_diffuse.png", "step_3_specular.png"]
@@ -100,8 +100,7 @@ def test_the_scene_file_is_never_taken_for_an_earlier_slide(tmp_path):
     """A scene of three steps saved in the output folder as step_5_angular.png (found by
     review: removed as an earlier run's slide, the run deleted its own input)."""
     scene = tmp_path / "step_5_angular.png"
-    text = ("ambient = 0.2\n[[light]]\ntype = 'directional'\ndirection = [0, -1, -1]\n"
-            "[material.m]\nkd = 0.8\nks = 0.5\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n")
+    text = THREE_STEPS
     scene.write_text(text)
     assert main(["step", str(scene), "-o", str(tmp_path), "--size", "16x16"]) == 0
     assert scene.read_text() == text
@@ -179,7 +178,7 @@ def test_the_largest_allowed_light_steps_through_without_numpy_warnings(tmp_path
 def test_a_scene_with_no_stage_to_step_through_says_why(tmp_path, capsys, chosen, says):
     """The stages the file chose are named (found by review: with lights in the scene,
     "nothing is lit" misled)."""
-    text = "[material.m]\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n"
+    text = SPHERE
     if chosen is not None:   # lit, but by no stage that was chosen
         text = (f"ambient = 0.2\n[render]\nstages = {chosen}\n[[light]]\ntype = 'point'\n"
                 f"position = [0, 2, 2]\n") + text
