@@ -179,7 +179,9 @@ def expand(name: str, shaders: ShaderFiles | None = None) -> tuple[str, list[str
             included = _INCLUDE.match(line)
             if not included:
                 out.append(line)
-                if _BRANCH_END.match(line):   # a chunk's `#line`s in a skipped block are skipped too
+                # an #include in a block the preprocessor skips has its `#line`s skipped
+                # too: after the block's end, say again where this file is
+                if _BRANCH_END.match(line):
                     out.append(f"#line {first + line_number + 1} {number}")
                 continue
             if included.group(1) not in names:
