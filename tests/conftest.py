@@ -1,5 +1,9 @@
 """Shared fixtures. Every GL test through `backend` or `renderer_of` runs on EGL and on
-OSMesa (the commands' own tests run on the default, EGL), and none skips: CI has Mesa."""
+OSMesa (the commands' own tests run on the default, EGL), and none skips: CI has Mesa.
+
+`--backends egl` deselects the OSMesa half (the everyday loop); the markers `slow`, `browser`
+and `display` (pyproject.toml) let `-m` deselect the rest. Nothing is ever skipped.
+"""
 from __future__ import annotations
 
 import os
@@ -10,13 +14,42 @@ import textwrap
 import pytest
 
 # the caches (processed meshes, pyrender's PLY files) in a folder of this run's own, for
-# this process and every one it starts: nothing from a user's ~/.cache, nothing left in it
-os.environ["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="lighting_demo_test_cache_")
+# this process and every one it starts: nothing from a user's ~/.cache, nothing left in it,
+# and the folder itself removed when the run ends (pytest_unconfigure)
+_CACHE = tempfile.mkdtemp(prefix="lighting_demo_test_cache_")
+os.environ["XDG_CACHE_HOME"] = _CACHE
 
 from lighting_demo import Renderer, load_scene
 
 BACKENDS = ("egl", "osmesa")
 _renderers: dict[tuple[str, int, int], Renderer] = {}
+
+
+def pytest_addoption(parser):
+    parser.addoption("--backends", default=",".join(BACKENDS),
+                     help="the GL backends the `backend` fixture runs on, comma-separated "
+                          f"(default: {','.join(BACKENDS)}); the others' tests are deselected")
+
+
+def pytest_configure(config):
+    chosen = config.getoption("--backends").split(",")
+    unknown = sorted(set(chosen) - set(BACKENDS))
+    if unknown or not chosen:
+        raise pytest.UsageError(f"--backends: unknown {', '.join(unknown)}; "
+                                f"allowed: {', '.join(BACKENDS)}")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Deselect (never skip) the tests of a backend that --backends leaves out."""
+    chosen = set(config.getoption("--backends").split(","))
+    kept, dropped = [], []
+    for item in items:
+        spec = getattr(item, "callspec", None)
+        on = spec.params.get("backend") if spec is not None else None
+        (dropped if on is not None and on not in chosen else kept).append(item)
+    if dropped:
+        config.hook.pytest_deselected(items=dropped)
+        items[:] = kept
 
 
 @pytest.fixture(scope="session", params=BACKENDS)
@@ -95,3 +128,7 @@ def pytest_sessionfinish(session, exitstatus):
     for renderer in _renderers.values():
         renderer.release()
     _renderers.clear()
+
+
+def pytest_unconfigure(config):
+    shutil.rmtree(_CACHE, ignore_errors=True)

@@ -64,6 +64,7 @@ def display():
     server.wait(timeout=10)
 
 
+@pytest.mark.display
 def test_keys_toggle_stages_and_the_window_shows_the_predicted_render(display, tmp_path):
     out = tmp_path / "shots.npy"
     result = subprocess.run([sys.executable, "-c", DRIVER, str(out)], capture_output=True,
