@@ -42,6 +42,7 @@ def report(tmp_path_factory, rounds, report_rows):
     return folder
 
 
+@pytest.mark.slow
 def test_the_report_has_the_table_the_csv_and_the_plots(report):
     rows = list(csv.DictReader((report / "bench.csv").open(encoding="utf-8")))
     assert tuple(rows[0]) == COLUMNS
@@ -63,6 +64,7 @@ def test_the_report_has_the_table_the_csv_and_the_plots(report):
         assert Image.open(report / plot).size[0] > 400
 
 
+@pytest.mark.slow
 def test_the_errors_are_what_check_reports(report):
     rows = {r["configuration"]: r for r in csv.DictReader((report / "bench.csv").open(encoding="utf-8"))}
     row = rows["phong, 20480 triangles"]
@@ -101,6 +103,7 @@ def test_the_baselines_draw_the_same_pixels_and_the_naive_phong_the_same_image(b
     assert (comparison.excluded == compare_with_oracle(phong, depth, expected).excluded).all()
 
 
+@pytest.mark.slow
 def test_every_configuration_is_timed_once_in_one_round(report, rounds):
     """So that every row compares with every other. Timed a group at a time, the standard
     configuration, which six groups list, read 13.9–23.7 ms in its six rows of one run, as
@@ -112,6 +115,7 @@ def test_every_configuration_is_timed_once_in_one_round(report, rounds):
     assert rounds[0] == 17 + 2
 
 
+@pytest.mark.slow
 def test_a_configuration_several_groups_list_has_one_time_and_one_error(report):
     rows = {r["configuration"]: r for r in csv.DictReader((report / "bench.csv").open(encoding="utf-8"))}
     standard = ("phong, 20480 triangles", "Phong (V·R)^32", "local V", "4 point lights", "96²",
@@ -133,6 +137,7 @@ def test_the_pareto_front_keeps_what_nothing_faster_beats():
     assert [r["name"] for r in pareto_front(rows)] == ["fast, coarse", "middle", "slow, fine"]
 
 
+@pytest.mark.slow
 def test_blinn_at_four_times_ns_is_measured_against_phongs_picture(report):
     """(N·H)^128 stands in for (V·R)^32: its `vs reference` is its distance from the Phong
     render of n_s = 32 (it was measured against n_s = 128's, which it does not stand in for)."""
@@ -171,6 +176,7 @@ def test_a_pyrender_that_fails_is_reported_with_its_last_words(monkeypatch, tmp_
     assert lines[-1] == "pyrender: not measured: failed (RuntimeError: no EGL device)"
 
 
+@pytest.mark.slow
 def test_the_pareto_plots_labels_overlap_nothing(report, report_rows):
     """Each configuration's label is placed where it overlaps no other label, no point and
     not the legend, inside the axes, so every one can be read: here the quick grid's

@@ -101,6 +101,7 @@ def test_each_stage_alone_and_accumulated(renderer_of, scene_from, shading, ligh
         assert_passes(check_scene(renderer, scene, shading=shading, stages=alone))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shading", SHADINGS)
 @pytest.mark.parametrize("specular, viewer", list(itertools.product(SPECULAR_MODELS, VIEWERS)))
 def test_specular_models_and_viewers_with_every_light_type(renderer_of, scene_from, shading,
@@ -151,6 +152,7 @@ def test_floor_with_all_light_types(renderer_of, scene_from, shading):
                               shading=shading))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["point", "directional", "spot"])
 @pytest.mark.parametrize("shading", ["gouraud", "phong"])
 def test_every_light_of_the_most_a_scene_may_have_is_summed(renderer_of, scene_from, kind,

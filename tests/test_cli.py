@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from lighting_demo.cli import main
@@ -98,6 +99,7 @@ def test_an_unknown_backend_is_a_clear_error():
     assert result.returncode == 2 and "allowed values are egl, osmesa" in result.stderr
 
 
+@pytest.mark.slow
 def test_the_installed_package_renders_from_another_directory(tmp_path):
     """`pip install .` (not editable) carries shaders/ and models/ inside the package."""
     root = Path(__file__).resolve().parent.parent

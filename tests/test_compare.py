@@ -11,6 +11,7 @@ from PIL import Image
 from scenes import SPHERE
 
 
+@pytest.mark.slow
 def test_compare_writes_both_renders_side_by_side(tmp_path):
     out = tmp_path / "compare.png"
     result = subprocess.run([sys.executable, "-m", "lighting_demo.cli", "compare", "-o", str(out),
@@ -45,6 +46,7 @@ def test_the_titles_fit_over_a_small_render(width, height):
         pyplot.close(figure)
 
 
+@pytest.mark.slow
 def test_the_lights_pyrender_leaves_out_are_named(tmp_path):
     """pyrender draws at most 4 lights of each type (found by review: of four faint lights
     and a strong one, its picture was black, silently)."""

@@ -24,6 +24,7 @@ def panels(checked):
     return {n: [p.image for p in f.panels] for n, f in checked[1].items()}
 
 
+@pytest.mark.slow
 def test_twelve_figures_not_blank_and_byte_identical_over_two_runs(checked, tmp_path):
     folder, made = checked
     assert len(shipped()) == 12 == len(made)
@@ -36,6 +37,7 @@ def test_twelve_figures_not_blank_and_byte_identical_over_two_runs(checked, tmp_
     assert (folder / "index.md").read_bytes() == (tmp_path / "index.md").read_bytes()
 
 
+@pytest.mark.slow
 def test_the_index_lists_every_figure_with_caption_formula_and_parameters(checked):
     folder, made = checked
     markdown = (folder / "index.md").read_text(encoding="utf-8")
@@ -55,6 +57,7 @@ def test_the_index_lists_every_figure_with_caption_formula_and_parameters(checke
         "every row of the panel tables has two cells"
 
 
+@pytest.mark.slow
 def test_each_panel_is_the_mean_of_its_4x4_samples(checked):
     """Antialiased as docs/teaching.md says: a panel's pixel is the mean of the 4 × 4 samples the
     renderer drew in its square (not one of them, nor a sum over the wrong count), so a
@@ -75,6 +78,7 @@ def lit(image, threshold=0.05):
     return image.max(axis=2) > threshold
 
 
+@pytest.mark.slow
 def test_1_a_distant_light_lights_a_flat_floor_evenly(panels):
     point, distant = panels[1]
     floor = distant.max(axis=2) > 0.2
@@ -85,12 +89,14 @@ def test_1_a_distant_light_lights_a_flat_floor_evenly(panels):
     assert np.ptp(point[inner][:, 0]) > 0.3            # L changes across the floor
 
 
+@pytest.mark.slow
 def test_2_radial_attenuation_dims_and_is_plotted(checked, panels):
     none, linear, quadratic, plot = panels[2]
     assert none.mean() > linear.mean() and none.mean() > quadratic.mean()
     assert checked[1][2].panels[3].plot == "f_radatten"
 
 
+@pytest.mark.slow
 def test_3_the_cone_grows_with_its_cutoff_and_darkens_toward_its_rim_with_a_l(panels):
     images = panels[3]
     areas = [lit(image).sum() for image in images[:3]]
@@ -100,6 +106,7 @@ def test_3_the_cone_grows_with_its_cutoff_and_darkens_toward_its_rim_with_a_l(pa
     assert rims[0] > rims[1] > rims[2]
 
 
+@pytest.mark.slow
 def test_4_ambient_alone_is_flat_and_rises_with_ka(panels):
     means = []
     for image in panels[4]:
@@ -110,16 +117,19 @@ def test_4_ambient_alone_is_flat_and_rises_with_ka(panels):
     assert means == sorted(means) and len(set(means)) == 4
 
 
+@pytest.mark.slow
 def test_5_the_brightest_pixel_rises_with_kd(panels):
     peaks = [image.max() for image in panels[5]]
     assert peaks[0] == 0 and all(a < b for a, b in zip(peaks, peaks[1:]))
 
 
+@pytest.mark.slow
 def test_6_the_grid_brightens_along_both_ka_and_kd(panels):
     means = np.array([image.mean() for image in panels[6]]).reshape(3, 3)   # rows k_a, columns k_d
     assert (np.diff(means, axis=0) > 0).all() and (np.diff(means, axis=1) > 0).all()
 
 
+@pytest.mark.slow
 def test_7_ks_brightens_the_highlight_and_ns_shrinks_it(panels):
     images = np.array(panels[7]).reshape(3, 3, *panels[7][0].shape)       # rows n_s, columns k_s
     peaks = images.max(axis=(2, 3, 4))
@@ -128,6 +138,7 @@ def test_7_ks_brightens_the_highlight_and_ns_shrinks_it(panels):
     assert spots[0] > spots[1] > spots[2]
 
 
+@pytest.mark.slow
 def test_8_blinns_highlight_is_wider_with_the_same_ns(panels):
     phong, blinn, blinn_4, difference = panels[8]
     width = lambda image: (image.max(axis=2) > 0.9 * image.max()).sum()
@@ -136,6 +147,7 @@ def test_8_blinns_highlight_is_wider_with_the_same_ns(panels):
     assert difference.max() > 0.05
 
 
+@pytest.mark.slow
 def test_9_the_fixed_viewer_moves_the_highlight(panels):
     local, fixed, difference = panels[9]
     assert difference.max() > 0.05
@@ -143,6 +155,7 @@ def test_9_the_fixed_viewer_moves_the_highlight(panels):
     assert where(local) != where(fixed)
 
 
+@pytest.mark.slow
 def test_10_each_coloured_light_lights_in_its_colour_and_they_add(panels):
     red, green, blue, every = panels[10]
     for image, channel in ((red, 0), (green, 1), (blue, 2)):
@@ -157,11 +170,13 @@ def test_10_each_coloured_light_lights_in_its_colour_and_they_add(panels):
     assert np.allclose(extra[sphere], 0.1, rtol=0, atol=8 * U * every.max())
 
 
+@pytest.mark.slow
 def test_11_phong_keeps_the_highlight_that_gouraud_loses(panels):
     flat, gouraud, phong = panels[11]
     assert phong.max() > gouraud.max()
 
 
+@pytest.mark.slow
 def test_12_more_kt_shows_more_of_the_wall_and_eta_bends_the_ray(panels):
     images = panels[12]
     wall = images[0][5, 5]                                   # a corner shows only the wall

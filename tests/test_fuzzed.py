@@ -47,6 +47,7 @@ FOUND = {   # scene → (shading, specular, viewer), and what the bound had left
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", FOUND)
 def test_a_scene_the_fuzzer_found_has_no_pixel_outside_the_bound(renderer_of, name):
     scene = load_scene(FOLDER / f"{name}.toml")

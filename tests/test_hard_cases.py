@@ -732,6 +732,7 @@ def _default_scene_with(change: str):
 @pytest.mark.parametrize("shading", SHADINGS)
 @pytest.mark.parametrize("change", ["ns 1e10", "spot exponent 1e8", "spot exponent 1e30",
                                     "ns 1e10, k_t 1"])
+@pytest.mark.slow
 def test_a_power_past_float32s_range_leaves_the_bound_open_not_nan(renderer_of, change,
                                                                    shading):
     """Past n ≈ 2.7·10⁸ GLSL lets pow(x ≤ 1, n) overflow: the oracle's bound above is then

@@ -70,6 +70,7 @@ def _interrupt_the_first_rename(monkeypatch, into: Path) -> list:
     (["check", "--size", "16x16", "--diff", "{out}/diff.png"], ["diff.png"]),
     (["compare", "--size", "16x16", "-o", "{out}/compare.png"], ["compare.png"]),
 ])
+@pytest.mark.slow
 def test_every_command_interrupted_while_writing_leaves_the_old_outputs(tmp_path, monkeypatch,
                                                                         capsys, command, written):
     """Ctrl-C as the first output is renamed into place: the previous outputs (HTML, figures,

@@ -6,6 +6,8 @@ from __future__ import annotations
 import itertools
 from dataclasses import replace
 
+import pytest
+
 from lighting_demo import Features, Renderer, default_scene
 from lighting_demo.scene import SHADINGS, STAGES
 
@@ -20,6 +22,7 @@ def held(renderer: Renderer) -> int:
     return len(renderer.programs) + len(renderer._vertex_arrays) + len(renderer._meshes)
 
 
+@pytest.mark.slow
 def test_a_thousand_renders_hold_a_bounded_set_of_gl_objects_and_memory(backend):
     base = default_scene()
     glass = replace(base, materials={**base.materials, "gold": replace(

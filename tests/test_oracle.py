@@ -413,6 +413,7 @@ def test_a_window_of_the_image_has_the_whole_images_pixels(scene_from, choices):
                 assert np.array_equal(of(part)[inner], of(whole)[of_whole]), (name, column, row)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 def test_renders_sharing_a_geometry_are_the_renders_made_alone(scene_from, shading):
     """`check`'s renders of each stage set and of each light alone share the oracle's
