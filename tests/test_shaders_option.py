@@ -103,9 +103,10 @@ def test_an_unmodified_copy_passes_the_check_and_every_file_is_read_from_it(here
     out = capsys.readouterr().out
     assert status == 0, out
     assert out.endswith("\nwithin the bound\n")
-    used, rest = shaders_line(out).removeprefix("shaders: ").split("; ")
-    assert sorted(used.split(", ")) == [os.path.join("copy", name) for name in packaged_names()]
-    assert rest == f"every other file the package's, {package_folder()}"
+    assert shaders_line(out) == ("shaders: --shaders copy: no file differs from the "
+                                 f"package's; the package's, {package_folder()}")
+    shaders = ShaderFiles("copy")
+    assert all(shaders.own(name) for name in packaged_names())
 
 
 @pytest.mark.parametrize("new, says", [("return ka * * Ia;", "syntax error, unexpected '*'"),
@@ -152,11 +153,12 @@ def test_a_packaged_file_the_folder_breaks_is_the_users_error_and_ours_stays_int
 
 
 def test_render_explain_and_info_say_where_the_shaders_are_read(here, capsys):
-    """A lab's folder: its lighting.glsl alone, every other file the package's."""
+    """A lab's folder: its lighting.glsl alone (changed), every other file the package's."""
     (here / "lab").mkdir()
-    (here / "lab" / "lighting.glsl").write_bytes(PACKAGED.joinpath("lighting.glsl").read_bytes())
+    (here / "lab" / "lighting.glsl").write_bytes(PACKAGED.joinpath("lighting.glsl").read_bytes()
+                                                 + b"\n// a student's line\n")
     for shaders, says in ((["--shaders", "lab"], f"{os.path.join('lab', 'lighting.glsl')}; "
-                           "every other file the package's"), ([], "the package's")):
+                           "every other file as the package's"), ([], "the package's")):
         assert main(["render", "scene.toml", "--explain", "-o", "out.png", *shaders]) == 0
         assert shaders_line(capsys.readouterr().out) == f"shaders: {says}, {package_folder()}"
     assert main(["info"]) == 0
@@ -207,4 +209,4 @@ def test_a_folder_file_replaces_the_packages_and_its_includes_resolve_there_firs
     assert shaders.text("illuminate.glsl") == PACKAGED.joinpath("illuminate.glsl").read_text(
         encoding="utf-8")
     assert shaders.where == (f"{lab}/lighting.glsl, {lab}/parts/helpers.glsl; every other "
-                             f"file the package's, {package_folder()}")
+                             f"file as the package's, {package_folder()}")

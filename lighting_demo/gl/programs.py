@@ -143,11 +143,16 @@ class ShaderFiles:
 
     @property
     def where(self) -> str:
-        """Which copy of the shaders is used, for `render --explain` and `info`."""
+        """Which copy of the shaders is used, for `render --explain` and `check`: the user's
+        files that differ from the package's (a whole copied folder names only those)."""
         package = f"the package's, {package_folder()}"
         if self.folder is None:
             return package
-        return ", ".join(map(self.label, self._own)) + f"; every other file {package}"
+        changed = [self.label(name) for name in self._own
+                   if name not in packaged_names() or self._texts[name] != chunk(name)]
+        if not changed:
+            return f"--shaders {self.folder}: no file differs from the package's; {package}"
+        return ", ".join(changed) + f"; every other file as {package}"
 
     def compile_error(self, program: str, message: str) -> UserError:
         """A failed build of a program that uses a file of the user's, as one line: the file
