@@ -5,6 +5,7 @@ from __future__ import annotations
 import doctest
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -25,14 +26,21 @@ def blocks(path: Path, language: str) -> list[str]:
                       flags=re.MULTILINE | re.DOTALL)
 
 
-def tour() -> list[tuple[list[str], list[str]]]:
-    """The README's console blocks as (the command's words, the lines it is shown printing)."""
+PAGES = [README, *sorted((ROOT / "docs").glob("*.md"))]
+
+
+def shown_commands(page: Path) -> list[tuple[list[str], list[str]]]:
+    """A page's console blocks as (the command's words, the lines it is shown printing)."""
     shown = []
-    for block in blocks(README, "console"):
+    for block in blocks(page, "console"):
         first, *output = block.splitlines()
         assert first.startswith("$ "), f"a console block starts with its command: {first!r}"
         shown.append((first[2:].split(), output))
     return shown
+
+
+def tour() -> list[tuple[list[str], list[str]]]:
+    return shown_commands(README)
 
 
 def test_the_site_builds_strictly(tmp_path):
@@ -55,7 +63,7 @@ def test_the_readme_is_a_front_page():
     assert len(lines) <= README_MAX_LINES, f"README.md has {len(lines)} lines"
 
 
-# The tour's commands not run here, and where they are tested instead.
+# The shown commands not run here, and where they are tested instead.
 TESTED_ELSEWHERE = {
     "explain": "tests/test_explain.py compares its lines",
     "view": "tests/test_view.py opens the window under Xvfb",
@@ -63,9 +71,10 @@ TESTED_ELSEWHERE = {
 
 
 def test_every_command_of_the_tour_is_run_somewhere():
-    for words, _ in tour():
-        command = words[words.index("lighting-demo") + 1]
-        assert command in TOUR_CHECKS or command in TESTED_ELSEWHERE, " ".join(words)
+    for page in PAGES:
+        for words, _ in shown_commands(page):
+            command = words[words.index("lighting-demo") + 1]
+            assert command in CHECKS or command in TESTED_ELSEWHERE, f"{page.name}: {words}"
 
 
 def run_shown(words, tmp_path, monkeypatch, capsys) -> tuple[int, list[str]]:
@@ -82,21 +91,41 @@ def option(words: list[str], name: str) -> str:
     return words[words.index(name) + 1]
 
 
+def without_folders(line: str) -> str:
+    """A printed line with the folders before lighting_demo/ written as the pages write
+    them, `.../`: the checkout's, or an installed package's."""
+    return re.sub(r"(?<![\w.])/\S*?/lighting_demo/", ".../lighting_demo/", line)
+
+
 def check_render(words, shown, printed, tmp_path):
-    assert printed == shown
-    width, height = (int(x) for x in option(words, "--size").split("x"))
-    assert Image.open(tmp_path / option(words, "-o")).size == (width, height)
+    assert [without_folders(line) for line in printed] == shown
+    png = tmp_path / (option(words, "-o") if "-o" in words else "render.png")
+    if "--size" in words:
+        width, height = (int(x) for x in option(words, "--size").split("x"))
+        assert Image.open(png).size == (width, height)
+    assert png.is_file()
 
 
 def check_check(words, shown, printed, tmp_path):
-    """The numbers are the GPU's; the stage sets, their verdicts, what is written and the
-    final verdict are the scene's."""
-    assert printed[-1] == shown[-1] == "within the bound"
-    assert printed[0].split(": ", 1)[1].split(" on ")[0] == shown[0].split(": ", 1)[1].split(" on ")[0]
-    verdicts = lambda lines: [(line.split()[0], line.split()[-1]) for line in lines[1:-2]]
-    assert verdicts(printed) == verdicts(shown)
-    assert printed[-2] == shown[-2]
-    assert (tmp_path / option(words, "--diff")).is_file()
+    """The numbers are the GPU's; the stage sets, their verdicts, the stage and term named,
+    what is written and the final verdict are the scene's and the shaders'."""
+    assert printed[-1] == shown[-1]
+    assert printed[0].split(" on ")[0].endswith(shown[0].split(" on ")[0].removeprefix("..."))
+    def said(lines):
+        kept = []
+        for line in lines[1:]:
+            if "worst error/bound" in line and not line.startswith(" "):   # a stage set
+                kept.append((line.split()[0], line.split("  ")[-1].split(":")[0]))
+            elif "alone fails:" in line:
+                kept.append(line.split(", ")[0])
+            elif "each formula there" in line:   # the pixel is the GPU's worst
+                kept.append(re.sub(r"--pixel \d+ \d+", "--pixel X Y", line))
+            elif not line.startswith(("  at pixel", "  oracle terms")):
+                kept.append(without_folders(line))
+        return kept
+    assert said(printed) == said(shown)
+    if "--diff" in words:
+        assert (tmp_path / option(words, "--diff")).is_file()
 
 
 def check_step(words, shown, printed, tmp_path):
@@ -110,20 +139,41 @@ def check_figures(words, shown, printed, tmp_path):
     assert (tmp_path / option(words, "-o") / "index.md").is_file()
 
 
-TOUR_CHECKS = {"render": check_render, "check": check_check, "step": check_step,
-               "figures": check_figures}
+def check_info(words, shown, printed, tmp_path):
+    """What info reports is the machine's: the same fields, in the same order."""
+    assert [line.split(":")[0] for line in printed] == [line.split(":")[0] for line in shown]
 
 
-RUN_HERE = [(words, shown) for words, shown in tour()
-            if words[0] == "lighting-demo" and words[1] in TOUR_CHECKS]
+CHECKS = {"render": check_render, "check": check_check, "step": check_step,
+          "figures": check_figures, "info": check_info}
 
 
-@pytest.mark.parametrize("words, shown", RUN_HERE, ids=[words[1] for words, _ in RUN_HERE])
-def test_the_tours_command_prints_what_the_readme_shows(words, shown, tmp_path, monkeypatch,
-                                                        capsys):
+def prepare_checking_example(tmp_path):
+    """docs/checking.md's failing check: its lesson.toml, and copy/, the package's shaders
+    with the mistake the page names in reflection_R."""
+    (tmp_path / "lesson.toml").write_text(blocks(ROOT / "docs" / "checking.md", "toml")[0],
+                                          encoding="utf-8")
+    shutil.copytree(ROOT / "shaders", tmp_path / "copy")
+    glsl = tmp_path / "copy" / "lighting.glsl"
+    text = glsl.read_text(encoding="utf-8")
+    assert "return 2.0 * dot(N, L) * N - L;" in text
+    glsl.write_text(text.replace("return 2.0 * dot(N, L) * N - L;", "return dot(N, L) * N - L;"),
+                    encoding="utf-8")
+
+
+RUN_HERE = [(page, words, shown) for page in PAGES for words, shown in shown_commands(page)
+            if words[0] == "lighting-demo" and words[1] in CHECKS]
+
+
+@pytest.mark.parametrize("page, words, shown", RUN_HERE,
+                         ids=[f"{page.stem}-{words[1]}" for page, words, _ in RUN_HERE])
+def test_the_shown_command_prints_what_the_page_shows(page, words, shown, tmp_path,
+                                                      monkeypatch, capsys):
+    if "lesson.toml" in words:
+        prepare_checking_example(tmp_path)
     status, printed = run_shown(words, tmp_path, monkeypatch, capsys)
-    assert status == 0
-    TOUR_CHECKS[words[1]](words, shown, printed, tmp_path)
+    assert status == (1 if shown[-1] == "NOT within the bound" else 0)
+    CHECKS[words[1]](words, shown, printed, tmp_path)
 
 
 @pytest.mark.parametrize("page", ["README.md", "docs/teaching.md"])
@@ -139,17 +189,26 @@ def test_the_python_sessions_shown_print_what_they_show(page, tmp_path, monkeypa
     assert runner.summarize(verbose=False).failed == 0
 
 
+def sections(text: str) -> dict[str, str]:
+    """A Markdown page's `## heading` sections, by heading."""
+    parts = re.split(r"^## (.+)$", text, flags=re.MULTILINE)
+    return dict(zip(parts[1::2], parts[2::2]))
+
+
 def test_every_option_of_every_command_is_documented():
-    """`lighting-demo COMMAND --help` and docs/commands.md list the same options."""
-    page = (ROOT / "docs" / "commands.md").read_text(encoding="utf-8")
+    """`lighting-demo COMMAND --help` lists no option that docs/commands.md does not give in
+    COMMAND's own section or, for the options the rendering commands share, in their table."""
+    page = sections((ROOT / "docs" / "commands.md").read_text(encoding="utf-8"))
+    shared = page["Options shared by the commands that render"]
     parser = build_parser()
     commands = next(a for a in parser._actions if a.dest == "command").choices
     for name, command in commands.items():
-        assert f"## {name}\n" in page, f"docs/commands.md has no section for {name}"
+        assert name in page, f"docs/commands.md has no section for {name}"
         for action in command._actions:
             for flag in action.option_strings:
                 if flag not in ("-h", "--help"):
-                    assert f"`{flag}" in page, f"{name} {flag} is not in docs/commands.md"
+                    assert f"`{flag}" in page[name] or f"`{flag}" in shared, \
+                        f"{name} {flag} is not in docs/commands.md"
 
 
 def repository_files():
@@ -161,7 +220,8 @@ def repository_files():
 
 
 def test_no_file_cites_a_document_outside_the_repository():
-    """The design notes the code was first written to live in docs/design.md now."""
+    """What the code needs from the project's design notes is in docs/design.md; nothing
+    cites a file outside the repository, nor an issue of the tracker by number."""
     outside = "DESIGN" + ".md"
     citing = []
     for path in repository_files():
@@ -169,6 +229,6 @@ def test_no_file_cites_a_document_outside_the_repository():
             text = path.read_text(encoding="utf-8")
         except UnicodeDecodeError:   # a PNG, a mesh
             continue
-        if outside in text:
+        if outside in text or re.search(r"\b[Ii]ssue \d", text):
             citing.append(str(path.relative_to(ROOT)))
     assert not citing
