@@ -20,7 +20,7 @@ cd "$(dirname "$0")/.."
 
 # what the GPU machine lacks; pure-Python ones are built here as py3-none-any wheels
 BINARY=(moderngl glcontext freetype-py)
-PURE=(trimesh pyglet pyrender PyOpenGL websocket-client)
+PURE=(trimesh pyglet pyrender PyOpenGL)
 DEBS=(libegl1 libglvnd0 libopengl0 libgl1 libglx0 libgles2)
 
 fetch() {
@@ -87,12 +87,14 @@ run() {
         done
     } > "$OUT/device.log" 2>&1
     part 150 "${demo[@]}" bench -o "$OUT" >> "$OUT/device.log" 2>&1
-    # the GL tests on EGL (OSMesa is not there; nor Chromium and Xvfb, for step and view; nor
-    # a registry, for the test that pip-installs the package with build isolation)
+    # the GL tests on EGL (OSMesa is not there; nor Chromium and Xvfb, for step's page and
+    # view; nor mkdocs, for the docs' build; nor a registry, for the test that pip-installs
+    # the package with build isolation)
     local parallel=()
     python3 -c "import xdist" 2>/dev/null && parallel=(-n 8)
     part 120 python3 -m pytest -v --tb=line -p no:cacheprovider ${parallel[@]+"${parallel[@]}"} \
-        -k "not osmesa" --ignore=tests/test_step.py --ignore=tests/test_view.py \
+        --backends egl -m "not browser and not display" \
+        --deselect tests/test_docs.py::test_the_site_builds_strictly \
         --deselect tests/test_cli.py::test_the_installed_package_renders_from_another_directory \
         >> "$OUT/device.log" 2>&1
     tail -n 40 "$OUT/device.log"
