@@ -121,7 +121,8 @@ def build_parser() -> argparse.ArgumentParser:
                         version=f"{PROG} {importlib.metadata.version('lighting_demo')}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    info = commands.add_parser("info", help="the OpenGL backend, GL_RENDERER and GL_VERSION")
+    info = commands.add_parser("info", help="the OpenGL backend, GL_RENDERER, GL_VERSION and "
+                                            "the package's shader folder")
     info.set_defaults(run=_info)
 
     render = commands.add_parser("render", help="render a scene to PNG and/or .npy")

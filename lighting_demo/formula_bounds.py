@@ -347,8 +347,8 @@ def bound(name: str, inputs, expected) -> np.ndarray:
 
 def compare_with_twin(name: str, inputs, gpu, expected, *, stage: str | None = None) -> float:
     """Raise HarnessMismatch unless every |gpu − expected| ≤ bound, naming the output that
-    exceeds its bound the most; else return the largest |gpu − expected| / bound (≤ 1). `inputs` are the float32 inputs the GPU saw, `expected`
-    the twin's float64 results on them. NaN matches NaN; equal infinities match.
+    exceeds its bound the most; else return the largest |gpu − expected| / bound (≤ 1).
+    `inputs` are the float32 inputs the GPU saw, `expected` the twin's float64 results on them. NaN matches NaN; equal infinities match.
     Inputs whose GLSL result is undefined (pow(x < 0, y), denormals…) are refused (ValueError).
     """
     sig = signature(name)

@@ -67,7 +67,7 @@ class Stage:
                                # "light[0] (point).specular"), or for the formula it applies
     per_light: bool = False    # a term or factor of each light's share
     # what else it is the first stage to use: a mistake there shows first where it is added
-    # (a mutation audit: a wrong normal matrix was named diffuse, a spot's lost f_radatten angular)
+    # (a wrong normal matrix is named diffuse, a spot's lost f_radatten angular)
     first_used: str | None = None
 
 

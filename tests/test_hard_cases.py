@@ -459,8 +459,8 @@ def test_a_scene_scaled_up_or_down_renders_like_the_scene_at_scale_one(
     at_one = oracle.render(one, Features.from_scene(one, shading=shading), 48, 48)
     features = Features.from_scene(scaled, shading=shading)
     assert np.array_equal(oracle.render(scaled, features, 48, 48).image, at_one.image)
-    comparison = compare_with_oracle(renderer.render_features(scaled, features), renderer.read_depth(),
-                         at_one)
+    comparison = compare_with_oracle(renderer.render_features(scaled, features),
+                                     renderer.read_depth(), at_one)
     assert comparison.passed, comparison.summary()
 
 

@@ -21,8 +21,8 @@ Inputs still left out on purpose, because GLSL does not define their result: den
 inputs (GLSL may flush them to 0, so "one ulp below 0" is −2^-126, the smallest normal);
 pow(x, y) with x < 0, or x = 0 and y < 0 (power(x, n) with n ≠ 0; no lecture formula calls
 it there, since V·R, N·H > 0 and cos θ_l ≥ 0); f_radatten whose denominator or d² exceeds
-2^126 (float32 overflow, outside division's 2.5-ulp rule). compare_with_twin() refuses them, see the
-last tests.
+2^126 (float32 overflow, outside division's 2.5-ulp rule). compare_with_twin() refuses
+them, see the last tests.
 """
 from __future__ import annotations
 
@@ -531,7 +531,7 @@ def test_points_land_one_per_pixel_across_rows(harness):
 def test_compare_reports_the_worst_input_gpu_numpy_and_bound():
     with pytest.raises(HarnessMismatch) as failure:
         compare_with_twin("diffuse", [np.ones((2, 3)), np.ones((2, 3)), np.full(2, 0.5)],
-                np.full((2, 3), 0.5001), np.full((2, 3), 0.5))
+                          np.full((2, 3), 0.5001), np.full((2, 3), 0.5))
     message = str(failure.value)
     assert message.startswith("diffuse: 6 of 6 outputs outside the float32 bound")
     assert "NoL=0.5" in message and "GPU (0.5001" in message and "NumPy (0.5, 0.5, 0.5)" in message
@@ -548,18 +548,21 @@ def test_compare_refuses_inputs_whose_glsl_result_is_undefined():
     with pytest.raises(ValueError, match="2\\^126"):
         compare_with_twin("f_radatten", [F32([1e20]), F32([[1.0, 0.0, 1.0]])], np.zeros(1), [1e-40])
     with pytest.raises(ValueError, match="eta_r outside"):   # 1 / 0: no 2.5-ulp rule
-        compare_with_twin("refraction_T", [F32([[0, 0, 1]]), F32([[0, 0, 1]]), F32([1.0]), F32([0.0])],
-                np.zeros((1, 3)), np.zeros((1, 3)))
+        compare_with_twin("refraction_T",
+                          [F32([[0, 0, 1]]), F32([[0, 0, 1]]), F32([1.0]), F32([0.0])],
+                          np.zeros((1, 3)), np.zeros((1, 3)))
     with pytest.raises(ValueError, match="denormal"):
         compare_with_twin("diffuse", [np.ones((1, 3)), np.ones((1, 3)), np.array([1e-40], F32)],
-                np.zeros((1, 3)), np.full((1, 3), 1e-40))
+                          np.zeros((1, 3)), np.full((1, 3), 1e-40))
 
 
 def test_the_guards_hard_cases_are_compared_not_refused():
     # defined since the guards: 0^0 = 1 (also for the cone edge at 90° with a_l = 0), x^0 = 1
     # for x < 0 (pow is not called), 1 / max(0, 1e-6) = 10⁶, L = −V → 0, n = 0 → geometric
-    assert compare_with_twin("power", [F32([0.0, -0.0, -1.0]), np.zeros(3)], np.ones(3), np.ones(3)) == 0
-    assert compare_with_twin("f_angatten", [np.zeros(1), np.zeros(1), np.zeros(1)], F32([1]), [1.0]) == 0
+    assert compare_with_twin("power", [F32([0.0, -0.0, -1.0]), np.zeros(3)], np.ones(3),
+                             np.ones(3)) == 0
+    assert compare_with_twin("f_angatten", [np.zeros(1), np.zeros(1), np.zeros(1)], F32([1]),
+                             [1.0]) == 0
     assert compare_with_twin("f_radatten", [np.zeros(1), np.zeros((1, 3))], F32([1e6]), [1e6]) == 0
     L = F32([[0.6, 0.8, 0.0]])
     assert compare_with_twin("halfway_H", [L, -L], np.zeros((1, 3)), np.zeros((1, 3))) == 0
@@ -724,7 +727,8 @@ def test_refraction_T_closed_forms_on_the_gpu(harness, stage):
     V = _at_angle(rng, N.astype(np.float64), rng.uniform(0, np.radians(89.9), 500)).astype(F32)
     eta = F32(rng.choice([0.5, 1.0, 1.33, 1.5, 2.5], 500))
     assert (np.sum(N.astype(np.float64) * V, axis=-1) > 0).all()
-    assert compare_with_twin("refraction_T", [N, V, eta, eta], run(N, V, eta, eta), -V.astype(np.float64)) <= 1
+    assert compare_with_twin("refraction_T", [N, V, eta, eta], run(N, V, eta, eta),
+                             -V.astype(np.float64)) <= 1
     # Snell's law over 20 angles below the critical one, for each η, N = ±axis (|N| = 1
     # exactly). For the exact T of the float32 inputs, N × T = −ρ N × V (exactly: T = kN − ρV)
     # and |T|² = 1 + ρ²(|V|² − 1); the GPU's T̂ is within b (bound, per component) of it, so

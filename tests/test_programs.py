@@ -103,7 +103,7 @@ def test_a_variant_splits_each_kind_of_light_loop_and_changes_no_other_line():
     assert len(split) == len(lines)
     for kind, (count, loops) in runs.items():
         k = next(k for k, line in enumerate(lines) if f"i < NUM_{kind.upper()}_LIGHTS" in line)
-        assert split[k].count(f"for (int i = ") == loops
+        assert split[k].count("for (int i = ") == loops
         assert split[k].endswith(f"; i < {count}; ++i) I += {lines[k].split(' I += ')[1]}")
         split[k] = lines[k]
     assert split == lines   # and no other line changed

@@ -7,7 +7,6 @@ does not do compared with physically based shading.
 """
 from __future__ import annotations
 
-
 import numpy as np
 
 from ..features import Features

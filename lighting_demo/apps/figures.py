@@ -242,8 +242,8 @@ def figure_png(figure: Figure) -> bytes:
     width, height = figure.size
     scale = 2.6 / max(width, height) * 100
     fig, axes = pyplot().subplots(rows, columns, squeeze=False,
-                                figsize=(columns * width / 100 * scale / 1.0 + 0.4,
-                                         rows * (height / 100 * scale + 0.45) + 0.9))
+                                  figsize=(columns * width / 100 * scale / 1.0 + 0.4,
+                                           rows * (height / 100 * scale + 0.45) + 0.9))
     for axis in axes.ravel():
         axis.set_axis_off()
     for k, panel in enumerate(figure.panels):

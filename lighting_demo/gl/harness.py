@@ -94,7 +94,8 @@ class Harness:
 
     def check(self, name: str, inputs, twin, stage: str = "fragment",
               source: str | None = None) -> float:
-        """run() then compare_with_twin() against `twin` (the NumPy function) on the same float32 inputs."""
+        """run() then compare_with_twin() against `twin` (the NumPy function) on the same
+        float32 inputs."""
         inputs = [np.asarray(x, np.float32) for x in inputs]
         gpu = self.run(name, inputs, stage, source)
         expected = twin(*[x.astype(np.float64) for x in inputs])

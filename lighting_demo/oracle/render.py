@@ -107,7 +107,7 @@ class OracleImage:
         return {}
 
 
-MAX_PIXELS = 2048 * 2048   # the memory: a check of the default scene took 7.3 GB (and 58 s) here
+MAX_PIXELS = 2048 * 2048   # the memory: a check of the default scene at 2048² takes 7.3 GB
 
 
 def require_size(width: int, height: int) -> None:
