@@ -33,10 +33,10 @@ def pytest_addoption(parser):
 
 def pytest_configure(config):
     chosen = config.getoption("--backends").split(",")
-    unknown = sorted(set(chosen) - set(BACKENDS))
-    if unknown or not chosen:
-        raise pytest.UsageError(f"--backends: unknown {', '.join(unknown)}; "
-                                f"allowed: {', '.join(BACKENDS)}")
+    unknown = [repr(name) for name in chosen if name not in BACKENDS]
+    if unknown:
+        raise pytest.UsageError(f"--backends: unknown {', '.join(unknown)}; name one or more "
+                                f"of {', '.join(BACKENDS)}, comma-separated")
 
 
 def pytest_collection_modifyitems(config, items):
