@@ -12,6 +12,33 @@ SPHERE = "[material.m]\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n"
 THREE_STEPS = ("ambient = 0.2\n[[light]]\ntype = 'directional'\ndirection = [0, -1, -1]\n"
                "[material.m]\nkd = 0.8\nks = 0.5\n[[object]]\nmesh = 'sphere'\nmaterial = 'm'\n")
 
+
+
+def close_sphere(size: int) -> str:
+    """A unit sphere seen from 1.6 units at `size`²: its angular radius asin(1/1.6) = 38.7°
+    exceeds the half field of view, so it fills the frame and there is no silhouette at all
+    (every pixel is compared). Material plastic, its highlight in view; add the lights."""
+    return f"""
+    ambient = 0.2
+    [render]
+    width = {size}
+    height = {size}
+    [camera]
+    eye = [0.0, 0.0, 1.6]
+    target = [0.0, 0.0, 0.0]
+    fov_y = 40.0
+    near = 0.05
+    [material.plastic]
+    ka = [0.3, 0.2, 0.1]
+    kd = [0.7, 0.3, 0.2]
+    ks = [0.6, 0.6, 0.5]
+    ns = 24.0
+    [[object]]
+    mesh = "sphere"
+    material = "plastic"
+"""
+
+
 HEIGHT = 3.0   # plane_from_above's camera above the plane
 FOV = 60.0     # and its field of view, in degrees
 

@@ -26,6 +26,8 @@ from lighting_demo.compare import MAX_EXCLUDED, Comparison
 from lighting_demo.lecture import TABLE
 from lighting_demo.scene import SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS
 
+from scenes import close_sphere
+
 SIZE = 64
 LIGHTS = {
     "point": """
@@ -54,27 +56,7 @@ LIGHTS = {
         attenuation = [1.0, 0.0, 0.05]
     """,
 }
-# A unit sphere seen from 1.6 units: its angular radius asin(1/1.6) = 38.7° exceeds the
-# half field of view, so it fills the frame and there is no silhouette at all.
-CLOSE_SPHERE = f"""
-    ambient = 0.2
-    [render]
-    width = {SIZE}
-    height = {SIZE}
-    [camera]
-    eye = [0.0, 0.0, 1.6]
-    target = [0.0, 0.0, 0.0]
-    fov_y = 40.0
-    near = 0.05
-    [material.plastic]
-    ka = [0.3, 0.2, 0.1]
-    kd = [0.7, 0.3, 0.2]
-    ks = [0.6, 0.6, 0.5]
-    ns = 24.0
-    [[object]]
-    mesh = "sphere"
-    material = "plastic"
-"""
+CLOSE_SPHERE = close_sphere(SIZE)
 
 
 def assert_passes(report):

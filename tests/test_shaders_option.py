@@ -19,32 +19,18 @@ from lighting_demo.cli import main
 from lighting_demo.gl import programs
 from lighting_demo.gl.programs import ShaderFiles, expand, package_folder, packaged_names
 
+from scenes import close_sphere
+
 PACKAGED = files("lighting_demo.shaders")
 # R = (N·L)N − L: the lecture's factor 2 dropped from Phong's reflection vector
 REFLECTION_WITHOUT_2 = ("2.0 * dot(N, L) * N - L", "dot(N, L) * N - L")
 SIZE = 48
 # A sphere filling the view, its highlight in view: every pixel is compared (no silhouette),
 # so the package's shaders pass at this small size and a wrong specular shows
-SPECULAR_SPHERE = f"""
-ambient = 0.2
-[render]
-width = {SIZE}
-height = {SIZE}
-[camera]
-eye = [0.0, 0.0, 1.6]
-target = [0.0, 0.0, 0.0]
-fov_y = 40.0
-[material.plastic]
-ka = [0.3, 0.2, 0.1]
-kd = [0.7, 0.3, 0.2]
-ks = [0.6, 0.6, 0.5]
-ns = 24.0
-[[object]]
-mesh = "sphere"
-material = "plastic"
-[[light]]
-type = "point"
-position = [1.5, 1.2, 2.0]
+SPECULAR_SPHERE = close_sphere(SIZE) + """
+    [[light]]
+    type = "point"
+    position = [1.5, 1.2, 2.0]
 """
 
 
