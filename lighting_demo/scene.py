@@ -12,6 +12,7 @@ import json
 import os
 import math
 import re
+import reprlib
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -153,47 +154,72 @@ POSITIVE = _Range(0.0, lo_open=True)    # > 0
 UNIT = _Range(0.0, 1.0)                 # in [0, 1]
 
 
-def _show(value: Any) -> str:
-    """A value as it would be written in TOML, for 'got ...' in messages."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, float):
-        return repr(value)
+SHOWN_MOST = 100   # characters of a user's value a message quotes: any 3 floats in full
+
+
+def clipped(text: str, room: int = SHOWN_MOST) -> str:
+    """text, or its first room - 1 characters and '…': a file's value, key or name may be
+    megabytes long, and a message is one line to read."""
+    return text if len(text) <= room else text[:max(room - 1, 0)] + "…"
+
+
+def shown(value: Any, room: int = SHOWN_MOST) -> str:
+    """A user's value as it would be written in TOML, for 'got ...' in messages, in about
+    `room` characters whatever its length or nesting. A list's brackets spend two characters
+    of the room at each level, so the recursion ends within room / 2 levels."""
     if isinstance(value, list):
-        return "[" + ", ".join(_show(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "a table"
-    return str(value)
+        items, room = [], room - 2
+        for item in value:
+            if room <= 0:
+                items.append("…")
+                break
+            items.append(shown(item, room))
+            room -= len(items[-1]) + 2
+        return "[" + ", ".join(items) + "]"
+    if isinstance(value, bool):
+        text = "true" if value else "false"
+    elif isinstance(value, str):
+        text = json.dumps(value[:room], ensure_ascii=False)   # cut first: it may be megabytes
+    elif isinstance(value, float):
+        text = repr(value)
+    elif isinstance(value, dict):
+        text = "a table"
+    else:   # an integer, or whatever the Python API was given
+        try:
+            text = reprlib.repr(value)
+        except ValueError:   # an integer past Python's 4300 digits of str()
+            text = "an integer of more than 4300 digits"
+    return clipped(text, max(room, 1))
 
 
 def did_you_mean(word: str, options) -> str:
     """'; did you mean 'x'?' for the nearest option, or '' if none is close."""
-    close = difflib.get_close_matches(word, list(options), n=1)
-    return f"; did you mean '{close[0]}'?" if close else ""
+    close = difflib.get_close_matches(clipped(word), list(options), n=1)
+    return f"; did you mean '{clipped(close[0])}'?" if close else ""
 
 
 def _join(parent: str, key: str) -> str:
     """The dotted path of key inside parent, quoting keys that are not TOML bare keys."""
-    if not re.fullmatch(r"[A-Za-z0-9_-]+", key):
+    bare = re.fullmatch(r"[A-Za-z0-9_-]+", key)
+    key = clipped(key)
+    if not bare:
         key = json.dumps(key, ensure_ascii=False)
     return f"{parent}.{key}" if parent else key
 
 
-def _finite(value: Any, field: str, expected: str, shown: Any) -> float:
-    """A finite float from an int or float (never a bool); `shown` is what 'got' quotes."""
+def _finite(value: Any, field: str, expected: str, whole: Any) -> float:
+    """A finite float from an int or float (never a bool); `whole` is what 'got' quotes."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _Invalid(field, f"must be {expected}, got {_show(shown)}")
+        raise _Invalid(field, f"must be {expected}, got {shown(whole)}")
     try:
         x = float(value)
     except OverflowError:  # a TOML integer too large for a float
         x = math.inf
     if not math.isfinite(x):
-        raise _Invalid(field, f"must be finite, got {_show(shown)}")
+        raise _Invalid(field, f"must be finite, got {shown(whole)}")
     if abs(x) > FLOAT32_MAX:   # the GPU holds it as a float32
         raise _Invalid(field, f"must be finite in float32 (at most {FLOAT32_MAX:.3g} in size), "
-                              f"got {_show(shown)}")
+                              f"got {shown(whole)}")
     return x
 
 
@@ -205,7 +231,7 @@ def _number(allowed: _Range, why: str = "") -> Reader:
     def read(value, field):
         x = _finite(value, field, f"a number {allowed}", value)
         if x not in allowed:
-            raise _Invalid(field, f"must be {allowed}{why}, got {_show(value)}")
+            raise _Invalid(field, f"must be {allowed}{why}, got {shown(value)}")
         return x
     return read
 
@@ -214,14 +240,14 @@ def _integer(allowed: _Range) -> Reader:
     """An integer (not a float such as 512.0, not a bool) in `allowed`."""
     def read(value, field):
         if isinstance(value, bool) or not isinstance(value, int) or value not in allowed:
-            raise _Invalid(field, f"must be an integer {allowed}, got {_show(value)}")
+            raise _Invalid(field, f"must be an integer {allowed}, got {shown(value)}")
         return value
     return read
 
 
 def _boolean(value, field) -> bool:
     if not isinstance(value, bool):
-        raise _Invalid(field, f"must be true or false, got {_show(value)}")
+        raise _Invalid(field, f"must be true or false, got {shown(value)}")
     return value
 
 
@@ -240,13 +266,13 @@ def _triple(shape: str = "[x, y, z]", allowed: _Range = ANY, *, scalar: bool = F
         elif scalar and not isinstance(value, list):
             items = [value] * 3
         else:
-            raise _Invalid(field, f"must be {expected}, got {_show(value)}")
+            raise _Invalid(field, f"must be {expected}, got {shown(value)}")
         v = tuple(_finite(x, field, expected, value) for x in items)
         if any(x not in allowed for x in v):
-            raise _Invalid(field, f"each value must be {allowed}, got {_show(value)}")
+            raise _Invalid(field, f"each value must be {allowed}, got {shown(value)}")
         length = math.hypot(*v)
         if nonzero and length == 0.0:
-            raise _Invalid(field, f"must not be the zero vector, got {_show(value)}")
+            raise _Invalid(field, f"must not be the zero vector, got {shown(value)}")
         return tuple(x / length for x in v) if normalise else v
     return read
 
@@ -262,7 +288,7 @@ def _choice(options: tuple[str, ...]) -> Reader:
         if value not in options or not isinstance(value, str):
             hint = did_you_mean(value, options) if isinstance(value, str) else ""
             raise _Invalid(field, f"must be one of {', '.join(options)}; "
-                                  f"got {_show(value)}{hint}")
+                                  f"got {shown(value)}{hint}")
         return value
     return read
 
@@ -271,7 +297,7 @@ def _string(what: str) -> Reader:
     """A non-empty string; `what` says what it names, for the message."""
     def read(value, field):
         if not isinstance(value, str) or not value:
-            raise _Invalid(field, f"must be {what} (a non-empty string), got {_show(value)}")
+            raise _Invalid(field, f"must be {what} (a non-empty string), got {shown(value)}")
         return value
     return read
 
@@ -280,7 +306,7 @@ def _stages(value, field) -> tuple[str, ...]:
     """A list of stage names without repeats, stored in the lecture's order (STAGES)."""
     if not isinstance(value, list):
         raise _Invalid(field, f"must be a list of stage names from {', '.join(STAGES)}, "
-                              f"got {_show(value)}")
+                              f"got {shown(value)}")
     name = _choice(STAGES)
     seen = [name(v, field) for v in value]
     for s in seen:
@@ -294,7 +320,7 @@ def _stages(value, field) -> tuple[str, ...]:
 def _as_table(value, field: str) -> dict:
     if not isinstance(value, dict):
         raise _Invalid(field or "<top level>",
-                       f"must be a table{f' ([{field}])' if field else ''}, got {_show(value)}")
+                       f"must be a table{f' ([{field}])' if field else ''}, got {shown(value)}")
     return value
 
 
@@ -302,7 +328,7 @@ def _check_keys(table: dict, field: str, spec: dict[str, Reader]) -> None:
     for key in table:
         if key not in spec:
             hint = did_you_mean(key, spec) or f"; valid keys: {', '.join(spec)}"
-            raise _Invalid(_join(field, key), f"unknown key '{key}'{hint}")
+            raise _Invalid(_join(field, key), f"unknown key '{clipped(key)}'{hint}")
 
 
 def _table(value, field: str, spec: dict[str, Reader], required=()) -> dict[str, Any]:
@@ -457,13 +483,13 @@ def _camera(value, field) -> Camera:
                                 MIN_DISTANCE):
         raise _Invalid(f"{field}.target" if "target" in table else f"{field}.eye",
                        f"eye and target must differ by more than 10⁻⁹ of their distance from "
-                       f"the origin and by more than 10⁻¹⁸, got eye = {_show(list(cam.eye))}, "
-                       f"target = {_show(list(cam.target))}")
+                       f"the origin and by more than 10⁻¹⁸, got eye = {shown(list(cam.eye))}, "
+                       f"target = {shown(list(cam.target))}")
     u, d = (tuple(x / math.hypot(*v) for x in v) for v in (cam.up, view))
     cross = (u[1] * d[2] - u[2] * d[1], u[2] * d[0] - u[0] * d[2], u[0] * d[1] - u[1] * d[0])
     if math.hypot(*cross) < 1e-6:
         raise _Invalid(f"{field}.up", f"must not be parallel to the view direction "
-                                      f"target - eye = {_show(list(view))}")
+                                      f"target - eye = {shown(list(view))}")
     return cam
 
 
@@ -494,14 +520,14 @@ def _materials(value, field) -> dict[str, Material]:
         raise _Invalid(field, "must be named tables: write [material.NAME], not [[material]]")
     if not isinstance(value, dict):
         raise _Invalid(field, f"must be named tables: write [material.NAME] with its keys "
-                              f"below it; got {_show(value)}")
+                              f"below it; got {shown(value)}")
     table = value
     materials = {}
     for name, body in table.items():
         where = _join(field, name)
         if not isinstance(body, dict):
             raise _Invalid(where, f"must be a table: write [{where}] with its keys "
-                                  f"({', '.join(_MATERIAL)}) below it; got {_show(body)}")
+                                  f"({', '.join(_MATERIAL)}) below it; got {shown(body)}")
         materials[name] = Material(name=name, **_table(body, where, _MATERIAL))
     return materials
 
@@ -529,22 +555,24 @@ def resolve_mesh(name: str, base_dir: Path, source, field: str, root=None) -> Pa
     if name in bundled:
         return bundled[name]
     candidate = Path(base_dir) / name
+    quoted, looked = f"'{clipped(name)}'", clipped(str(candidate))   # for the messages
     try:
         if root is not None and not candidate.resolve().is_relative_to(Path(root).resolve()):
-            raise SceneError(source, field, f"'{name}' is outside the allowed folder {root}")
+            raise SceneError(source, field, f"{quoted} is outside the allowed folder {root}")
         if candidate.is_file():
             return candidate.resolve()
         if candidate.exists():   # a folder, a FIFO, a device: nothing a mesh can be read from
             what = "a folder" if candidate.is_dir() else "a pipe, socket or device"
-            raise SceneError(source, field, f"'{name}' is {what}, not a mesh file "
-                                            f"(looked for {candidate})")
+            raise SceneError(source, field, f"{quoted} is {what}, not a mesh file "
+                                            f"(looked for {looked})")
     except (OSError, RuntimeError, ValueError) as exc:   # too long, a link loop, a NUL byte
         reason = getattr(exc, "strerror", None) or exc
-        raise SceneError(source, field, f"{name!r} is not a usable file name ({reason})") from None
+        raise SceneError(source, field,
+                         f"{clipped(repr(name))} is not a usable file name ({reason})") from None
     names = ", ".join(sorted(bundled)) or "(none installed)"
     raise SceneError(source, field,
-                     f"'{name}' is neither a bundled model ({names}) nor a file "
-                     f"(looked for {candidate}){did_you_mean(name, bundled)}")
+                     f"{quoted} is neither a bundled model ({names}) nor a file "
+                     f"(looked for {looked}){did_you_mean(name, bundled)}")
 
 
 def _with_its_mesh(obj: SceneObject, source: str, where: str) -> SceneObject:
@@ -553,7 +581,7 @@ def _with_its_mesh(obj: SceneObject, source: str, where: str) -> SceneObject:
     try:
         object_mesh(obj)
     except SceneError as e:
-        raise SceneError(source, f"{where}.mesh", f"'{obj.mesh}': {e.message}") from None
+        raise SceneError(source, f"{where}.mesh", f"'{clipped(obj.mesh)}': {e.message}") from None
     return obj
 
 
@@ -585,10 +613,10 @@ def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
     for i, obj in enumerate(top.get("object", ())):
         where = f"object[{i}]"
         if obj["material"] not in materials:
-            defined = (f"defined: {', '.join(materials)}" if materials
+            defined = (f"defined: {clipped(', '.join(materials))}" if materials
                        else "this file defines no [material.NAME]")
             raise SceneError(source, f"{where}.material",
-                             f"no material '{obj['material']}' ({defined})"
+                             f"no material '{clipped(obj['material'])}' ({defined})"
                              f"{did_you_mean(obj['material'], materials)}")
         path = resolve_mesh(obj["mesh"], base_dir, source, f"{where}.mesh", root)
         objects.append(_with_its_mesh(SceneObject(mesh_path=path, **obj), source, where))
@@ -619,7 +647,7 @@ def _check_reach(scene: Scene) -> None:
     at the near plane in float32, placing the new corners to about 10⁻⁷ of the triangle's
     size, and a floor 10⁷ times near across lost pieces of itself (holes, without an error)."""
     eye, near = scene.camera.eye, scene.camera.near
-    why = (f"must lie within 10¹⁸ of the eye, camera.eye = {_show(list(eye))} (the shaders "
+    why = (f"must lie within 10¹⁸ of the eye, camera.eye = {shown(list(eye))} (the shaders "
            f"square eye-space distances in float32), got")
     for i, light in enumerate(scene.lights):
         if light.position is not None and math.dist(light.position, eye) > MAX_DISTANCE:

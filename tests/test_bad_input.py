@@ -177,6 +177,35 @@ def test_each_kind_of_bad_scene_is_one_line_exit_2_and_no_output_changed(folder,
     assert snapshot(folder) == before
 
 
+DEEP = "[" * 400 + "]" * 400   # tomllib reads up to about 490 levels
+# (what is wrong, scene text, the field named): the line quotes the start of the value
+VALUES_OF_ANY_SIZE = [
+    ("nested deeply: a colour", f"ambient = {DEEP}\n", "ambient"),
+    ("nested deeply: a vector", f"[camera]\neye = {DEEP}\n", "camera.eye"),
+    ("nested deeply: a stage", f"[render]\nstages = {DEEP}\n", "render.stages"),
+    ("nested deeply: a light's type", LIGHT + f"[[light]]\ntype = {DEEP}\n", "light[1].type"),
+    ("a string of a megabyte", 'ambient = "' + "x" * 2**20 + '"\n', "ambient"),
+    ("a list of a million numbers", "ambient = [" + "1, " * 10**6 + "]\n", "ambient"),
+    ("a key of a megabyte", '[camera]\n"' + "x" * 2**20 + '" = 1\n', "camera.xxx"),
+    ("a material name of a megabyte", '[[object]]\nmesh = "sphere"\nmaterial = "'
+     + "x" * 2**20 + '"\n', "object[0].material"),
+    ("a mesh name of a megabyte", OBJECT.format(mesh="x" * 2**20), "object[0].mesh"),
+]
+
+
+@pytest.mark.parametrize("what, text, field", VALUES_OF_ANY_SIZE,
+                         ids=[v[0] for v in VALUES_OF_ANY_SIZE])
+def test_a_value_of_any_nesting_or_length_is_quoted_cut_short(folder, capsys, what, text,
+                                                              field):
+    """The message's "got ..." recursed into the value (RecursionError: "internal error") and
+    quoted every byte of it: it quotes its first characters, then "…"."""
+    scene = folder / "scene.toml"
+    scene.write_text(text, encoding="utf-8")
+    status, err = cli("render", str(scene), "-o", str(folder / "out.png"), capsys=capsys)
+    assert_one_clear_line(status, err, [f"{scene}: {field}", "…"])
+    assert len(err) < len(str(scene)) + 400, f"{len(err)} characters"
+
+
 def test_an_unreadable_mesh_file_is_one_line(folder, capsys, monkeypatch):
     """A mesh file the process may not read. The tests may run as root, whom file modes do not
     stop, so the system's refusal is what open() is made to return for that one file."""

@@ -25,8 +25,8 @@ from ..errors import CheckFailed, SceneError, UserError
 from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_folder, write_files
-from ..scene import (RENDER_CHOICES, Scene, did_you_mean, environment_root,
-                     parse_scene, read_render_choices, read_toml)
+from ..scene import (RENDER_CHOICES, Scene, clipped, did_you_mean, environment_root,
+                     parse_scene, read_render_choices, read_toml, shown)
 
 SUPERSAMPLE = 4
 MAX_PANEL_SIDE = 2048   # supersampled 4 × 4: 8192², the largest float readback
@@ -77,7 +77,7 @@ def _apply(data: dict, path: str, value, source: str, where: str) -> None:
     the scene; `where` is the panel, for the message. A table below the top level that is
     not there (a new material) is set whole ("material.new" = { kd = 0.5 }), never made by
     a dotted key: a misspelt one would be a new table, used by nothing."""
-    field = f"{where}.set.{path}"
+    field = f"{where}.set.{clipped(path)}"
     if path.split(".")[0].split("[")[0] == "figure":
         raise SceneError(source, field, "a panel sets the scene's fields, not the figure's")
     node = data
@@ -99,10 +99,10 @@ def _apply(data: dict, path: str, value, source: str, where: str) -> None:
             elif part in node:
                 node = node[part]
             else:   # a material misspelt would be a new one, used by nothing
+                table = clipped(".".join(parts[:k + 1]))
                 raise SceneError(source, field, f"names nothing in this scene: there is no "
-                                 f"{'.'.join(parts[:k + 1])}{did_you_mean(part, node)} (a "
-                                 f"new table is set whole: \"{'.'.join(parts[:k + 1])}\" = "
-                                 f"{{ ... }})")
+                                 f"{table}{did_you_mean(part, node)} (a new table is set "
+                                 f"whole: \"{table}\" = {{ ... }})")
         except (KeyError, IndexError, TypeError, AttributeError):   # a path through a value
             raise SceneError(source, field, "names nothing in this scene") from None
 
@@ -110,7 +110,7 @@ def _apply(data: dict, path: str, value, source: str, where: str) -> None:
 def _count(value, source: str, field: str, *, at_most: int) -> int:
     """A whole number in [1, at_most], or a SceneError naming the field."""
     if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= at_most:
-        raise SceneError(source, field, f"must be an integer in [1, {at_most}], got {value!r}")
+        raise SceneError(source, field, f"must be an integer in [1, {at_most}], got {shown(value)}")
     return value
 
 
@@ -136,7 +136,8 @@ def load_figure(path: Path, number: int) -> Figure:
         raise SceneError(source, "figure.panel", "must be [[figure.panel]] tables")
     for key in spec:
         if key not in _FIGURE_KEYS:
-            raise SceneError(source, f"figure.{key}", f"unknown key; allowed: {', '.join(sorted(_FIGURE_KEYS))}")
+            raise SceneError(source, f"figure.{clipped(key)}",
+                             f"unknown key; allowed: {', '.join(sorted(_FIGURE_KEYS))}")
     defaults = read_render_choices(spec, source, "figure")
     # the file's own scene is valid, whether or not a panel renders it (a figure of plots)
     own = parse_scene(copy.deepcopy(raw), source, path.parent, environment_root())
@@ -145,11 +146,11 @@ def load_figure(path: Path, number: int) -> Figure:
         where = f"figure.panel[{i}]"
         unknown = set(entry) - _PANEL_KEYS
         if unknown:
-            raise SceneError(source, f"{where}.{sorted(unknown)[0]}",
+            raise SceneError(source, f"{where}.{clipped(sorted(unknown)[0])}",
                              f"unknown key; allowed: {', '.join(sorted(_PANEL_KEYS))}")
         label = entry.get("label", f"{i + 1}")
         if not isinstance(label, str):
-            raise SceneError(source, f"{where}.label", f"must be a string, got {label!r}")
+            raise SceneError(source, f"{where}.label", f"must be a string, got {shown(label)}")
         if "difference" in entry:
             pair = entry["difference"]
             if not (isinstance(pair, list) and len(pair) == 2 and i > 0):
@@ -167,7 +168,7 @@ def load_figure(path: Path, number: int) -> Figure:
         if "plot" in entry:
             if entry["plot"] not in PLOTS:
                 raise SceneError(source, f"{where}.plot", f"allowed: {', '.join(PLOTS)}, "
-                                 f"got {entry['plot']!r}")
+                                 f"got {shown(entry['plot'])}")
             _renders_nothing(entry, "plot", source, where)
             panels.append(Panel(label, plot=entry["plot"]))
             continue
@@ -191,14 +192,14 @@ def load_figure(path: Path, number: int) -> Figure:
     size = spec.get("panel_size", [raw.get("render", {}).get("width", 256),
                                    raw.get("render", {}).get("height", 256)])
     if not (isinstance(size, list) and len(size) == 2):
-        raise SceneError(source, "figure.panel_size", f"must be [width, height], got {size!r}")
+        raise SceneError(source, "figure.panel_size", f"must be [width, height], got {shown(size)}")
     width, height = (_count(side, source, "figure.panel_size", at_most=MAX_PANEL_SIDE)
                      for side in size)
     columns = _count(spec.get("columns", len(panels)), source, "figure.columns",
                      at_most=len(panels))
     for key in ("title", "caption", "formula"):
         if not isinstance(spec.get(key, ""), str):
-            raise SceneError(source, f"figure.{key}", f"must be a string, got {spec[key]!r}")
+            raise SceneError(source, f"figure.{key}", f"must be a string, got {shown(spec[key])}")
     name = path.stem
     return Figure(number, name, path, spec.get("title", name), spec.get("caption", ""),
                   spec.get("formula", ""), columns, (width, height), panels, own)
