@@ -15,11 +15,12 @@ PROG = "lighting-demo"
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, but a mistake is one line like every other error here (the usage is what
-    `--help` is for)."""
+    """argparse, but a mistake is one line like every other error here, with the same prefix
+    (a command's parser would begin it with its prog, `lighting-demo render`); the usage is
+    what `--help` is for, and the line names the command's."""
 
     def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        self.exit(2, f"{PROG}: error: {message} (see {self.prog} --help)\n")
 
 
 def _size(text: str) -> tuple[int, int]:

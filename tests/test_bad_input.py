@@ -161,6 +161,7 @@ def cli(*args: str, capsys) -> tuple[int, str]:
 def assert_one_clear_line(status: int, err: str, words) -> None:
     assert status == 2, err
     assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith("lighting-demo: error: "), err   # argparse's refusals too
     for word in words:
         assert word in err, f"{word!r} not in {err!r}"
 
