@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import importlib.metadata
 import os
@@ -21,6 +22,15 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):
         self.exit(2, f"{PROG}: error: {message} (see {self.prog} --help)\n")
+
+    def _print_message(self, message: str, file=None) -> None:
+        """As argparse's, but --help or --version refused by standard output (a full disk) is
+        an error, not passed over in silence."""
+        if message and file is sys.stdout:
+            with _standard_output():
+                file.write(message)
+        elif message:
+            (file or sys.stderr).write(message)
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -220,9 +230,30 @@ def _one_line(text: str) -> str:
     return "".join(c if c.isprintable() else c.encode("unicode_escape").decode() for c in text)
 
 
+class _OutputFailed(UserError):
+    """Standard output took no more (a full disk, /dev/full): the lines are lost, and the
+    files written so far stay written, each whole."""
+
+    def __init__(self, exc: OSError):
+        super().__init__(f"cannot write to standard output: {exc.strerror or exc}")
+
+
+@contextlib.contextmanager
+def _standard_output():
+    """Writing to standard output: what it refuses (a full disk, /dev/full) is _OutputFailed;
+    a reader gone stays a BrokenPipeError (_main stops quietly)."""
+    try:
+        yield
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise _OutputFailed(exc) from None
+
+
 def _say(line: str) -> None:
     """A command's line of output, kept one line (a file name may hold a newline)."""
-    print(_one_line(line))
+    with _standard_output():
+        print(_one_line(line))
 
 
 def _import_the_work() -> bool:
@@ -249,11 +280,21 @@ def main(argv=None) -> int:
 def _main(argv) -> int:
     if not _import_the_work():
         raise KeyboardInterrupt   # it came while the modules were importing
+    if sys.stdout is None:   # started with `>&-`: descriptor 1 would be the next file opened
+        print(f"{PROG}: error: standard output is closed; give the command one (>/dev/null "
+              "to discard its lines)", file=sys.stderr)
+        return 2
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = build_parser().parse_args(_attach_negative_sizes(argv))
+    args = None
     try:
-        status = args.run(args)
-        sys.stdout.flush()   # inside the try: a reader gone at the last line is caught too
+        try:
+            args = build_parser().parse_args(_attach_negative_sizes(argv))
+        except SystemExit as exit_:   # --help, --version, or argparse's refusal
+            status = exit_.code
+        else:
+            status = args.run(args)
+        with _standard_output():   # inside the try: a reader gone at the last line too
+            sys.stdout.flush()
     except BrokenPipeError:
         # the reader went away (`| head`): stop quietly, with the status of a tool that
         # SIGPIPE ended (128 + 13), not "internal error", nor check's 1
@@ -263,7 +304,7 @@ def _main(argv) -> int:
         print(f"{PROG}: error: {_one_line(str(exc))}", file=sys.stderr)
         return exc.exit_status
     except Exception as exc:  # not the user's fault: say so in one line unless --debug
-        if args.debug:
+        if args is not None and args.debug:
             traceback.print_exc()
         else:
             print(f"{PROG}: internal error: {type(exc).__name__}: {_one_line(str(exc))} "

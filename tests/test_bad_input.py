@@ -358,9 +358,7 @@ def test_an_internal_failure_is_one_line_and_the_traceback_is_behind_debug(folde
 
 def test_version(capsys):
     import importlib.metadata
-    with pytest.raises(SystemExit) as exit_:
-        main(["--version"])
-    assert exit_.value.code == 0
+    assert main(["--version"]) == 0
     assert capsys.readouterr().out == \
         f"lighting-demo {importlib.metadata.version('lighting_demo')}\n"
 

@@ -175,3 +175,36 @@ def test_check_says_which_stages_it_was_asked_for_but_did_not_check(tmp_path, ca
     assert "not checked: angular: not compiled (the scene has no lit spotlight)" in out
     assert main(["render", str(scene), "--stages", "angular", "-o", str(tmp_path / "a.png")]) == 0
     assert "note: angular: not compiled (the scene has no lit spotlight)" in capsys.readouterr().out
+
+
+def test_a_closed_standard_output_is_refused_before_any_work(tmp_path):
+    """`lighting-demo render -o out.png >&-`: the PNG was written, then "internal error:
+    AttributeError: 'NoneType' object has no attribute 'flush'". Closed, descriptor 1 would be
+    the next file opened (the PNG's temporary), where a library's line on stdout would land."""
+    import shlex
+    out = tmp_path / "out.png"
+    command = shlex.join([sys.executable, "-m", "lighting_demo.cli", "render", "-o", str(out),
+                          "--size", "8x8"])
+    result = subprocess.run(f"{command} >&-", shell=True, capture_output=False,
+                            stderr=subprocess.PIPE, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr == ("lighting-demo: error: standard output is closed; give the "
+                             "command one (>/dev/null to discard its lines)\n")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args", [["render", "-o", "{folder}/out.png", "--size", "8x8"],
+                                  ["--version"], ["render", "--help"]])
+def test_a_full_standard_output_is_one_line_exit_2(tmp_path, args):
+    """`> /dev/full`: --version exited 0 without a word, render with "internal error: OSError".
+    What was written to files stays written, whole."""
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([sys.executable, "-m", "lighting_demo.cli",
+                                 *(a.format(folder=tmp_path) for a in args)], stdout=full,
+                                stderr=subprocess.PIPE, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr == ("lighting-demo: error: cannot write to standard output: No space "
+                             "left on device\n")
+    if "-o" in args:
+        assert Image.open(tmp_path / "out.png").size == (8, 8)
+
