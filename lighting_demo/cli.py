@@ -9,6 +9,7 @@ import os
 import signal
 import sys
 import traceback
+import warnings
 
 from .errors import UserError
 
@@ -256,6 +257,12 @@ def _say(line: str) -> None:
         print(_one_line(line))
 
 
+def _note_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A library's warning (matplotlib's, NumPy's) as one note among the command's lines:
+    standard error is for errors alone."""
+    _say(f"note: {category.__name__}: {message}")
+
+
 def _import_the_work() -> bool:
     """Import the modules the commands use; False if Ctrl-C came meanwhile. trimesh's imports
     catch every exception, KeyboardInterrupt too, so during them Ctrl-C is only noted."""
@@ -287,12 +294,14 @@ def _main(argv) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = None
     try:
-        try:
-            args = build_parser().parse_args(_attach_negative_sizes(argv))
-        except SystemExit as exit_:   # --help, --version, or argparse's refusal
-            status = exit_.code
-        else:
-            status = args.run(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _note_warning
+            try:
+                args = build_parser().parse_args(_attach_negative_sizes(argv))
+            except SystemExit as exit_:   # --help, --version, or argparse's refusal
+                status = exit_.code
+            else:
+                status = args.run(args)
         with _standard_output():   # inside the try: a reader gone at the last line too
             sys.stdout.flush()
     except BrokenPipeError:

@@ -208,3 +208,21 @@ def test_a_full_standard_output_is_one_line_exit_2(tmp_path, args):
     if "-o" in args:
         assert Image.open(tmp_path / "out.png").size == (8, 8)
 
+
+def test_a_warning_during_a_command_is_a_note_on_stdout_not_stderr(tmp_path, capsys,
+                                                                    monkeypatch):
+    """A library's warning (matplotlib's missing glyph, NumPy's overflow) is no error: it is
+    one note among the command's lines, and stderr stays for errors alone."""
+    import warnings
+
+    from lighting_demo.apps import render
+
+    def warning(*args, say, **kwargs):
+        warnings.warn("Glyph 9731 (\\N{SNOWMAN}) missing from font(s) DejaVu Sans.")
+        say("wrote nothing")
+    monkeypatch.setattr(render, "render", warning)
+    assert main(["render", "-o", str(tmp_path / "out.png")]) == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    assert out == ("note: UserWarning: Glyph 9731 (\\N{SNOWMAN}) missing from font(s) DejaVu "
+                   "Sans.\nwrote nothing\n")
