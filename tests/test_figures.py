@@ -394,3 +394,37 @@ def test_a_panel_that_computes_no_stage_says_why(tmp_path):
     figures(tmp_path / "out", paths=[mine], progress=False)
     assert "stages none (angular: not compiled (the scene has no lit spotlight)), phong shading" in \
         (tmp_path / "out" / "index.md").read_text(encoding="utf-8")
+
+
+def test_a_character_of_the_second_font_is_drawn_from_it_without_a_warning(tmp_path, capsys):
+    """☃ is in DejaVu Sans, not in the CJK font before it: matplotlib drew an empty box and
+    printed its UserWarning "Glyph 9731 missing from font(s)" on stderr."""
+    from lighting_demo.apps.plotting import font_families, missing_glyph
+    from lighting_demo.cli import main
+    assert missing_glyph("☃") is None and "DejaVu Sans" in font_families()
+    mine = tmp_path / "mine.toml"
+    mine.write_text(PLOTS_ONLY.replace("[figure]\n", "[figure]\ntitle = 'Snow ☃'\n"),
+                    encoding="utf-8")
+    assert main(["figures", str(mine), "-o", str(tmp_path / "out")]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and "note" not in out, (out, err)
+
+
+@pytest.mark.parametrize("field, text", [
+    ("figure.title", PLOTS_ONLY.replace("[figure]\n", "[figure]\ntitle = 'Snow ⛄'\n")),
+    ("figure.formula", PLOTS_ONLY.replace("[figure]\n", "[figure]\nformula = 'I = ⛄'\n")),
+    ("figure.panel[0].label", PLOTS_ONLY.replace('plot = "f_radatten"',
+                                                 'plot = "f_radatten"\nlabel = "⛄"')),
+])
+def test_a_character_no_font_has_is_refused_naming_the_field(tmp_path, capsys, field, text):
+    """⛄ is in none of the fonts: it would be an empty box in the figure (and matplotlib's
+    warning on stderr), the run exiting 0."""
+    from lighting_demo.cli import main
+    mine = tmp_path / "mine.toml"
+    mine.write_text(text, encoding="utf-8")
+    assert main(["figures", str(mine), "-o", str(tmp_path / "out")]) == 2
+    out, err = capsys.readouterr()
+    assert err.startswith(f'lighting-demo: error: {mine}: {field}: "⛄" (U+26C4 SNOWMAN WITHOUT '
+                          "SNOW) is in none of the fonts (") and err.count("\n") == 1, err
+    assert "DejaVu Sans" in err and "the figure would show an empty box for it" in err
+    assert out == "" and not (tmp_path / "out").exists()

@@ -14,6 +14,7 @@ import copy
 import html
 import math
 import re
+import unicodedata
 import urllib.parse
 from dataclasses import dataclass, field
 from importlib.resources import files
@@ -201,8 +202,24 @@ def load_figure(path: Path, number: int) -> Figure:
         if not isinstance(spec.get(key, ""), str):
             raise SceneError(source, f"figure.{key}", f"must be a string, got {shown(spec[key])}")
     name = path.stem
-    return Figure(number, name, path, spec.get("title", name), spec.get("caption", ""),
-                  spec.get("formula", ""), columns, (width, height), panels, own)
+    title, formula = spec.get("title", name), spec.get("formula", "")
+    _check_drawable(source, {"figure.title": title, "figure.formula": formula,
+                             **{f"figure.panel[{i}].label": p.label for i, p in enumerate(panels)}})
+    return Figure(number, name, path, title, spec.get("caption", ""), formula, columns,
+                  (width, height), panels, own)
+
+
+def _check_drawable(source: str, texts: dict[str, str]) -> None:
+    """Each text the figure's PNG draws has a glyph in one of the fonts, or a SceneError naming
+    its field (matplotlib would draw an empty box, with a warning on stderr)."""
+    from .plotting import font_families, missing_glyph
+    for field, text in texts.items():
+        glyph = missing_glyph(text)
+        if glyph is not None:
+            raise SceneError(source, field, f"{shown(glyph)} (U+{ord(glyph):04X} "
+                             f"{unicodedata.name(glyph, 'unnamed')}) is in none of the fonts "
+                             f"({', '.join(font_families())}): the figure would show an empty "
+                             "box for it")
 
 
 def render_panels(figure: Figure, renderer: Renderer) -> None:

@@ -27,7 +27,7 @@ def cjk_font_file() -> str | None:
 
 
 @lru_cache(maxsize=1)
-def _sans_serif() -> tuple[str, ...]:
+def font_families() -> tuple[str, ...]:
     """The font families: the CJK font first where one is installed (for step's captions, and
     a teacher's Chinese titles in figures), its file added to matplotlib's fonts once."""
     path = cjk_font_file()
@@ -38,12 +38,34 @@ def _sans_serif() -> tuple[str, ...]:
     return (font_manager.FontProperties(fname=path).get_name(), "DejaVu Sans")
 
 
+@lru_cache(maxsize=1)
+def _drawable() -> frozenset[int]:
+    """The code points that one of the font families has a glyph for."""
+    from matplotlib import font_manager
+    from matplotlib.ft2font import FT2Font
+    points = set()
+    for family in font_families():
+        path = font_manager.findfont(font_manager.FontProperties(family=family),
+                                     fallback_to_default=False)
+        points.update(FT2Font(path).get_charmap())
+    return frozenset(points)
+
+
+def missing_glyph(text: str) -> str | None:
+    """The first character of `text` that none of the font families has, or None: matplotlib
+    would draw an empty box for it, and warn on stderr. Spaces and line breaks draw nothing."""
+    drawable = _drawable()
+    return next((c for c in text if not c.isspace() and ord(c) not in drawable), None)
+
+
 def pyplot():
     """matplotlib.pyplot on the Agg backend (no display), with the fonts above."""
     import matplotlib
     matplotlib.use("Agg")
     from matplotlib import pyplot as plt
-    plt.rcParams["font.sans-serif"] = list(_sans_serif())
+    # the families themselves, not as font.sans-serif: matplotlib falls back from one font to
+    # the next for a missing glyph only along font.family (sans-serif is its first font alone)
+    plt.rcParams["font.family"] = list(font_families())
     plt.rcParams["axes.unicode_minus"] = False
     return plt
 
