@@ -644,3 +644,21 @@ def test_every_command_with_shaders_checks_the_folder_before_any_work(folder, ca
     assert_one_clear_line(status, err, [f"--shaders {folder / 'nowhere'}: no such folder"])
     assert out == ""
     assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("method", ["render", "render_features", "draw", "finish",
+                                    "read_depth", "render_baseline"])
+def test_a_released_renderer_says_so_in_every_public_method(method):
+    """After `with` (or release()), moderngl's released objects raised AttributeError:
+    'InvalidObject' object has no attribute '__enter__'."""
+    from lighting_demo import Features, Renderer, default_scene
+    scene = default_scene()
+    with Renderer(8, 8) as renderer:
+        pass
+    arguments = {"render": (scene,), "render_features": (scene, Features.from_scene(scene)),
+                 "draw": (scene, Features.from_scene(scene), None), "finish": (),
+                 "read_depth": (), "render_baseline": (scene,)}[method]
+    with pytest.raises(RuntimeError, match=r"^this Renderer has been released \(by `with` "
+                                           r"or release\(\)\); make a new one$"):
+        getattr(renderer, method)(*arguments)
+

@@ -76,20 +76,20 @@ class Renderer:
                                                                specular, viewer))
 
     def render_features(self, scene: Scene, features: Features) -> np.ndarray:
-        with self.ctx:  # current on this thread, even when other contexts exist
+        with self._current():
             self._render_features(scene, features, self._target)
             return self._read()
 
     def draw(self, scene: Scene, features: Features, target: moderngl.Framebuffer) -> None:
         """Render into `target` (a window's screen) without reading anything back."""
-        with self.ctx:
+        with self._current():
             self._render_features(scene, features, target)
 
     def finish(self) -> None:
         """Wait until every command given so far has run. The context is current only inside
         `with self.ctx` (EGL releases it on leaving), so a bare ctx.finish() reaches no
         context and returns at once, while the frame is still being drawn."""
-        with self.ctx:
+        with self._current():
             self.ctx.finish()
 
     def _render_features(self, scene: Scene, features: Features, target) -> None:
@@ -192,7 +192,7 @@ class Renderer:
             raise ValueError(f"no baseline {program!r}; there are {', '.join(BASELINES)}")
         points = [light for light in scene.lights if light.type == "point"]
         count = len(points) if program == "naive_phong" else 0
-        with self.ctx:
+        with self._current():
             key = (program, count)
             if key not in self._baselines:
                 self._baselines[key] = build(self.ctx, program, {"NUM_POINT_LIGHTS": count}
@@ -248,7 +248,7 @@ class Renderer:
         Without MSAA only: a multisampled depth buffer has no single value per pixel."""
         if self._target is not self._resolved:
             raise UserError("the depth buffer of a multisampled render cannot be read")
-        with self.ctx:
+        with self._current():
             data = self._resolved.read(components=1, attachment=-1, dtype="f4")
         depth = np.frombuffer(data, dtype=np.float32).reshape(self.height, self.width)
         return np.ascontiguousarray(depth[::-1])
@@ -287,6 +287,15 @@ class Renderer:
             self._vertex_arrays.pop(cached).release()
 
     # -- lifetime -------------------------------------------------------------------------
+
+    def _current(self) -> moderngl.Context:
+        """The context, for `with`: current on this thread, even when other contexts exist.
+        Every public method draws or reads through it, so that after release each says so
+        (moderngl's released objects raise AttributeError: 'InvalidObject' ...)."""
+        if self.gl.ctx is None:
+            raise RuntimeError("this Renderer has been released (by `with` or release()); "
+                               "make a new one")
+        return self.ctx
 
     def release(self) -> None:
         self._peeling = None
