@@ -16,7 +16,8 @@ import reprlib
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from types import MappingProxyType
+from typing import Any, Callable, Mapping
 
 from .errors import SceneError, UserError
 from .lecture import STAGES
@@ -95,9 +96,20 @@ class Scene:
     render: RenderSettings = field(default_factory=RenderSettings)
     camera: Camera = field(default_factory=Camera)
     lights: tuple[Light, ...] = ()
-    materials: dict[str, Material] = field(default_factory=dict)
+    materials: Mapping[str, Material] = field(default_factory=dict)   # read-only once made
     objects: tuple[SceneObject, ...] = ()
     source: str = "<scene>"                  # the file it came from, for messages
+
+    def __post_init__(self):
+        """Every object's material in `materials`, checked wherever a scene is made (a file,
+        dataclasses.replace, the Python API), which is then read-only: the renderer and the
+        oracle look each object's material up there."""
+        for i, obj in enumerate(self.objects):
+            if obj.material not in self.materials:
+                raise ValueError(f"object[{i}].material: no material '{clipped(obj.material)}' "
+                                 f"in this scene (it has: "
+                                 f"{clipped(', '.join(self.materials)) or 'none'})")
+        object.__setattr__(self, "materials", MappingProxyType(dict(self.materials)))
 
     @property
     def files(self) -> tuple[Path, ...]:

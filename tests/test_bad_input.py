@@ -662,3 +662,21 @@ def test_a_released_renderer_says_so_in_every_public_method(method):
                                            r"or release\(\)\); make a new one$"):
         getattr(renderer, method)(*arguments)
 
+
+def test_a_scene_whose_objects_name_a_material_it_lacks_is_refused_where_it_is_made():
+    """A scene with a material taken away failed later, in the renderer, with a bare
+    KeyError: 'grey_matte'. A new scene (dataclasses.replace) is checked as it is made, and a
+    loaded scene's materials cannot be changed in place."""
+    import dataclasses
+
+    from lighting_demo import default_scene
+    scene = default_scene()
+    kept = {name: m for name, m in scene.materials.items() if name != "grey_matte"}
+    with pytest.raises(ValueError, match=r"^object\[\d+\]\.material: no material 'grey_matte' "
+                                         r"in this scene \(it has: "):
+        dataclasses.replace(scene, materials=kept)
+    with pytest.raises(TypeError):
+        del scene.materials["grey_matte"]
+    with pytest.raises(TypeError):
+        scene.materials["new"] = scene.materials["grey_matte"]
+    assert "grey_matte" in scene.materials
