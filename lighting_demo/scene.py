@@ -640,15 +640,49 @@ def parse_scene(data: dict, source: str, base_dir: Path, root=None) -> Scene:
     return scene
 
 
+# The brightest value a render may hold. Every value the GPU computes from the scene's
+# intensities is at most B, the larger of the lit sum I_a + Σ_l 2·10⁶ I_l (every k ≤ 1, every
+# cosine and power ≤ 1, f_radatten ≤ 10⁶, its guard; directional lights are not attenuated,
+# but the bound need not be tight), the background (the clear colour, and so a cube map's
+# texels) and the procedural environment's 1; the blend (1 − k_t) I_refl + k_t I_trans of two
+# such values is at most the larger up to rounding, 2B loosely. Three operations go past it:
+#   the rasteriser interpolates every attribute a (Gouraud's colour among them) as a plane of
+#   a·q, q = 1/w, and w ≥ near (what is drawn lies past the near plane): a·q ≤ 2B / near;
+#   llvmpipe sets that plane up at the framebuffer's origin, where its terms reach a·q times
+#   oracle/raster.py's _origin_lever: 5.7·10⁴ at most in the default scene at 512², 1.5·10⁴
+#   at a sphere's silhouette at 128²; ORIGIN_LEVER allows 2²⁴ times the first;
+#   the MSAA resolve sums up to MAX_SAMPLES samples of at most 2B before dividing.
+# So every value stays finite in float32 where B ≤ FLOAT32_MAX / max(2 (1 + ORIGIN_LEVER) /
+# min(near, 1), 2 MAX_SAMPLES): 1.5·10²⁶ × min(near, 1), at least 1.5·10⁸ (near = 10⁻¹⁸).
+ORIGIN_LEVER = 2.0**40
+MAX_SAMPLES = 128   # the most --msaa samples a renderer takes
+
+
+def brightest_allowed(near: float) -> float:
+    """The largest intensity B (lit sum or background) a scene with camera.near = near may
+    reach: the derivation is above."""
+    return FLOAT32_MAX / max(2 * (1 + ORIGIN_LEVER) / min(near, 1.0), 2 * MAX_SAMPLES)
+
+
 def _check_brightest(scene: Scene) -> None:
-    """The lecture's sum finite in float32 wherever it is evaluated: with every k ≤ 1, every
-    cosine and power ≤ 1 and f_radatten ≤ 10⁶ (its guard), it is at most I_a + Σ_l 2·10⁶ I_l
-    (directional lights are not attenuated, but the bound need not be tight)."""
-    brightest = max(scene.ambient) + 2e6 * sum(max(light.intensity) for light in scene.lights)
-    if brightest > FLOAT32_MAX:
-        raise SceneError(scene.source, "light", f"the intensities are too large: the lit sum "
-                         f"could reach {brightest:.3g} (I_a + Σ 2·10⁶ I_l, with f_radatten ≤ "
-                         f"10⁶), past float32's largest, {FLOAT32_MAX:.3g}")
+    """The lit sum and the background within brightest_allowed(near), so that the render's
+    every value is finite in float32, whatever the shading, MSAA and environment."""
+    near = scene.camera.near
+    limit = brightest_allowed(near)
+    allowed = (f"at most {limit:.3g} = {brightest_allowed(1.0):.3g} × min(camera.near = "
+               f"{near:g}, 1) (the GPU interpolates I/w in float32 with w ≥ near, its planes "
+               f"reaching up to 2⁴⁰ times further)")
+    background = max(scene.render.background)
+    if background > limit:
+        raise SceneError(scene.source, "render.background",
+                         f"each value must be {allowed}, got {background:.3g}")
+    lights = 2e6 * sum(max(light.intensity) for light in scene.lights)
+    brightest = max(scene.ambient) + lights
+    if brightest > limit:
+        raise SceneError(scene.source, "light" if lights > max(scene.ambient) else "ambient",
+                         f"the intensities are too large: the lit sum could reach "
+                         f"{brightest:.3g} (I_a + Σ 2·10⁶ I_l, with f_radatten ≤ 10⁶); it must "
+                         f"be {allowed}")
 
 
 def _check_reach(scene: Scene) -> None:

@@ -73,6 +73,9 @@ SCENE_MISTAKES = [
     ("a size whose readback would not fit", "[render]\nwidth = 9000\nheight = 9000\n",
      ["render.width", "9000x9000", "1.2 GiB", "at most 1 GiB"]),
     ("a number beyond float32", "ambient = 1e39\n", ["ambient", "finite in float32"]),
+    # within float32, but its Gouraud colour/w near the eye would not be (test_hard_cases.py)
+    ("an intensity past the brightest a render may hold", "ambient = 1e37\n[camera]\n"
+     "near = 1e-4\n", ["ambient", "could reach 1e+37", "at most 1.55e+22"]),
     ("eye at the target within rounding", "[camera]\neye = [0.0, 0.0, 1e-300]\n",
      ["camera.eye", "eye and target must differ"]),
     ("TOML nested too deeply", "x = " + "[" * 1000 + "]" * 1000 + "\n",

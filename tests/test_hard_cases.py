@@ -21,7 +21,7 @@ from lighting_demo.float32 import U, pow_relative_error
 from lighting_demo.gl.transforms import model_matrix, normal_matrix
 from lighting_demo.images import to_8bit
 from lighting_demo.oracle.raster import eye_meshes
-from lighting_demo.scene import SHADINGS
+from lighting_demo.scene import SHADINGS, brightest_allowed
 
 from scenes import plane_from_above
 
@@ -793,6 +793,104 @@ def test_many_lights_sum_past_one_unclamped_and_saturate_the_png(renderer_of, sc
     gpu, expected, _ = rendered(renderer_of(SIZE, SIZE), scene)
     assert gpu.max() > 2.0 and expected.image.max() > 2.0
     assert (to_8bit(gpu)[gpu > 1.0] == 255).all()
+
+
+# 12. intensities near float32's top ---------------------------------------------------------------
+
+BRIGHT_SPHERE = """
+    ambient = {ambient!r}
+    [render]
+    width = 64
+    height = 64
+    background = {background!r}
+    environment = "scene"
+    [camera]
+    eye = [0.0, 0.0, {eye_z!r}]
+    near = {near!r}
+    [material.m]
+    ka = {ka}
+    kd = 0.0
+    kt = {kt}
+    [[object]]
+    mesh = "sphere"
+    material = "m"
+"""
+# the fuzz's finds, each within the lit sum's old limit (3.4·10³⁸) and not finite under
+# Gouraud on both backends: (the field a refusal names, its value, the scene's other keys)
+BRIGHT = {
+    # Gouraud's colour/w at the vertex 0.02 from the eye: 5·10³⁸, inf; then inf·0: all NaN
+    "the eye 0.02 from a sphere": ("ambient", 1e37, dict(eye_z=1.02, near=1e-4, ka=1.0, kt=0.0)),
+    # the planes of colour/w set up at the framebuffer's origin: Inf at the silhouette
+    "the eye 3 from a sphere": ("ambient", 1e38, dict(eye_z=3.0, near=0.1, ka=1.0, kt=0.0)),
+    # and with the near plane just in front of it (w ≥ 2 there): the lever alone overflows
+    "the eye 3 from a sphere, near 1.9": ("ambient", 1e38,
+                                          dict(eye_z=3.0, near=1.9, ka=1.0, kt=0.0)),
+    # the background in the cube map, refracted into Gouraud's colours and interpolated
+    "a background seen through glass": ("render.background", 3e38,
+                                        dict(eye_z=3.0, near=0.1, ka=0.0, kt=1.0)),
+}
+
+
+def bright_scene(case: str, value: float) -> str:
+    """BRIGHT's scene for `case`, with its field set to `value` (the other to 0)."""
+    field, _, keys = BRIGHT[case]
+    values = {"ambient": 0.0, "background": 0.0, field.split(".")[-1]: value}
+    return BRIGHT_SPHERE.format(**values, **keys)
+
+
+@pytest.mark.parametrize("case", BRIGHT)
+def test_an_intensity_past_the_brightest_allowed_is_refused_when_the_scene_loads(scene_from,
+                                                                                  case):
+    field, value, keys = BRIGHT[case]
+    with pytest.raises(SceneError) as refused:
+        scene_from(bright_scene(case, value))
+    assert refused.value.field == field and "\n" not in str(refused.value)
+    assert f"at most {brightest_allowed(keys['near']):.3g}" in refused.value.message
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+@pytest.mark.parametrize("case", BRIGHT)
+def test_the_brightest_allowed_renders_finite_and_checks(renderer_of, scene_from, case,
+                                                         shading):
+    """At the limit itself (brightest_allowed(near), rounded to a float32 uniform by at most
+    u, which its 2⁴⁰ margin over the interpolation's lever takes) every value is finite and
+    the check passes."""
+    keys = BRIGHT[case][2]
+    limit = brightest_allowed(keys["near"])
+    scene = scene_from(bright_scene(case, limit))
+    report = check_scene(renderer_of(64, 64), scene, shading=shading)
+    assert report.passed, [c.summary() for c in report.comparisons]
+    brightest = report.comparisons[-1].gpu
+    assert np.isfinite(brightest).all() and brightest.max() >= limit * (1 - 4 * U)
+
+
+@pytest.mark.parametrize("msaa", [2, 4])
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_the_msaa_resolve_of_the_brightest_allowed_is_finite(backend, scene_from, shading,
+                                                             msaa):
+    """The resolve sums a pixel's samples before dividing by their number: 4 samples of
+    ambient 10³⁸ (llvmpipe gives the same for 2) summed to inf, where the render without MSAA was
+    finite. At the limit each sample is the background's 0 or a value of the sphere, which
+    lies in the oracle's interval for the sphere's pixels [lo, hi] (the ambient term alone, a
+    constant whose interval does not depend on where in its triangle it is taken): every
+    pixel, an average, lies in [0, max hi], and one inside the sphere in [min lo, max hi],
+    each widened by the resolve's N − 1 sums and one division (N u)."""
+    from lighting_demo import Renderer
+    case = "the eye 3 from a sphere"
+    scene = scene_from(bright_scene(case, brightest_allowed(BRIGHT[case][2]["near"])))
+    with Renderer(64, 64, msaa=msaa, backend=backend) as renderer:
+        image = renderer.render(scene, shading=shading)
+    expected = oracle.render(scene, Features.from_scene(scene, shading=shading), 64, 64)
+    covered = expected.covered
+    lo, hi = expected.lo[covered].min(), expected.hi[covered].max()
+    assert np.isfinite(image).all()
+    assert (image >= 0).all() and (image <= hi * (1 + msaa * U)).all()
+    inside = covered.copy()   # and its four neighbours: no sample of the background
+    inside[1:-1, 1:-1] &= covered[:-2, 1:-1] & covered[2:, 1:-1] & covered[1:-1, :-2] \
+        & covered[1:-1, 2:]
+    inside[[0, -1]] = inside[:, [0, -1]] = False
+    assert inside.sum() > 1000
+    assert (image[inside] >= lo * (1 - msaa * U)).all()
 
 
 # the lesson of Gouraud shading is not a bug ------------------------------------------------------

@@ -149,17 +149,22 @@ def test_a_term_that_both_adds_and_takes_away_is_said_to_change_the_light():
 
 
 def test_the_largest_allowed_light_steps_through_without_numpy_warnings(tmp_path):
-    """I_a = 3·10³⁸ (within float32): the difference panels summed |ΔI| over r, g, b in
-    float32, which overflowed to inf, and NumPy and Matplotlib each printed a warning; and a
-    term that both adds and takes away light (inf against inf) was said only to add it."""
+    """I_a as large as the loader allows (I_a = 3·10³⁸ once was: the difference panels summed
+    |ΔI| over r, g, b in float32, which overflowed to inf, and NumPy and Matplotlib each
+    printed a warning); and a term that both adds and takes away light (inf against inf)
+    was said only to add it."""
     import warnings
 
     from lighting_demo.apps.step import Step
+    from lighting_demo.scene import brightest_allowed
+    default = default_scene()
+    largest = brightest_allowed(default.camera.near) \
+        - 2e6 * sum(max(light.intensity) for light in default.lights)
     text = (files("lighting_demo.scenes") / "default.toml").read_text(encoding="utf-8")
     scene = tmp_path / "bright.toml"
-    scene.write_text(re.sub(r"(?m)^ambient = .*$", "ambient = 3e38", text, count=1),
+    scene.write_text(re.sub(r"(?m)^ambient = .*$", f"ambient = {largest!r}", text, count=1),
                      encoding="utf-8")
-    assert "ambient = 3e38" in scene.read_text(encoding="utf-8")
+    assert f"ambient = {largest!r}" in scene.read_text(encoding="utf-8")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert main(["step", str(scene), "-o", str(tmp_path / "out"), "--size", "32x32"]) == 0

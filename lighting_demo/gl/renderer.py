@@ -16,7 +16,7 @@ import numpy as np
 from ..errors import UserError
 from ..features import UBER_MAX_LIGHTS, Features
 from ..models import MeshData, mesh_key, object_mesh
-from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, Scene, readback_problem
+from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, MAX_SAMPLES, Scene, readback_problem
 from .context import GLContext, create_context
 from .programs import ProgramCache, ShaderFiles, build
 from .transparency import DepthPeeling
@@ -323,7 +323,8 @@ def _size_problem(ctx: moderngl.Context, width: int, height: int, msaa: int) -> 
     if not (1 <= width <= limit and 1 <= height <= limit):
         return (f"size {width}x{height}: each side must be in [1, {limit}] on "
                 f"{ctx.info['GL_RENDERER']}")
-    counts = [0] + [2**k for k in range(1, 8) if 2**k <= ctx.max_samples]
+    counts = [0] + [2**k for k in range(1, MAX_SAMPLES.bit_length())
+                    if 2**k <= ctx.max_samples]
     if msaa not in counts:   # before the size it would need: no other size makes it right
         return f"--msaa {msaa}: allowed {', '.join(map(str, counts))} (0: off)"
     too_large = readback_problem(width, height, msaa)
