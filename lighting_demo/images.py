@@ -34,8 +34,9 @@ class Image:
 
 
 def to_8bit(image: np.ndarray) -> np.ndarray:
-    """Linear intensities → 8-bit values: clamp to [0, 1], scale by 255, round to nearest."""
-    return np.rint(np.clip(image, 0.0, 1.0) * 255.0).astype(np.uint8)
+    """Linear intensities → 8-bit values: clamp to [0, 1], scale by 255, round to nearest.
+    NaN, which no scene within the loader's limits gives, is written as 0."""
+    return np.rint(np.clip(np.nan_to_num(image, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
 def png_bytes(image: np.ndarray) -> bytes:

@@ -19,7 +19,7 @@ from lighting_demo.apps.check import check_scene
 from lighting_demo.compare import compare_with_oracle
 from lighting_demo.float32 import U, pow_relative_error
 from lighting_demo.gl.transforms import model_matrix, normal_matrix
-from lighting_demo.images import to_8bit
+from lighting_demo.images import png_bytes, to_8bit
 from lighting_demo.oracle.raster import eye_meshes
 from lighting_demo.scene import SHADINGS, brightest_allowed
 
@@ -891,6 +891,17 @@ def test_the_msaa_resolve_of_the_brightest_allowed_is_finite(backend, scene_from
     inside[[0, -1]] = inside[:, [0, -1]] = False
     assert inside.sum() > 1000
     assert (image[inside] >= lo * (1 - msaa * U)).all()
+
+
+def test_a_png_of_nan_or_inf_is_written_without_numpy_warnings():
+    """No scene within the limits gives NaN or Inf, but a render that did (a mesh of slivers
+    past the interpolation's assumed lever) must still write its PNG quietly: NaN as 0,
+    +inf as 255, −inf as 0, as clamping to [0, 1] takes the infinities."""
+    image = np.array([[[np.nan, np.inf, -np.inf], [0.5, 2.0, -1.0]]], dtype=np.float32)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert to_8bit(image).tolist() == [[[0, 255, 0], [128, 255, 0]]]
+        assert png_bytes(image)
 
 
 # the lesson of Gouraud shading is not a bug ------------------------------------------------------
