@@ -3,15 +3,13 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
-import importlib.metadata
 import os
-import signal
 import sys
 import traceback
 import warnings
 
 from .errors import UserError
+from .interrupts import Stopped, stopping_on_signals
 
 PROG = "lighting-demo"
 
@@ -126,6 +124,7 @@ def _info(args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    import importlib.metadata   # here, not at the top: imported only once Ctrl-C is handled
     parser = _Parser(prog=PROG, description=(
         "The lighting-model lecture rendered with OpenGL, one formula per switchable stage."))
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
@@ -263,30 +262,20 @@ def _note_warning(message, category, filename, lineno, file=None, line=None) -> 
     _say(f"note: {category.__name__}: {message}")
 
 
-def _import_the_work() -> bool:
-    """Import the modules the commands use; False if Ctrl-C came meanwhile. trimesh's imports
-    catch every exception, KeyboardInterrupt too, so during them Ctrl-C is only noted."""
-    pressed = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: pressed.append(signum))
-    try:
-        importlib.import_module(f"{__package__}.scene")   # trimesh, NumPy, SciPy with it
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    return not pressed
-
-
 def main(argv=None) -> int:
-    # Ctrl-C at any moment from here on, the parsing of the command line too, is one line
-    try:
-        return _main(argv)
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    # The handlers first, before any slow import (this module makes none): Ctrl-C, SIGTERM or
+    # SIGHUP at any moment from here on, the parsing of the command line too, is one line
+    # and the shell's status for it (130, 143, 129); what was being written is removed.
+    with stopping_on_signals():
+        try:
+            return _main(argv)
+        except KeyboardInterrupt as exc:   # Stopped, or raised by code as Ctrl-C would be
+            stopped = exc if isinstance(exc, Stopped) else Stopped()
+            print(f"{PROG}: {stopped.word}", file=sys.stderr)
+            return stopped.exit_status
 
 
 def _main(argv) -> int:
-    if not _import_the_work():
-        raise KeyboardInterrupt   # it came while the modules were importing
     if sys.stdout is None:   # started with `>&-`: descriptor 1 would be the next file opened
         print(f"{PROG}: error: standard output is closed; give the command one (>/dev/null "
               "to discard its lines)", file=sys.stderr)
