@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from lighting_demo.errors import SceneError
+from lighting_demo.interrupts import deferred
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 BUNDLED = ("sphere", "sphere_lowpoly", "plane", "plane_fine", "cube", "cylinder", "torus")
@@ -198,6 +199,7 @@ def _write_cached(cached: Path, mesh: MeshData, made_from: str) -> None:
             raise
 
 
+@deferred()   # trimesh catches BaseException in its imports and code: a signal waits for it
 def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
     import trimesh
     try:

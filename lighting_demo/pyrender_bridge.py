@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .interrupts import deferred
 from .models import cache_folder
 from .scene import Camera, Light, Material, RenderSettings, Scene, SceneObject
 
@@ -35,7 +36,8 @@ def import_pyrender():
     if not hasattr(np, "infty"):
         np.infty = np.inf
     try:
-        import pyrender
+        with deferred():   # it imports trimesh and pyglet, whose imports catch Ctrl-C too
+            import pyrender
     except ImportError:
         from .errors import UserError
         raise UserError("this needs pyrender: pip install 'lighting-demo[pyrender]' "
@@ -43,6 +45,7 @@ def import_pyrender():
     return pyrender
 
 
+@deferred()   # trimesh catches BaseException in its imports and code: a signal waits for it
 def _mesh_file(positions: np.ndarray, normals: np.ndarray | None, faces: np.ndarray) -> Path:
     import trimesh
     mesh = trimesh.Trimesh(positions, faces, vertex_normals=normals, process=False)
@@ -123,6 +126,7 @@ def from_pyrender(scene, width: int = 512, height: int = 512) -> Scene:
                  objects=tuple(objects), source="<pyrender scene>")
 
 
+@deferred()   # trimesh and pyrender code throughout (see _mesh_file)
 def to_pyrender(scene: Scene):
     """The other way, for `lighting-demo compare`: the nearest pyrender.Scene (PBR). Lost:
     attenuation other than 1/d² (pyrender has none), the spot's exponent (pyrender fades

@@ -2,6 +2,7 @@
 file whole."""
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -12,6 +13,14 @@ import pytest
 
 from lighting_demo import images
 from lighting_demo.images import write_atomically
+
+SIGNAL_AT = Path(__file__).with_name("signal_at.py")
+WORDS = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated", signal.SIGHUP: "hung up"}
+
+
+def _render(size: str = "64x64") -> list[str]:
+    """The command line of a render into out/, PNG and .npy."""
+    return ["render", "-o", "out/render.png", "--npy", "out/render.npy", "--size", size]
 
 
 def test_an_interrupted_write_leaves_the_old_file_and_no_temporary(tmp_path, monkeypatch):
@@ -143,3 +152,80 @@ def test_ctrl_c_while_the_command_line_is_parsed_is_one_line(monkeypatch, capsys
         pytest.fail("Ctrl-C while parsing escaped main(): a traceback")
     assert status == 130
     assert capsys.readouterr().err == "lighting-demo: interrupted\n"
+
+
+def _signalled(tmp_path, moment: str, signum, command, **env) -> subprocess.CompletedProcess:
+    """`lighting-demo COMMAND` run in tmp_path, on a cold mesh cache (trimesh imported and at
+    work), sent `signum` as `moment` begins (see signal_at.py)."""
+    fired = tmp_path / "fired"
+    fired.unlink(missing_ok=True)
+    result = subprocess.run(
+        [sys.executable, str(SIGNAL_AT), moment, signum.name, str(fired), *command],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+        env={**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache"), **env})
+    assert fired.exists(), f"the run never came to {moment}: {result.stderr}"
+    return result
+
+
+def _old_outputs(folder: Path) -> dict[str, bytes]:
+    folder.mkdir()
+    old = {"render.png": b"the previous PNG", "render.npy": b"the previous array"}
+    for name, data in old.items():
+        (folder / name).write_bytes(data)
+    return old
+
+
+def _contents(folder: Path) -> dict[str, bytes]:
+    return {path.name: path.read_bytes() for path in folder.iterdir()}
+
+
+def _assert_stopped(result, signum) -> None:
+    assert result.returncode == 128 + signum, result.stderr   # the shell's 130, 143, 129
+    assert result.stderr == f"lighting-demo: {WORDS[signum]}\n"   # no traceback, no warning
+
+
+MOMENTS = [
+    "call:argparse:ArgumentParser.parse_args",
+    "import:importlib.metadata",   # the command line's own (--version)
+    "import:numpy",
+    # a mesh parsed (a cold cache): trimesh's optional imports catch BaseException
+    "import:scipy.spatial", "import:scipy.sparse", "import:networkx", "import:shapely",
+    "import:rtree", "import:trimesh.path", "import:trimesh.voxel",
+    "import:trimesh.exchange.ply",   # a KeyboardInterrupt caught there broke trimesh
+    "call:trimesh.graph:connected_component_labels",   # trimesh's code, not an import
+    "import:moderngl",
+    # ctx.program: moderngl's C code calls these (an exception in them crashed it, SIGSEGV)
+    "call:_moderngl:resolve_includes", "call:_moderngl:make_attribute",
+    "call:_moderngl:make_uniform",
+    "import:PIL.PngImagePlugin",
+    "call:lighting_demo.images:_temporary",   # about to make the first temporary file
+    "call:os:fdopen",                          # a temporary file made, still empty
+    "call:lighting_demo.images:_mode_for",     # a temporary file written whole
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("moment", MOMENTS)
+def test_a_signal_at_any_moment_stops_with_one_line_and_writes_nothing(tmp_path, moment,
+                                                                       signum):
+    """Ctrl-C (SIGTERM alike) as an import or a call begins, at each moment where a signal
+    once went astray (swallowed by trimesh, a crash in moderngl, a traceback): the shell's
+    status for it, one line, and the old outputs as they were, with no temporary file."""
+    old = _old_outputs(tmp_path / "out")
+    _assert_stopped(_signalled(tmp_path, moment, signum, _render()), signum)
+    assert _contents(tmp_path / "out") == old
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("backend, moment", [
+    ("egl", "call:glcontext:_egl.<locals>.create"),   # called from moderngl's C code
+    ("osmesa", "call:lighting_demo.gl.context:OSMesaLoader.load_opengl_function"),   # as well
+])
+def test_a_signal_while_the_context_is_made_stops_with_one_line(tmp_path, backend, moment):
+    old = _old_outputs(tmp_path / "out")
+    result = _signalled(tmp_path, moment, signal.SIGINT, _render(),
+                        LIGHTING_DEMO_BACKEND=backend)
+    _assert_stopped(result, signal.SIGINT)
+    assert _contents(tmp_path / "out") == old
+

@@ -26,6 +26,7 @@ from .. import oracle
 from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import output_folder, write_files
+from ..interrupts import deferred
 from ..models import bundled_path
 from ..scene import Camera, Light, Material, Scene, SceneObject
 from .bench_plots import plots
@@ -53,6 +54,7 @@ class Configuration:
     picture: Scene | None = None   # the scene it stands in for (the reference's), if not its own
 
 
+@deferred()   # trimesh catches BaseException in its imports and code: a signal waits for it
 def fine_sphere(folder: Path) -> Path:
     """An 81,920-triangle icosphere (trimesh), made once into `folder`."""
     import trimesh

@@ -27,6 +27,7 @@ from ..errors import UserError
 from ..features import Features
 from ..gl.context import GLContext
 from ..gl.renderer import Renderer
+from ..interrupts import deferred
 from ..scene import SHADINGS, Scene
 
 
@@ -61,14 +62,16 @@ class Viewer:
 
     def __init__(self, scene: Scene, width: int = 1280, height: int = 720, *, shading=None,
                  specular=None, viewer=None, stages=None, visible: bool = True):
-        import moderngl
-        import pyglet
+        with deferred():   # pyglet's imports catch everything, Ctrl-C too
+            import moderngl
+            import pyglet
 
         config = pyglet.gl.Config(major_version=3, minor_version=3, forward_compatible=True,
                                   double_buffer=True, depth_size=24)
         self.window = pyglet.window.Window(width, height, caption="lighting-demo view",
                                            config=config, visible=visible)
-        ctx = moderngl.create_context(require=330)
+        with deferred():   # moderngl calls Python from C here (see interrupts.py)
+            ctx = moderngl.create_context(require=330)
         self.renderer = Renderer(width, height, context=GLContext(ctx, "window"))
         self.scene = scene
         settings = scene.render

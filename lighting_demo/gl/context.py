@@ -13,6 +13,7 @@ import os
 import moderngl
 
 from ..errors import ContextError
+from ..interrupts import deferred
 
 BACKENDS = ("egl", "osmesa")
 ENV_VAR = "LIGHTING_DEMO_BACKEND"
@@ -116,6 +117,7 @@ class GLContext:
             self._loader = None
 
 
+@deferred()   # moderngl's C code calls Python here (glcontext, the loader): a signal waits
 def _create(backend: str) -> GLContext:
     if backend == "egl":
         return GLContext(moderngl.create_standalone_context(backend="egl", require=330), "egl")

@@ -26,6 +26,7 @@ import moderngl
 import numpy as np
 
 from ..formula_bounds import compare_with_twin
+from ..interrupts import deferred
 from . import programs
 from .programs import ShaderError
 from .prototypes import COMPONENTS, Signature, signature
@@ -147,8 +148,9 @@ class Harness:
         if key not in self._programs:
             shaders = wrapper_source(sig, stage, source)
             try:
-                self._programs[key] = (self.ctx.program(**shaders, varyings=["result"])
-                                       if stage == "vertex" else self.ctx.program(**shaders))
+                with deferred():   # moderngl calls Python from C here (see interrupts.py)
+                    self._programs[key] = (self.ctx.program(**shaders, varyings=["result"])
+                                           if stage == "vertex" else self.ctx.program(**shaders))
             except moderngl.Error as exc:
                 message = re.sub(r"(?m)^([01]):(\d+)",
                                  lambda m: f"{_SOURCE_NAMES[m[1]]}:{m[2]}", str(exc))

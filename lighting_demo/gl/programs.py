@@ -19,6 +19,7 @@ import moderngl
 
 from ..errors import UserError
 from ..features import DEFINE_NAMES, Features
+from ..interrupts import deferred
 
 VERSION = "#version 330 core"
 # Which files make each program; stages absent from a program are None.
@@ -256,7 +257,8 @@ def build(ctx: moderngl.Context, program: str, defines: dict[str, int],
     shaders = ShaderFiles() if shaders is None else shaders
     sources = program_source(program, defines, shaders)
     try:
-        return ctx.program(**{stage: text for stage, (text, _) in sources.items()})
+        with deferred():   # moderngl's C code calls Python here: an exception would crash it
+            return ctx.program(**{stage: text for stage, (text, _) in sources.items()})
     except moderngl.Error as exc:
         message = _name_files(str(exc), sources, shaders.label)
     if any(shaders.own(name) for _, names in sources.values() for name in names):
