@@ -1,12 +1,15 @@
 """Writing renders: PNG (clamped to [0, 1], 8 bits, no gamma) and .npy (the float32 array).
 
 Every file is written beside its destination under a temporary name and renamed into place,
-so an interrupted run leaves the previous file whole.
+so an interrupted run leaves the previous file whole. A stopped run removes its temporary
+files; a killed one's are removed by the next run that writes the same file.
 """
 from __future__ import annotations
 
+import contextlib
 import io
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -14,6 +17,7 @@ import numpy as np
 import PIL.Image
 
 from .errors import UserError
+from .interrupts import deferred
 
 
 class Image:
@@ -83,12 +87,13 @@ def _require_writable(folder: Path, what: str) -> None:
     """A file can be made in `folder`: tried with an empty temporary file, removed at once
     (permission bits do not tell: root ignores them, and /proc refuses every new file)."""
     try:
-        handle, probe = tempfile.mkstemp(dir=folder, prefix=".lighting-demo-probe.")
+        with deferred():   # made and removed together, whatever signal comes
+            handle, probe = tempfile.mkstemp(dir=folder, prefix=".lighting-demo-probe.")
+            os.close(handle)
+            os.unlink(probe)
     except OSError as exc:
         raise UserError(f"{what}: cannot write in the folder {folder} "
                         f"({exc.strerror or exc})") from None
-    os.close(handle)
-    os.unlink(probe)
 
 
 def is_one_of(path: Path, files) -> bool:
@@ -109,36 +114,65 @@ def write_together(outputs: dict[Path, bytes]) -> None:
     for path in outputs:   # what a rename would refuse, refused before anything changes
         if path.exists() and not path.is_file():
             raise UserError(f"cannot write {path}: it is a folder or a device")
-    written: list[tuple[str, Path]] = []
+        remove_stale_temporaries(path)
+    temporaries: dict[Path, str] = {}
     path = None
     try:
         for path, data in outputs.items():
-            written.append((_temporary(path, data), path))
-        while written:
-            temporary, path = written[0]
-            os.replace(temporary, path)
-            written.pop(0)
+            with deferred():   # made and recorded at once: the cleanup below knows of each
+                handle, temporaries[path] = _temporary(path)
+            with os.fdopen(handle, "wb") as file:
+                file.write(data)
+            os.chmod(temporaries[path], _mode_for(path))  # mkstemp's 0600; a new file: umask
+        with deferred():   # every output renamed, or (a signal before this) none
+            for path, temporary in temporaries.items():
+                os.replace(temporary, path)
     except BaseException as exc:
-        for temporary, _ in written:
-            os.unlink(temporary)
+        with deferred():   # a second Ctrl-C does not cut the cleanup short
+            for temporary in temporaries.values():
+                with contextlib.suppress(FileNotFoundError):   # renamed already
+                    os.unlink(temporary)
         if isinstance(exc, OSError):
             raise UserError(f"cannot write {path}: {exc.strerror or exc}") from None
         raise
 
 
-def _temporary(path: Path, data: bytes) -> str:
-    """`data` in a new temporary file beside `path`, with the mode `path` will have."""
-    # named after the file, cut short: the name's 255 bytes must hold the rest too
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name[:32]}.",
-                                         suffix=".tmp")
+# A temporary file is named after its output, cut short (the name's 255 bytes must hold the
+# rest too), and the process writing it: .NAME.PID.XXXXXXXX.tmp (mkstemp's eight characters).
+# The PID tells, after a kill, that no one writes the file any more: no process has that
+# PID. (A PID reused meanwhile only keeps a stale file until that process ends; it never
+# removes a live writer's. A lock on the file would instead have to be held open from its
+# creation to its rename, and another run could take it in the instant between the two.)
+def _temporary_prefix(path: Path) -> str:
+    return f".{path.name[:32]}."
+
+
+def _temporary(path: Path) -> tuple[int, str]:
+    """A new, empty temporary file beside `path`: its handle and its name."""
+    return tempfile.mkstemp(dir=path.parent, prefix=f"{_temporary_prefix(path)}{os.getpid()}.",
+                            suffix=".tmp")
+
+
+def remove_stale_temporaries(path: Path) -> None:
+    """Remove the temporary files of `path` that runs since killed left beside it (SIGKILL,
+    a power cut: nothing of theirs could clean up)."""
+    name = re.compile(re.escape(_temporary_prefix(path)) + r"([1-9][0-9]*)\.[a-z0-9_]{8}\.tmp")
+    with contextlib.suppress(OSError), os.scandir(path.parent) as entries:
+        stale = [entry.path for entry in entries
+                 if (match := name.fullmatch(entry.name)) and not _running(int(match[1]))]
+    for temporary in stale:
+        with contextlib.suppress(OSError):   # removed by another run meanwhile
+            os.unlink(temporary)
+
+
+def _running(pid: int) -> bool:
     try:
-        with os.fdopen(handle, "wb") as file:
-            file.write(data)
-        os.chmod(temporary, _mode_for(path))  # mkstemp makes 0600; a new file obeys the umask
-    except BaseException:
-        os.unlink(temporary)
-        raise
-    return temporary
+        os.kill(pid, 0)   # signal 0: only asks whether the process is there
+    except (ProcessLookupError, OverflowError):
+        return False
+    except PermissionError:   # there, another user's
+        pass
+    return True
 
 
 def _mode_for(path: Path) -> int:
@@ -170,20 +204,22 @@ def output_folder(folder, option: str = "-o") -> Path:
 
 def write_files(folder: Path, outputs: dict[str, bytes], inputs=()) -> None:
     """Every output, encoded before this is called, written together into `folder`; none may
-    be one of the run's `inputs` (a scene file named like a slide). A folder made for them is
-    removed again if the writing fails."""
+    be one of the run's `inputs` (a scene file named like a slide). The folders made for them
+    are removed again if the writing fails."""
     paths = {folder / name: data for name, data in outputs.items()}
     for path in paths:
         if is_one_of(path, inputs):
             raise UserError(f"cannot write {path}: it is an input of this run (the scene)")
-    made = not folder.exists()
+    made = [f for f in (folder, *folder.parents) if not f.exists()]   # the deepest first
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"cannot make the folder {folder}: {exc.strerror}") from None
-    try:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UserError(f"cannot make the folder {folder}: {exc.strerror}") from None
         write_together(paths)
     except BaseException:
-        if made:
-            folder.rmdir()   # empty again: write_together leaves nothing behind
+        with deferred():   # empty again (write_together leaves nothing behind): removed
+            for made_folder in made:
+                with contextlib.suppress(OSError):   # not made after all, or filled meanwhile
+                    made_folder.rmdir()
         raise

@@ -432,11 +432,11 @@ def disk_full_at(monkeypatch, write: int) -> list:
     from lighting_demo import images
     real, tried = images._temporary, []
 
-    def refusing(path, data):
+    def refusing(path):
         tried.append(path)
         if len(tried) == write:
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-        return real(path, data)
+        return real(path)
     monkeypatch.setattr(images, "_temporary", refusing)
     return tried
 
@@ -503,9 +503,11 @@ def test_step_may_not_overwrite_its_own_scene_file(folder, capsys):
 
 
 def test_a_refused_write_into_a_new_folder_leaves_no_folder(folder, capsys, monkeypatch):
+    """Nor the folders made above it."""
     disk_full_at(monkeypatch, write=1)
     before = snapshot(folder)
-    status, err = cli("step", "-o", str(folder / "new"), "--size", "16x16", capsys=capsys)
+    status, err = cli("step", "-o", str(folder / "new" / "deeper"), "--size", "16x16",
+                      capsys=capsys)
     assert_one_clear_line(status, err, ["No space left on device"])
     assert not (folder / "new").exists() and snapshot(folder) == before
 

@@ -229,3 +229,63 @@ def test_a_signal_while_the_context_is_made_stops_with_one_line(tmp_path, backen
     _assert_stopped(result, signal.SIGINT)
     assert _contents(tmp_path / "out") == old
 
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_as_the_outputs_are_renamed_waits_for_the_last(tmp_path, signum):
+    """The renames into place are not cut short: every output is new (a signal before them:
+    every one old), never the PNG new beside the old array."""
+    subprocess.run([sys.executable, "-m", "lighting_demo.cli", "render", "-o", "warm.png",
+                    "--size", "8x8"], cwd=tmp_path, check=True, capture_output=True,
+                   env={**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")})
+    old = _old_outputs(tmp_path / "out")   # (the mesh cache warm: the first rename is theirs)
+    result = _signalled(tmp_path, "call:posix:replace", signum, _render())
+    _assert_stopped(result, signum)
+    new = _contents(tmp_path / "out")
+    assert sorted(new) == sorted(old), "no temporary file"
+    assert all(new[name] != old[name] for name in old), "every output renamed into place"
+
+
+def test_a_killed_runs_temporary_files_are_removed_by_the_next_write(tmp_path):
+    """Only files named as this module names its temporaries of that output, and only those
+    of a process that has ended: a running writer's stays, as does another output's."""
+    out = write_atomically(tmp_path / "out.png", b"the old picture")
+    ended = subprocess.Popen([sys.executable, "-c", "pass"])
+    ended.wait()
+    stale = tmp_path / f".out.png.{ended.pid}.k3_9abcd.tmp"
+    running = tmp_path / f".out.png.{os.getpid()}.k3_9abcd.tmp"
+    others = [tmp_path / f".other.png.{ended.pid}.k3_9abcd.tmp",   # another output's
+              tmp_path / f".out.png.{ended.pid}.tmp",              # not a name it makes
+              tmp_path / "out.png.tmp"]
+    for path in (stale, running, *others):
+        path.write_bytes(b"part of a render")
+    write_atomically(out, b"the new picture")
+    assert out.read_bytes() == b"the new picture"
+    assert sorted(tmp_path.iterdir()) == sorted([out, running, *others])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT, signal.SIGKILL],
+                         ids=["SIGTERM", "SIGHUP", "SIGINT", "SIGKILL"])
+def test_a_large_render_signalled_while_writing_leaves_no_temporary_file(tmp_path, signum):
+    """A 4096² render with --npy (201 MB) signalled as soon as a temporary file appears: the
+    old outputs stay, and no temporary file either; one killed (SIGKILL: no cleanup at all)
+    leaves its own, which the next run writing there removes."""
+    old = _old_outputs(tmp_path / "out")
+    process = subprocess.Popen([sys.executable, "-m", "lighting_demo.cli",
+                                *_render("4096x4096")], cwd=tmp_path,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    while not any(p.suffix == ".tmp" for p in (tmp_path / "out").iterdir()):
+        assert process.poll() is None, "it ended before writing"
+        time.sleep(0.001)
+    process.send_signal(signum)
+    _, stderr = process.communicate(timeout=120)
+    if signum == signal.SIGKILL:
+        assert process.returncode == -signal.SIGKILL
+        subprocess.run([sys.executable, "-m", "lighting_demo.cli", *_render()], cwd=tmp_path,
+                       check=True, capture_output=True)
+        assert sorted(_contents(tmp_path / "out")) == sorted(old)
+    else:
+        assert process.returncode == 128 + signum, stderr
+        assert stderr == f"lighting-demo: {WORDS[signum]}\n"
+        assert _contents(tmp_path / "out") == old
