@@ -4,8 +4,13 @@ A loaded mesh is kept twice: in memory for the process, and as arrays in the cac
 (~/.cache/lighting_demo/meshes), so that the next process draws it without importing trimesh
 and its SciPy (0.8 s of a cold `render`). The memory's is keyed by the file's stamp and the
 options. The folder holds one file per mesh file and options, which records what it was made
-from (the file's stamp, this module's own text and trimesh's version): an edited mesh
-replaces its arrays there, and the folder grows only with the meshes ever drawn.
+from (the stamps of the file and of its side files, this module's own text and trimesh's
+version): an edited mesh replaces its arrays there, and the folder grows only with the meshes
+ever drawn.
+
+A mesh's side files are the files it names (a glTF's buffers and images, an OBJ's .mtl and
+the map_Kd textures in it, a PLY's texture): trimesh reads them only through _SideFiles, which
+checks each as the mesh itself is checked and records it (MeshData.side_files).
 """
 
 from __future__ import annotations
@@ -14,10 +19,9 @@ import functools
 import hashlib
 import importlib.metadata
 import importlib.resources
-import json
 import os
 import re
-import urllib.parse
+import stat
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,6 +41,7 @@ class MeshData:
     normals: np.ndarray    # (V, 3) float32, unit vertex normals
     faces: np.ndarray      # (F, 3) uint32, counter-clockwise seen from outside
     closed: bool = False   # watertight with outward winding: from outside, back faces are hidden
+    side_files: tuple[Path, ...] = ()   # the other files it was read from (_SideFiles)
 
     @functools.cached_property
     def box_corners(self) -> np.ndarray:
@@ -58,34 +63,38 @@ def bundled_models() -> dict[str, Path]:
     return {name: bundled_path(name) for name in BUNDLED}
 
 
+# each mesh file's side files, as its latest load in this process found them
+_SIDE_FILES: dict[Path, tuple[Path, ...]] = {}
+
+
 def file_stamp(path: Path) -> tuple[int, ...]:
     """What tells one version of a mesh file from the next without reading it, as git's index
     does: its modification and change times, size and inode. The change time catches a copy
-    that keeps the modification time (`cp -p`), which no user can set back. A glTF's buffers
-    in files of their own hold its vertices: their stamps are part of its stamp."""
-    stamp = _own_stamp(path)
-    if Path(path).suffix.lower() == ".gltf":
-        for buffer in _gltf_buffer_files(Path(path), stamp):
-            stamp += _own_stamp(buffer)
-    return stamp
+    that keeps the modification time (`cp -p`), which no user can set back. The files it
+    names (a glTF's buffers hold its vertices), as its latest load found them, are part of it:
+    an edited one makes a new mesh."""
+    return _stamps(Path(path), *_SIDE_FILES.get(Path(path), ()))
 
 
-def _own_stamp(path: Path) -> tuple[int, int, int, int]:
-    status = os.stat(path)
+def _stamps(*files: Path) -> tuple[int, ...]:
+    return sum((_stamp(os.stat(file)) for file in files), ())
+
+
+def _stamp(status: os.stat_result) -> tuple[int, int, int, int]:
     return status.st_mtime_ns, status.st_ctime_ns, status.st_size, status.st_ino
 
 
-@functools.lru_cache(maxsize=64)
-def _gltf_buffer_files(path: Path, stamp: tuple) -> tuple[Path, ...]:
-    """The files a glTF's buffers name (not those inside it, as data: URIs), read once per
-    version of it; none if it is not JSON that says so (trimesh then says what is wrong)."""
-    try:
-        buffers = json.loads(path.read_bytes()).get("buffers", [])
-        uris = [b["uri"] for b in buffers if isinstance(b, dict) and isinstance(b.get("uri"), str)]
-    except (OSError, ValueError, AttributeError):
-        return ()
-    return tuple(path.parent / urllib.parse.unquote(uri) for uri in uris
-                 if not uri.startswith("data:"))
+def _open_file(path: Path):
+    """`path` opened for reading if it is a regular file; an OSError saying why not otherwise
+    (a folder, or a pipe or device, which is never opened in a way that could wait)."""
+    kind = os.stat(path).st_mode
+    if stat.S_ISREG(kind):   # O_NONBLOCK: a pipe put in its place since does not wait either
+        file = open(path, "rb", opener=lambda name, flags: os.open(name, flags | os.O_NONBLOCK))
+        if stat.S_ISREG(os.fstat(file.fileno()).st_mode):
+            return file
+        file.close()
+    raise OSError(0, "it is a folder" if stat.S_ISDIR(kind) else
+                  "it is a pipe, socket or device, not a file", str(path))
 
 
 def load_mesh(path: Path, smooth: bool = True, fit: bool = False) -> MeshData:
@@ -98,7 +107,7 @@ def load_mesh(path: Path, smooth: bool = True, fit: bool = False) -> MeshData:
     try:
         stamp = file_stamp(path)
     except OSError as exc:
-        other = exc.filename is not None and Path(exc.filename) != path   # a glTF's buffer
+        other = exc.filename is not None and Path(exc.filename) != path   # a side file
         raise SceneError(str(path), "mesh", f"cannot read {Path(exc.filename).name!r}, a file "
                          f"it refers to ({exc.strerror})" if other else
                          f"cannot read the file ({exc.strerror})") from None
@@ -156,33 +165,42 @@ def _loader_version() -> str:
 @functools.lru_cache(maxsize=64)
 def _load(path: Path, stamp: tuple, smooth: bool = True, fit: bool = False) -> MeshData:
     name = hashlib.sha256(repr((str(path), smooth, fit)).encode("utf-8")).hexdigest()[:32]
-    made_from = repr((stamp, _loader_version()))
+    own = stamp[:4]   # the rest: its side files as an earlier load found them, if one did
     try:
         cached = cache_folder("meshes") / f"{name}.npz"
     except (OSError, RuntimeError):   # a read-only home, or none: parse in every process
         cached = None
-    mesh = _read_cached(cached, made_from) if cached else None
+    mesh = _read_cached(cached, own) if cached else None
     if mesh is None:
-        mesh = _parse(path, smooth, fit)
+        mesh, side_stamps = _parse(path, smooth, fit)
         if cached:
-            _write_cached(cached, mesh, made_from)
+            _write_cached(cached, mesh, _made_from(own + side_stamps))
+    _SIDE_FILES[path] = mesh.side_files
     for array in (mesh.positions, mesh.normals, mesh.faces):
         array.flags.writeable = False  # shared by every caller through the cache
     return mesh
 
 
-def _read_cached(cached: Path, made_from: str) -> MeshData | None:
-    """The arrays kept in `cached`, if they were made from this version of the file by this
-    loader; None if not, or if they are not there or damaged."""
+def _made_from(stamps: tuple) -> str:
+    """What cached arrays were made from: the stamps of the mesh and its side files, and the
+    loader."""
+    return repr((stamps, _loader_version()))
+
+
+def _read_cached(cached: Path, own: tuple) -> MeshData | None:
+    """The arrays kept in `cached`, if they were made from this version of the file (`own`,
+    its stamp) and of its side files by this loader; None if not, or if they are not there
+    or damaged."""
     try:
         arrays = np.load(cached)
         if not isinstance(arrays, np.lib.npyio.NpzFile):   # one array, not the arrays written
             return None
         with arrays:
-            if str(arrays["made_from"]) != made_from:   # an older version of the file
-                return None
+            side_files = tuple(Path(name) for name in arrays["side_files"])
+            if str(arrays["made_from"]) != _made_from(own + _stamps(*side_files)):
+                return None   # an older version of the file or of one of its side files
             return MeshData(arrays["positions"], arrays["normals"], arrays["faces"],
-                            closed=bool(arrays["closed"]))
+                            closed=bool(arrays["closed"]), side_files=side_files)
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):   # EOF: empty
         return None
 
@@ -191,7 +209,8 @@ def _write_cached(cached: Path, mesh: MeshData, made_from: str) -> None:
     temporary = cached.with_suffix(f".{os.getpid()}.tmp.npz")
     try:
         np.savez(temporary, positions=mesh.positions, normals=mesh.normals, faces=mesh.faces,
-                 closed=mesh.closed, made_from=np.array(made_from))
+                 closed=mesh.closed, made_from=np.array(made_from),
+                 side_files=np.array([str(f) for f in mesh.side_files], dtype=str))
         os.replace(temporary, cached)   # whole or not at all, for a process beside this one
     except BaseException as exc:   # a full disk (the next process parses it again), Ctrl-C
         temporary.unlink(missing_ok=True)
@@ -199,11 +218,56 @@ def _write_cached(cached: Path, mesh: MeshData, made_from: str) -> None:
             raise
 
 
+class _SideFiles:
+    """How trimesh reads the files a mesh names (its resolver: `get`). Each name is looked up
+    as trimesh's own FilePathResolver does (in the mesh's folder: the name, then without a
+    leading /, then its last part), read only if it is a regular file with something in it
+    (as the mesh itself: never a pipe, which would wait for ever), and recorded with its stamp
+    in `read`. The first refused is kept in `refused` and raised once trimesh is done: its
+    loaders catch what a resolver raises, and go on without the material or the texture."""
+
+    def __init__(self, mesh: Path):
+        self.mesh, self.folder = mesh, mesh.parent
+        self.read: dict[Path, tuple[int, ...]] = {}
+        self.refused: SceneError | None = None
+
+    def get(self, name: str) -> bytes:
+        try:
+            path = self._find(name)
+            with _open_file(path) as file:
+                data, status = file.read(), os.fstat(file.fileno())
+            if not data:
+                raise OSError(0, "it is empty")
+        except (OSError, ValueError) as exc:   # ValueError: a NUL byte
+            reason = exc.strerror if isinstance(exc, OSError) else f"not a usable name: {exc}"
+            self.refused = self.refused or SceneError(
+                str(self.mesh), "mesh", f"cannot read {name!r}, a file it refers to ({reason})")
+            raise self.refused from None
+        self.read[path] = _stamp(status)
+        return data
+
+    __getitem__ = get
+
+    def _find(self, name: str) -> Path:
+        for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
+            path = (self.folder / candidate).resolve()
+            if path.is_relative_to(self.folder) and path.exists():
+                return path
+        raise OSError(0, f"there is no such file in {self.folder}, the mesh's folder")
+
+
 @deferred()   # trimesh catches BaseException in its imports and code: a signal waits for it
-def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
+def _parse(path: Path, smooth: bool, fit: bool) -> tuple[MeshData, tuple[int, ...]]:
+    """The mesh read by trimesh, and the stamps of its side files as they were read."""
+    side_files = _SideFiles(path)
+    mesh = _parse_with(side_files, path, smooth, fit)
+    return mesh, sum(side_files.read.values(), ())
+
+
+def _parse_with(side_files: _SideFiles, path: Path, smooth: bool, fit: bool) -> MeshData:
     import trimesh
     try:
-        with open(path, "rb") as file:   # readable, not only present (trimesh says less)
+        with _open_file(path) as file:   # readable, not only present (trimesh says less)
             if not file.read(1):
                 raise SceneError(str(path), "mesh", "the file is empty")
             if path.suffix.lower() == ".obj":
@@ -212,8 +276,10 @@ def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
     except OSError as exc:
         raise SceneError(str(path), "mesh", f"cannot read the file ({exc.strerror})") from None
     try:
-        scene = trimesh.load_scene(path, process=False)
+        scene = trimesh.load_scene(path, process=False, resolver=side_files)
     except Exception as exc:
+        if side_files.refused:
+            raise side_files.refused from None
         past = _PAST_THE_END.fullmatch(str(exc)) if isinstance(exc, IndexError) else None
         if past and path.suffix.lower() == ".obj":   # counted from 0: the file's own numbers
             index, size = int(past[1]), int(past[2])
@@ -221,6 +287,8 @@ def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
                              f"coordinate, normal) {index + 1 if index >= 0 else index}, but "
                              f"the file has {size} (numbered from 1)") from None
         raise SceneError(str(path), "mesh", f"trimesh cannot read it ({exc})") from None
+    if side_files.refused:
+        raise side_files.refused
     # Not trimesh.load(force="mesh"): it bakes the scene with copies that drop the vertex normals
     # read from the file (trimesh 5.2). copy(include_cache=True) keeps them, apply_transform
     # turns them, and concatenate keeps them (but a lone mesh it copies without them).
@@ -283,7 +351,8 @@ def _parse(path: Path, smooth: bool, fit: bool) -> MeshData:
     rescale = (length > 0) & (np.abs(length - 1.0) > 1e-6)
     normals = np.divide(normals, length, out=normals.copy(), where=rescale)
     return MeshData(positions.astype(np.float32), normals.astype(np.float32),
-                    np.asarray(mesh.faces, dtype=np.uint32), closed=_closed(mesh))
+                    np.asarray(mesh.faces, dtype=np.uint32), closed=_closed(mesh),
+                    side_files=tuple(side_files.read))
 
 
 # a 0 as a face corner's v, vt or vn, anywhere on an `f` line

@@ -8,7 +8,10 @@ taken through `lighting-demo render` (in this process: main() is what the consol
 from __future__ import annotations
 
 import builtins
+import json
 import os
+import subprocess
+import sys
 from importlib.resources import files
 from pathlib import Path
 
@@ -685,3 +688,82 @@ def test_a_scene_whose_objects_name_a_material_it_lacks_is_refused_where_it_is_m
     with pytest.raises(TypeError):
         scene.materials["new"] = scene.materials["grey_matte"]
     assert "grey_matte" in scene.materials
+
+
+# -- the files a mesh names -----------------------------------------------------------------
+
+def mesh_naming(folder: Path, kind: str, name: str) -> str:
+    """A box in `folder` as a mesh file that names the side file `name` (not made: the test
+    puts what it will in its place): a glTF's buffer or image, an OBJ's .mtl or the texture
+    its .mtl names. Its file name."""
+    box = trimesh.creation.box()
+    if kind.startswith("glTF"):
+        files = trimesh.exchange.gltf.export_gltf(trimesh.Scene(box))
+        gltf = json.loads(files.pop("model.gltf"))
+        for file, data in files.items():
+            (folder / file).write_bytes(data)
+        if kind == "glTF buffer":
+            gltf["buffers"][0]["uri"] = name
+        else:
+            gltf["images"] = [{"uri": name}]
+        (folder / "box.gltf").write_text(json.dumps(gltf))
+        return "box.gltf"
+    mtl = name if kind == "OBJ .mtl" else "box.mtl"
+    if kind == "OBJ texture":
+        (folder / "box.mtl").write_text(f"newmtl m\nKd 1 1 1\nmap_Kd {name}\n")
+    (folder / "box.obj").write_text(f"mtllib {mtl}\n" + box.export(file_type="obj"))
+    return "box.obj"
+
+
+def cli_in_a_process(*args: str) -> subprocess.CompletedProcess:
+    """`lighting-demo ARGS` in a process of its own, stopped after 60 s: for a mistake that
+    could make it wait for ever, which would hang the tests in this one."""
+    return subprocess.run([sys.executable, "-m", "lighting_demo.cli", *args],
+                          capture_output=True, text=True, timeout=60)
+
+
+# (what, the side file's kind, its name, what is in its place, words the one line must hold)
+SIDE_FILE_MISTAKES = [
+    ("a glTF buffer named with a NUL byte", "glTF buffer", "buf\0.bin", "nothing",
+     "not a usable name: embedded null byte"),
+    ("a glTF buffer that is a pipe", "glTF buffer", "buf.bin", "pipe",
+     "it is a pipe, socket or device, not a file"),
+    ("a glTF buffer that is a folder", "glTF buffer", "buf.bin", "folder", "it is a folder"),
+    ("a glTF buffer that is empty", "glTF buffer", "buf.bin", "empty", "it is empty"),
+    ("a glTF buffer that is missing", "glTF buffer", "buf.bin", "nothing",
+     "there is no such file in {folder}, the mesh's folder"),
+    ("a glTF image that is a pipe", "glTF image", "image.png", "pipe",
+     "it is a pipe, socket or device, not a file"),
+    ("an OBJ's .mtl that is a pipe", "OBJ .mtl", "box.mtl", "pipe",
+     "it is a pipe, socket or device, not a file"),
+    ("an OBJ's .mtl that is missing", "OBJ .mtl", "box.mtl", "nothing",
+     "there is no such file in {folder}, the mesh's folder"),
+    ("an OBJ's texture that is a pipe", "OBJ texture", "tex.png", "pipe",
+     "it is a pipe, socket or device, not a file"),
+    ("an OBJ's texture that is a folder", "OBJ texture", "tex.png", "folder", "it is a folder"),
+]
+
+
+@pytest.mark.parametrize("what, kind, name, there, reason", SIDE_FILE_MISTAKES,
+                         ids=[m[0] for m in SIDE_FILE_MISTAKES])
+def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, what, kind,
+                                                                        name, there, reason):
+    """A file a mesh names is checked as the mesh itself is, before trimesh reads it: a pipe
+    would make trimesh wait for ever, a NUL byte in its name was an internal error."""
+    mesh = mesh_naming(folder, kind, name)
+    if there == "pipe":
+        os.mkfifo(folder / name)
+    elif there == "folder":
+        (folder / name).mkdir()
+    elif there == "empty":
+        (folder / name).write_bytes(b"")
+    scene = folder / "scene.toml"
+    scene.write_text(OBJECT.format(mesh=mesh))
+    before = snapshot(folder)
+    result = cli_in_a_process("render", str(scene), "-o", str(folder / "out.png"),
+                              "--size", "8x8")
+    assert_one_clear_line(result.returncode, result.stderr, [
+        f"{scene}: object[0].mesh: '{mesh}': cannot read {name!r}, a file it refers to "
+        f"({reason.format(folder=folder)})"])
+    assert snapshot(folder) == before
+

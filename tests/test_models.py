@@ -318,3 +318,25 @@ def test_a_gltf_is_a_new_mesh_when_its_buffer_files_change(tmp_path, monkeypatch
     with pytest.raises(SceneError) as error:
         load_mesh(path)
     assert error.value.field == "mesh" and "cannot read 'gltf_buffer_" in str(error.value)
+
+
+def test_a_mesh_names_the_files_it_was_read_from(tmp_path, monkeypatch):
+    """An OBJ's .mtl and the texture it names are read with the mesh (and must not be written
+    over by a run that reads them): they are its side files, from the cache folder too, and an
+    edited .mtl that names another texture is read anew."""
+    from lighting_demo import models
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    tmp_path = tmp_path.resolve()   # as the side files are named
+    path = tmp_path / "box.obj"
+    path.write_text("mtllib box.mtl\n" + trimesh.creation.box().export(file_type="obj"))
+    for texture in ("a.png", "b.png"):
+        (tmp_path / texture).write_bytes(b"the bytes of an image")
+    (tmp_path / "box.mtl").write_text("newmtl m\nmap_Kd a.png\n")
+    assert load_mesh(path).side_files == (tmp_path / "box.mtl", tmp_path / "a.png")
+    models._load.cache_clear()
+    assert load_mesh(path).side_files == (tmp_path / "box.mtl", tmp_path / "a.png")   # cached
+    (tmp_path / "box.mtl").write_text("newmtl m\nmap_Kd b.png\n")
+    models._load.cache_clear()
+    assert load_mesh(path).side_files == (tmp_path / "box.mtl", tmp_path / "b.png")
+    models._load.cache_clear()
+
