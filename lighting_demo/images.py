@@ -59,7 +59,7 @@ def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Pa
     """An output file's path, checked before any work (a UserError otherwise, so that a long
     render is not lost at the end): named `*suffix`, in a folder that exists, not a folder,
     device or link target such as /dev/null, and none of the `inputs` (the scene, its
-    meshes) that it would overwrite."""
+    meshes and the files they name) that it would overwrite."""
     path = Path(path)
     try:
         if path.is_dir():
@@ -204,12 +204,13 @@ def output_folder(folder, option: str = "-o") -> Path:
 
 def write_files(folder: Path, outputs: dict[str, bytes], inputs=()) -> None:
     """Every output, encoded before this is called, written together into `folder`; none may
-    be one of the run's `inputs` (a scene file named like a slide). The folders made for them
-    are removed again if the writing fails."""
+    be one of the run's `inputs` (a scene file or a mesh's texture named like a slide). The
+    folders made for them are removed again if the writing fails."""
     paths = {folder / name: data for name, data in outputs.items()}
     for path in paths:
         if is_one_of(path, inputs):
-            raise UserError(f"cannot write {path}: it is an input of this run (the scene)")
+            raise UserError(f"cannot write {path}: it is an input of this run (the scene, a "
+                            "mesh or a file a mesh names)")
     made = [f for f in (folder, *folder.parents) if not f.exists()]   # the deepest first
     try:
         try:

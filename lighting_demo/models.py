@@ -10,7 +10,8 @@ ever drawn.
 
 A mesh's side files are the files it names (a glTF's buffers and images, an OBJ's .mtl and
 the map_Kd textures in it, a PLY's texture): trimesh reads them only through _SideFiles, which
-checks each as the mesh itself is checked and records it (MeshData.side_files).
+checks each as the mesh itself is checked and records it (MeshData.side_files), so that no
+output of a run may overwrite one.
 """
 
 from __future__ import annotations

@@ -113,9 +113,11 @@ class Scene:
 
     @property
     def files(self) -> tuple[Path, ...]:
-        """The files this scene is read from: its own (when it has one) and its meshes'."""
+        """The files this scene is read from: its own (when it has one), its meshes' and the
+        files those name (a glTF's buffers, an OBJ's .mtl and textures: MeshData.side_files)."""
         own = (Path(self.source),) if Path(self.source).is_file() else ()
-        return own + tuple(obj.mesh_path for obj in self.objects)
+        return own + tuple(file for obj in self.objects
+                           for file in (obj.mesh_path, *object_mesh(obj).side_files))
 
 
 # --------------------------------------------------------------------------------------------

@@ -15,6 +15,7 @@ import sys
 from importlib.resources import files
 from pathlib import Path
 
+import PIL.Image
 import pytest
 import trimesh
 
@@ -767,3 +768,44 @@ def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, w
         f"({reason.format(folder=folder)})"])
     assert snapshot(folder) == before
 
+
+@pytest.mark.parametrize("command, output", [
+    (["render", "-o", "{}"], "tex.png"),
+    (["render", "--npy", "{}"], "buffer.npy"),
+    (["check", "--diff", "{}"], "tex.png"),
+    (["compare", "-o", "{}"], "tex.png"),
+    (["step", "-o", "{folder}"], "contact_sheet.png"),
+], ids=["render -o", "render --npy", "check --diff", "compare -o", "step -o"])
+def test_no_output_may_be_a_file_a_mesh_names(folder, capsys, command, output):
+    """An OBJ's texture (named in its .mtl) or a glTF's buffer is read by the run as much as the
+    mesh is: `-o tex.png` wrote the render over the texture it had just read."""
+    obj = mesh_naming(folder, "OBJ texture", "tex.png")
+    (folder / "box.mtl").write_text("newmtl m\nmap_Kd tex.png\nnewmtl n\n"
+                                    "map_Kd contact_sheet.png\n")
+    for texture in ("tex.png", "contact_sheet.png"):
+        PIL.Image.new("RGB", (2, 2)).save(folder / texture)
+    gltf = mesh_naming(folder, "glTF buffer", "buffer.npy")
+    (folder / "gltf_buffer_0.bin").rename(folder / "buffer.npy")
+    scene = folder / "scene.toml"
+    scene.write_text(OBJECT.format(mesh=obj) + f'[[object]]\nmesh = "{gltf}"\nmaterial = "m"\n'
+                     + LIGHT)
+    before = snapshot(folder)
+    args = [part.format(folder / output, folder=folder) for part in command]
+    status, err = cli(args[0], str(scene), *args[1:], "--size", "16x16", capsys=capsys)
+    said = (f"cannot write {folder / output}: it is an input of this run" if args[0] == "step"
+            else f"{command[1]} {folder / output}: is an input of this run")
+    assert_one_clear_line(status, err, [said])
+    assert snapshot(folder) == before
+
+
+def test_figures_may_not_write_over_a_file_a_figures_mesh_names(folder, capsys):
+    figure = files("lighting_demo.figures").joinpath("03_spotlight.toml").read_text("utf-8")
+    obj = mesh_naming(folder, "OBJ texture", "index.html")
+    (folder / "index.html").write_text("the texture, whatever its name")
+    mine = folder / "mine.toml"
+    mine.write_text(figure.replace('mesh = "plane_fine"', f'mesh = "{obj}"'), encoding="utf-8")
+    before = snapshot(folder)
+    status, err = cli("figures", str(mine), "-o", str(folder), capsys=capsys)
+    assert_one_clear_line(status, err, [f"cannot write {folder / 'index.html'}: it is an input "
+                                        "of this run"])
+    assert snapshot(folder) == before

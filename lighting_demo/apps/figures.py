@@ -66,6 +66,12 @@ class Figure:
     def file_name(self) -> str:
         return f"{self.name}.png"
 
+    @property
+    def files(self) -> tuple[Path, ...]:
+        """The files it is read from: its own, and those of its scene and its panels'."""
+        scenes = [self.scene] + [panel.scene for panel in self.panels if panel.scene]
+        return (self.source, *(file for scene in scenes for file in scene.files))
+
 
 def shipped() -> list[Path]:
     """The figure scene files, in their order (their names start with the number)."""
@@ -422,7 +428,8 @@ def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
             renderer.release()
     outputs["index.md"] = index_markdown(all_figures).encode("utf-8")
     outputs["index.html"] = index_html(all_figures).encode("utf-8")
-    write_files(folder, outputs, inputs=paths)
+    write_files(folder, outputs,
+                inputs=[*paths, *(f for figure in all_figures for f in figure.files)])
     count = f"{len(all_figures)} figure{'s' if len(all_figures) != 1 else ''}"
     say(f"wrote {count} and {folder / 'index.html'}, {folder / 'index.md'}")
     return all_figures
