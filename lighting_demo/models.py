@@ -16,13 +16,16 @@ output of a run may overwrite one.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib.metadata
 import importlib.resources
+import logging
 import os
 import re
 import stat
+import warnings
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -261,8 +264,27 @@ class _SideFiles:
 def _parse(path: Path, smooth: bool, fit: bool) -> tuple[MeshData, tuple[int, ...]]:
     """The mesh read by trimesh, and the stamps of its side files as they were read."""
     side_files = _SideFiles(path)
-    mesh = _parse_with(side_files, path, smooth, fit)
+    with _quietly():
+        mesh = _parse_with(side_files, path, smooth, fit)
     return mesh, sum(side_files.read.values(), ())
+
+
+@contextlib.contextmanager
+def _quietly():
+    """What NumPy warns of and trimesh logs while reading a hostile file (a NaN transform's
+    determinant, a texture that is not an image, with its traceback) is not for the user: the
+    checks say what is wrong with the file, in one line, or it loads without a word."""
+    log, mute = logging.getLogger("trimesh"), logging.NullHandler()
+    propagate = log.propagate
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        log.addHandler(mute)   # its modules' loggers (trimesh.*) stop here, not at stderr
+        log.propagate = False
+        try:
+            yield
+        finally:
+            log.removeHandler(mute)
+            log.propagate = propagate
 
 
 def _parse_with(side_files: _SideFiles, path: Path, smooth: bool, fit: bool) -> MeshData:

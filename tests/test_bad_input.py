@@ -15,6 +15,7 @@ import sys
 from importlib.resources import files
 from pathlib import Path
 
+import numpy as np
 import PIL.Image
 import pytest
 import trimesh
@@ -696,7 +697,7 @@ def test_a_scene_whose_objects_name_a_material_it_lacks_is_refused_where_it_is_m
 def mesh_naming(folder: Path, kind: str, name: str) -> str:
     """A box in `folder` as a mesh file that names the side file `name` (not made: the test
     puts what it will in its place): a glTF's buffer or image, an OBJ's .mtl or the texture
-    its .mtl names. Its file name."""
+    its .mtl names, a PLY's texture. Its file name."""
     box = trimesh.creation.box()
     if kind.startswith("glTF"):
         files = trimesh.exchange.gltf.export_gltf(trimesh.Scene(box))
@@ -709,6 +710,11 @@ def mesh_naming(folder: Path, kind: str, name: str) -> str:
             gltf["images"] = [{"uri": name}]
         (folder / "box.gltf").write_text(json.dumps(gltf))
         return "box.gltf"
+    if kind == "PLY texture":
+        ply = box.export(file_type="ply", encoding="ascii")
+        (folder / "box.ply").write_bytes(ply.replace(
+            b"element vertex", f"comment TextureFile {name}\nelement vertex".encode(), 1))
+        return "box.ply"
     mtl = name if kind == "OBJ .mtl" else "box.mtl"
     if kind == "OBJ texture":
         (folder / "box.mtl").write_text(f"newmtl m\nKd 1 1 1\nmap_Kd {name}\n")
@@ -742,6 +748,8 @@ SIDE_FILE_MISTAKES = [
     ("an OBJ's texture that is a pipe", "OBJ texture", "tex.png", "pipe",
      "it is a pipe, socket or device, not a file"),
     ("an OBJ's texture that is a folder", "OBJ texture", "tex.png", "folder", "it is a folder"),
+    ("a PLY's texture that is a pipe", "PLY texture", "tex.png", "pipe",
+     "it is a pipe, socket or device, not a file"),
 ]
 
 
@@ -767,6 +775,34 @@ def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, w
         f"{scene}: object[0].mesh: '{mesh}': cannot read {name!r}, a file it refers to "
         f"({reason.format(folder=folder)})"])
     assert snapshot(folder) == before
+
+
+def test_a_mesh_with_a_nan_transform_is_one_line_without_numpys_warning(folder):
+    """NumPy warned of the NaN matrix's determinant before the error (on stderr, then as a
+    note on stdout): the error says what is wrong with the file, and nothing else is said."""
+    box = trimesh.Scene()
+    box.add_geometry(trimesh.creation.box(), transform=np.full((4, 4), np.nan))
+    (folder / "nan.glb").write_bytes(box.export(file_type="glb"))
+    scene = folder / "scene.toml"
+    scene.write_text(OBJECT.format(mesh="nan.glb"))
+    result = cli_in_a_process("render", str(scene), "-o", str(folder / "out.png"),
+                              "--size", "8x8")
+    assert_one_clear_line(result.returncode, result.stderr,
+                          ["'nan.glb': has a vertex that is NaN or infinite"])
+    assert result.stdout == ""
+
+
+def test_a_texture_that_is_not_an_image_loads_without_a_word(folder):
+    """The texture draws nothing here (the scene's materials do): trimesh logged its failure
+    to decode it, with a traceback, to stderr."""
+    mesh = mesh_naming(folder, "PLY texture", "tex.png")
+    (folder / "tex.png").write_text("not an image")
+    scene = folder / "scene.toml"
+    scene.write_text(OBJECT.format(mesh=mesh) + LIGHT)
+    result = cli_in_a_process("render", str(scene), "-o", str(folder / "new.png"),
+                              "--size", "8x8")
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    assert result.stdout == f"wrote {folder / 'new.png'} (8x8, phong shading)\n"
 
 
 @pytest.mark.parametrize("command, output", [
