@@ -6,7 +6,7 @@ and its SciPy (0.8 s of a cold `render`). The memory's is keyed by the file's st
 options. The folder holds one file per mesh file and options, which records what it was made
 from (the stamps of the file and of its side files, this module's own text and trimesh's
 version): an edited mesh replaces its arrays there, and the folder grows only with the meshes
-ever drawn.
+ever drawn. Anything else in a cache file's place (a folder, a pipe) is a miss, never a wait.
 
 A mesh's side files are the files it names (a glTF's buffers and images, an OBJ's .mtl and
 the map_Kd textures in it, a PLY's texture): trimesh reads them only through _SideFiles, which
@@ -25,6 +25,7 @@ import logging
 import os
 import re
 import stat
+import tempfile
 import warnings
 import zipfile
 from dataclasses import dataclass
@@ -193,31 +194,37 @@ def _made_from(stamps: tuple) -> str:
 
 def _read_cached(cached: Path, own: tuple) -> MeshData | None:
     """The arrays kept in `cached`, if they were made from this version of the file (`own`,
-    its stamp) and of its side files by this loader; None if not, or if they are not there
-    or damaged."""
+    its stamp) and of its side files by this loader; None if not, or if they are not there,
+    damaged, or something other than a file is in their place (a folder, a pipe)."""
     try:
-        arrays = np.load(cached)
-        if not isinstance(arrays, np.lib.npyio.NpzFile):   # one array, not the arrays written
-            return None
-        with arrays:
-            side_files = tuple(Path(name) for name in arrays["side_files"])
-            if str(arrays["made_from"]) != _made_from(own + _stamps(*side_files)):
-                return None   # an older version of the file or of one of its side files
-            return MeshData(arrays["positions"], arrays["normals"], arrays["faces"],
-                            closed=bool(arrays["closed"]), side_files=side_files)
+        with _open_file(cached) as file:
+            arrays = np.load(file)
+            if not isinstance(arrays, np.lib.npyio.NpzFile):   # one array, not those written
+                return None
+            with arrays:
+                side_files = tuple(Path(name) for name in arrays["side_files"])
+                if str(arrays["made_from"]) != _made_from(own + _stamps(*side_files)):
+                    return None   # an older version of the file or of one of its side files
+                return MeshData(arrays["positions"], arrays["normals"], arrays["faces"],
+                                closed=bool(arrays["closed"]), side_files=side_files)
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):   # EOF: empty
         return None
 
 
 def _write_cached(cached: Path, mesh: MeshData, made_from: str) -> None:
-    temporary = cached.with_suffix(f".{os.getpid()}.tmp.npz")
+    try:   # a new file of its own: never one (or a pipe) that is there already
+        handle, temporary = tempfile.mkstemp(dir=cached.parent, prefix=f"{cached.stem}.",
+                                             suffix=".tmp.npz")
+    except OSError:
+        return
     try:
-        np.savez(temporary, positions=mesh.positions, normals=mesh.normals, faces=mesh.faces,
-                 closed=mesh.closed, made_from=np.array(made_from),
-                 side_files=np.array([str(f) for f in mesh.side_files], dtype=str))
+        with os.fdopen(handle, "wb") as file:
+            np.savez(file, positions=mesh.positions, normals=mesh.normals, faces=mesh.faces,
+                     closed=mesh.closed, made_from=np.array(made_from),
+                     side_files=np.array([str(f) for f in mesh.side_files], dtype=str))
         os.replace(temporary, cached)   # whole or not at all, for a process beside this one
-    except BaseException as exc:   # a full disk (the next process parses it again), Ctrl-C
-        temporary.unlink(missing_ok=True)
+    except BaseException as exc:   # a full disk (the next process parses it again), a folder
+        Path(temporary).unlink(missing_ok=True)   # in its place, Ctrl-C
         if not isinstance(exc, OSError):
             raise
 

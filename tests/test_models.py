@@ -155,18 +155,24 @@ def test_an_edited_mesh_replaces_its_cached_arrays(tmp_path, monkeypatch):
     models._load.cache_clear()
 
 
+def cube_cached_in(folder: Path, monkeypatch) -> list[Path]:
+    """The files that keep the bundled cube's arrays, with `folder` as XDG_CACHE_HOME."""
+    from lighting_demo import models
+    monkeypatch.setenv("XDG_CACHE_HOME", str(folder))
+    models._load.cache_clear()
+    load_mesh(bundled_path("cube"))
+    written = list((folder / "lighting_demo" / "meshes").glob("*.npz"))
+    assert written
+    return written
+
+
 @pytest.mark.parametrize("how", ["damaged", "empty", "an .npy", "unwritable"])
 def test_a_damaged_or_unwritable_cache_parses_the_file_again(tmp_path, monkeypatch, how):
     from lighting_demo import models
     if how == "unwritable":
         monkeypatch.setenv("XDG_CACHE_HOME", "/proc/lighting_demo_cache")   # makes no folder
     else:
-        monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-        models._load.cache_clear()
-        load_mesh(bundled_path("cube"))
-        written = list((tmp_path / "lighting_demo" / "meshes").glob("*.npz"))
-        assert written
-        for cached in written:
+        for cached in cube_cached_in(tmp_path, monkeypatch):
             if how == "an .npy":   # np.load gives an array, not the archive's arrays
                 np.save(cached.with_suffix(""), np.zeros(3))
                 cached.with_suffix(".npy").replace(cached)
@@ -340,3 +346,23 @@ def test_a_mesh_names_the_files_it_was_read_from(tmp_path, monkeypatch):
     assert load_mesh(path).side_files == (tmp_path / "box.mtl", tmp_path / "b.png")
     models._load.cache_clear()
 
+
+LOAD_THE_CUBE = """
+from lighting_demo.models import bundled_path, load_mesh
+print(len(load_mesh(bundled_path("cube")).faces))
+"""
+
+
+@pytest.mark.parametrize("what", ["a pipe", "a folder"])
+def test_something_in_a_cache_files_place_is_a_miss_not_a_wait(tmp_path, monkeypatch, what):
+    """A pipe where the cached arrays should be made the next process wait for ever."""
+    import subprocess
+    import sys
+    from lighting_demo import models
+    for cached in cube_cached_in(tmp_path, monkeypatch):
+        cached.unlink()
+        os.mkfifo(cached) if what == "a pipe" else cached.mkdir()
+    result = subprocess.run([sys.executable, "-c", LOAD_THE_CUBE], capture_output=True,
+                            text=True, timeout=60)   # XDG_CACHE_HOME: tmp_path, as set above
+    assert result.returncode == 0 and result.stdout == "12\n" and result.stderr == "", result
+    models._load.cache_clear()
