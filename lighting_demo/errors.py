@@ -1,5 +1,13 @@
 """Errors that are the user's to fix: the command line prints them as one line and exits 2."""
 
+SHOWN_MOST = 100   # characters of a user's value a message quotes: any 3 floats in full
+
+
+def clipped(text: str, room: int = SHOWN_MOST) -> str:
+    """text, or its first room - 1 characters and '…': a file's value, key or name may be
+    megabytes long, and a message is one line to read."""
+    return text if len(text) <= room else text[:max(room - 1, 0)] + "…"
+
 
 class UserError(Exception):
     """A mistake in what the user gave us (a file, a flag, the machine's setup): no traceback."""

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lighting_demo.errors import SceneError
+from lighting_demo.errors import SceneError, clipped
 from lighting_demo.interrupts import deferred
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -252,7 +252,8 @@ class _SideFiles:
         except (OSError, ValueError) as exc:   # ValueError: a NUL byte
             reason = exc.strerror if isinstance(exc, OSError) else f"not a usable name: {exc}"
             self.refused = self.refused or SceneError(
-                str(self.mesh), "mesh", f"cannot read {name!r}, a file it refers to ({reason})")
+                str(self.mesh), "mesh",
+                f"cannot read {clipped(name)!r}, a file it refers to ({reason})")
             raise self.refused from None
         self.read[path] = _stamp(status)
         return data

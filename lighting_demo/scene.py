@@ -19,7 +19,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-from .errors import SceneError, UserError
+from .errors import SHOWN_MOST, SceneError, UserError, clipped
 from .lecture import STAGES
 from .models import FLOAT32_MAX, bundled_models, object_mesh
 
@@ -166,15 +166,6 @@ ANY = _Range()                          # any finite number (only for _triple's 
 NON_NEGATIVE = _Range(0.0)              # >= 0
 POSITIVE = _Range(0.0, lo_open=True)    # > 0
 UNIT = _Range(0.0, 1.0)                 # in [0, 1]
-
-
-SHOWN_MOST = 100   # characters of a user's value a message quotes: any 3 floats in full
-
-
-def clipped(text: str, room: int = SHOWN_MOST) -> str:
-    """text, or its first room - 1 characters and '…': a file's value, key or name may be
-    megabytes long, and a message is one line to read."""
-    return text if len(text) <= room else text[:max(room - 1, 0)] + "…"
 
 
 def shown(value: Any, room: int = SHOWN_MOST) -> str:

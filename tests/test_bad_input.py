@@ -739,6 +739,8 @@ SIDE_FILE_MISTAKES = [
     ("a glTF buffer that is empty", "glTF buffer", "buf.bin", "empty", "it is empty"),
     ("a glTF buffer that is missing", "glTF buffer", "buf.bin", "nothing",
      "there is no such file in {folder}, the mesh's folder"),
+    ("a glTF buffer named by 5000 characters", "glTF buffer", "b" * 5000, "nothing",
+     "File name too long"),
     ("a glTF image that is a pipe", "glTF image", "image.png", "pipe",
      "it is a pipe, socket or device, not a file"),
     ("an OBJ's .mtl that is a pipe", "OBJ .mtl", "box.mtl", "pipe",
@@ -771,8 +773,9 @@ def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, w
     before = snapshot(folder)
     result = cli_in_a_process("render", str(scene), "-o", str(folder / "out.png"),
                               "--size", "8x8")
+    quoted = name if len(name) <= 100 else name[:99] + "…"   # a message quotes 100 at most
     assert_one_clear_line(result.returncode, result.stderr, [
-        f"{scene}: object[0].mesh: '{mesh}': cannot read {name!r}, a file it refers to "
+        f"{scene}: object[0].mesh: '{mesh}': cannot read {quoted!r}, a file it refers to "
         f"({reason.format(folder=folder)})"])
     assert snapshot(folder) == before
 
