@@ -234,13 +234,17 @@ class _SideFiles:
     as trimesh's own FilePathResolver does (in the mesh's folder: the name, then without a
     leading /, then its last part), read only if it is a regular file with something in it
     (as the mesh itself: never a pipe, which would wait for ever), and recorded with its stamp
-    in `read`. The first refused is kept in `refused` and raised once trimesh is done: its
-    loaders catch what a resolver raises, and go on without the material or the texture."""
+    in `read`. trimesh's loaders catch what a resolver raises and go on without the material
+    or the texture, so the first refusal is kept and raised once trimesh is done: `refused`,
+    a file that is there and is not one to read, always; `missing`, a name found nowhere, only
+    where trimesh could not do without it (a glTF's buffer): an OBJ's `mtllib` or `map_Kd`
+    names files that draw nothing here, and trimesh finds `mtllib` even in a comment."""
 
     def __init__(self, mesh: Path):
         self.mesh, self.folder = mesh, mesh.parent
         self.read: dict[Path, tuple[int, ...]] = {}
         self.refused: SceneError | None = None
+        self.missing: SceneError | None = None
 
     def get(self, name: str) -> bytes:
         try:
@@ -249,23 +253,32 @@ class _SideFiles:
                 data, status = file.read(), os.fstat(file.fileno())
             if not data:
                 raise OSError(0, "it is empty")
+        except _NotThere as exc:
+            self.missing = self.missing or self._error(name, exc.strerror)
+            raise self.missing from None
         except (OSError, ValueError) as exc:   # ValueError: a NUL byte
             reason = exc.strerror if isinstance(exc, OSError) else f"not a usable name: {exc}"
-            self.refused = self.refused or SceneError(
-                str(self.mesh), "mesh",
-                f"cannot read {clipped(name)!r}, a file it refers to ({reason})")
+            self.refused = self.refused or self._error(name, reason)
             raise self.refused from None
         self.read[path] = _stamp(status)
         return data
+
+    def _error(self, name: str, reason: str) -> SceneError:
+        return SceneError(str(self.mesh), "mesh",
+                          f"cannot read {clipped(name)!r}, a file it refers to ({reason})")
 
     __getitem__ = get
 
     def _find(self, name: str) -> Path:
         for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
             path = (self.folder / candidate).resolve()
-            if path.is_relative_to(self.folder) and path.exists():
+            if candidate and path.is_relative_to(self.folder) and path.exists():
                 return path
-        raise OSError(0, f"there is no such file in {self.folder}, the mesh's folder")
+        raise _NotThere(0, f"there is no such file in {self.folder}, the mesh's folder")
+
+
+class _NotThere(OSError):
+    """A side file's name that names no file in the mesh's folder."""
 
 
 @deferred()   # trimesh catches BaseException in its imports and code: a signal waits for it
@@ -309,8 +322,8 @@ def _parse_with(side_files: _SideFiles, path: Path, smooth: bool, fit: bool) -> 
     try:
         scene = trimesh.load_scene(path, process=False, resolver=side_files)
     except Exception as exc:
-        if side_files.refused:
-            raise side_files.refused from None
+        if side_files.refused or side_files.missing:
+            raise side_files.refused or side_files.missing from None
         past = _PAST_THE_END.fullmatch(str(exc)) if isinstance(exc, IndexError) else None
         if past and path.suffix.lower() == ".obj":   # counted from 0: the file's own numbers
             index, size = int(past[1]), int(past[2])

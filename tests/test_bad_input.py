@@ -745,8 +745,6 @@ SIDE_FILE_MISTAKES = [
      "it is a pipe, socket or device, not a file"),
     ("an OBJ's .mtl that is a pipe", "OBJ .mtl", "box.mtl", "pipe",
      "it is a pipe, socket or device, not a file"),
-    ("an OBJ's .mtl that is missing", "OBJ .mtl", "box.mtl", "nothing",
-     "there is no such file in {folder}, the mesh's folder"),
     ("an OBJ's texture that is a pipe", "OBJ texture", "tex.png", "pipe",
      "it is a pipe, socket or device, not a file"),
     ("an OBJ's texture that is a folder", "OBJ texture", "tex.png", "folder", "it is a folder"),
@@ -778,6 +776,23 @@ def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, w
         f"{scene}: object[0].mesh: '{mesh}': cannot read {quoted!r}, a file it refers to "
         f"({reason.format(folder=folder)})"])
     assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("mtllib", ["mtllib box.mtl\n", "# mtllib\n",
+                                    "# exported by a tool; no mtllib used\n"],
+                         ids=["a missing .mtl", "mtllib alone in a comment",
+                              "mtllib in a comment"])
+def test_an_obj_naming_a_material_file_that_is_not_there_loads(folder, mtllib):
+    """An OBJ's materials draw nothing here, and trimesh finds `mtllib` anywhere in the file,
+    comments too: a name found nowhere is left out (a glTF's missing buffer, which trimesh
+    cannot do without, is the error above). One that is there is still checked."""
+    (folder / "box.obj").write_text(mtllib + trimesh.creation.box().export(file_type="obj"))
+    scene = folder / "scene.toml"
+    scene.write_text(OBJECT.format(mesh="box.obj"))
+    result = cli_in_a_process("render", str(scene), "-o", str(folder / "out.png"),
+                              "--size", "8x8")
+    assert (result.returncode, result.stderr) == (0, ""), result.stderr
+    assert (folder / "out.png").is_file()
 
 
 def test_a_mesh_with_a_nan_transform_is_one_line_without_numpys_warning(folder):
