@@ -16,7 +16,6 @@ import reprlib
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
 from .errors import SHOWN_MOST, SceneError, UserError, clipped
@@ -90,6 +89,23 @@ class SceneObject:
     fit: bool = False          # true: centred, its largest side scaled to 2 (as the bundled ones)
 
 
+class Materials(dict):
+    """A scene's materials by name, read-only: the renderer and the oracle look each object's
+    material up there, so a change would have to be checked again (dataclasses.replace a
+    Scene with other materials instead). A dict, so that a Scene pickles, deep-copies and
+    goes through dataclasses.asdict as any dataclass of dicts does."""
+
+    def _read_only(self, *args, **kwargs):
+        raise TypeError("a scene's materials are read-only: make a new Scene with "
+                        "dataclasses.replace(scene, materials={...})")
+
+    __setitem__ = __delitem__ = __ior__ = _read_only
+    clear = pop = popitem = setdefault = update = _read_only
+
+    def __reduce__(self):   # pickle would fill a new one item by item, through __setitem__
+        return (Materials, (dict(self),))
+
+
 @dataclass(frozen=True)
 class Scene:
     ambient: Vec3 = (0.0, 0.0, 0.0)          # I_a
@@ -109,7 +125,7 @@ class Scene:
                 raise ValueError(f"object[{i}].material: no material '{clipped(obj.material)}' "
                                  f"in this scene (it has: "
                                  f"{clipped(', '.join(self.materials)) or 'none'})")
-        object.__setattr__(self, "materials", MappingProxyType(dict(self.materials)))
+        object.__setattr__(self, "materials", Materials(self.materials))
 
     @property
     def files(self) -> tuple[Path, ...]:

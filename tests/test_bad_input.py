@@ -692,6 +692,22 @@ def test_a_scene_whose_objects_name_a_material_it_lacks_is_refused_where_it_is_m
     assert "grey_matte" in scene.materials
 
 
+def test_a_scene_pickles_deep_copies_and_becomes_a_dict():
+    """Its read-only materials as well (a mappingproxy, which they were, cannot be pickled):
+    for multiprocessing and notebooks, and the copy is read-only too."""
+    import copy
+    import dataclasses
+    import pickle
+
+    from lighting_demo import default_scene
+    scene = default_scene()
+    for twin in (pickle.loads(pickle.dumps(scene)), copy.deepcopy(scene)):
+        assert twin == scene
+        with pytest.raises(TypeError):
+            twin.materials["new"] = scene.materials["grey_matte"]
+    assert dataclasses.asdict(scene)["materials"].keys() == scene.materials.keys()
+
+
 # -- the files a mesh names -----------------------------------------------------------------
 
 def mesh_naming(folder: Path, kind: str, name: str) -> str:
