@@ -271,7 +271,8 @@ def main(argv=None) -> int:
             return _main(argv)
         except KeyboardInterrupt as exc:   # Stopped, or raised by code as Ctrl-C would be
             stopped = exc if isinstance(exc, Stopped) else Stopped()
-            print(f"{PROG}: {stopped.word}", file=sys.stderr)
+            with contextlib.suppress(OSError):   # SIGHUP: the terminal may be gone
+                print(f"{PROG}: {stopped.word}", file=sys.stderr)
             return stopped.exit_status
 
 

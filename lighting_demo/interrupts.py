@@ -15,7 +15,9 @@ back until the block ends and then raises it:
 - the few statements that make a file and record it for the cleanup, and the renames that
   put several outputs in place together.
 What is held back is short (a mesh's parse: as long as the mesh takes), or C code that Python
-could not interrupt anyway.
+could not interrupt anyway. A second signal while one is held back ends the process at once,
+as that signal would without a handler: whoever sent it twice will not wait (a temporary
+file left then is removed by the next run that writes there, images.py).
 """
 from __future__ import annotations
 
@@ -48,10 +50,12 @@ class Stopped(KeyboardInterrupt):
 
 
 def _stop(signum: int, frame) -> None:
-    if _held:
-        _pending.append(signum)
-    else:
+    if not _held:
         raise Stopped(signum)
+    if _pending:   # the second while one is held back
+        signal.signal(signum, signal.SIG_DFL)
+        signal.raise_signal(signum)
+    _pending.append(signum)
 
 
 @contextlib.contextmanager
@@ -59,6 +63,7 @@ def stopping_on_signals():
     """SIGINT, SIGTERM and SIGHUP raise Stopped while this lasts; the handlers that were there
     are put back after (`main` called from a test leaves pytest's own)."""
     previous = {}
+    _pending.clear()   # nothing from an earlier call (main called again from a test)
     try:
         for signum in SIGNALS:
             previous[signum] = signal.signal(signum, _stop)
@@ -66,6 +71,7 @@ def stopping_on_signals():
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+        _pending.clear()
 
 
 @contextlib.contextmanager

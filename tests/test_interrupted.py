@@ -289,3 +289,36 @@ def test_a_large_render_signalled_while_writing_leaves_no_temporary_file(tmp_pat
         assert process.returncode == 128 + signum, stderr
         assert stderr == f"lighting-demo: {WORDS[signum]}\n"
         assert _contents(tmp_path / "out") == old
+
+
+HELD_BACK = """
+import sys, time
+from lighting_demo.interrupts import Stopped, deferred, stopping_on_signals
+with stopping_on_signals():
+    try:
+        with deferred():
+            print("held", flush=True)
+            time.sleep(float(sys.argv[1]))
+            print("done", flush=True)
+    except Stopped as stopped:
+        print("stopped", stopped.exit_status, flush=True)
+"""
+
+
+@pytest.mark.parametrize("signals", [1, 2])
+def test_a_signal_held_back_waits_for_the_block_and_a_second_ends_at_once(signals):
+    """One Ctrl-C during a deferred block (a mesh's parse) is acted on when the block ends;
+    a second one while it waits ends the process at once, as SIGINT would with no handler."""
+    child = subprocess.Popen([sys.executable, "-c", HELD_BACK, "3"], stdout=subprocess.PIPE,
+                             text=True)
+    assert child.stdout.readline() == "held\n"
+    start = time.monotonic()
+    for _ in range(signals):
+        child.send_signal(signal.SIGINT)
+        time.sleep(0.2)
+    out, _ = child.communicate(timeout=30)
+    if signals == 1:
+        assert (child.returncode, out) == (0, "done\nstopped 130\n")
+    else:
+        assert child.returncode == -signal.SIGINT and out == ""
+        assert time.monotonic() - start < 2.5, "it did not wait for the block's 3 s"
