@@ -8,7 +8,7 @@ import sys
 import traceback
 import warnings
 
-from .errors import UserError
+from .errors import UserError, clipped
 from .interrupts import Stopped, stopping_on_signals
 
 PROG = "lighting-demo"
@@ -257,9 +257,9 @@ def _say(line: str) -> None:
 
 
 def _note_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """A library's warning (matplotlib's, NumPy's) as one note among the command's lines:
-    standard error is for errors alone."""
-    _say(f"note: {category.__name__}: {message}")
+    """A library's warning (matplotlib's, NumPy's) as one note among the command's lines, cut
+    short as any message is: standard error is for errors."""
+    _say(f"note: {category.__name__}: {clipped(str(message))}")
 
 
 def main(argv=None) -> int:

@@ -12,13 +12,12 @@ import json
 import os
 import math
 import re
-import reprlib
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from .errors import SHOWN_MOST, SceneError, UserError, clipped
+from .errors import SceneError, UserError, clipped, shown
 from .lecture import STAGES
 from .models import FLOAT32_MAX, bundled_models, object_mesh
 
@@ -182,35 +181,6 @@ ANY = _Range()                          # any finite number (only for _triple's 
 NON_NEGATIVE = _Range(0.0)              # >= 0
 POSITIVE = _Range(0.0, lo_open=True)    # > 0
 UNIT = _Range(0.0, 1.0)                 # in [0, 1]
-
-
-def shown(value: Any, room: int = SHOWN_MOST) -> str:
-    """A user's value as it would be written in TOML, for 'got ...' in messages, in about
-    `room` characters whatever its length or nesting. A list's brackets spend two characters
-    of the room at each level, so the recursion ends within room / 2 levels."""
-    if isinstance(value, list):
-        items, room = [], room - 2
-        for item in value:
-            if room <= 0:
-                items.append("…")
-                break
-            items.append(shown(item, room))
-            room -= len(items[-1]) + 2
-        return "[" + ", ".join(items) + "]"
-    if isinstance(value, bool):
-        text = "true" if value else "false"
-    elif isinstance(value, str):
-        text = json.dumps(value[:room], ensure_ascii=False)   # cut first: it may be megabytes
-    elif isinstance(value, float):
-        text = repr(value)
-    elif isinstance(value, dict):
-        text = "a table"
-    else:   # an integer, or whatever the Python API was given
-        try:
-            text = reprlib.repr(value)
-        except ValueError:   # an integer past Python's 4300 digits of str()
-            text = "an integer of more than 4300 digits"
-    return clipped(text, max(room, 1))
 
 
 def did_you_mean(word: str, options) -> str:

@@ -399,9 +399,10 @@ def test_a_panel_that_computes_no_stage_says_why(tmp_path):
 def test_a_character_of_the_second_font_is_drawn_from_it_without_a_warning(tmp_path, capsys):
     """☃ is in DejaVu Sans, not in the CJK font before it: matplotlib drew an empty box and
     printed its UserWarning "Glyph 9731 missing from font(s)" on stderr."""
-    from lighting_demo.apps.plotting import font_families, missing_glyph
+    from lighting_demo.apps.plotting import cjk_font_file, font_families, missing_glyph
     from lighting_demo.cli import main
-    assert missing_glyph("☃") is None and "DejaVu Sans" in font_families()
+    assert cjk_font_file(), "CI installs Debian's fonts-wqy-microhei (.ci/run): the first font"
+    assert missing_glyph("☃") is None and "DejaVu Sans" in font_families()[1:]
     mine = tmp_path / "mine.toml"
     mine.write_text(PLOTS_ONLY.replace("[figure]\n", "[figure]\ntitle = 'Snow ☃'\n"),
                     encoding="utf-8")

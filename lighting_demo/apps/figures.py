@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CheckFailed, SceneError, UserError
+from ..errors import CheckFailed, SceneError, UserError, clipped, shown
 from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_folder, write_files
-from ..scene import (RENDER_CHOICES, Scene, clipped, did_you_mean, environment_root,
-                     parse_scene, read_render_choices, read_toml, shown)
+from ..scene import (RENDER_CHOICES, Scene, did_you_mean, environment_root, parse_scene,
+                     read_render_choices, read_toml)
 
 SUPERSAMPLE = 4
 MAX_PANEL_SIDE = 2048   # supersampled 4 × 4: 8192², the largest float readback
