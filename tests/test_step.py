@@ -155,7 +155,7 @@ def test_the_largest_allowed_light_steps_through_without_numpy_warnings(tmp_path
     was said only to add it."""
     import warnings
 
-    from lighting_demo.apps.step import Step
+    from lighting_demo.apps.step import Step, difference_png
     from lighting_demo.scene import brightest_allowed
     default = default_scene()
     largest = brightest_allowed(default.camera.near) \
@@ -169,10 +169,14 @@ def test_the_largest_allowed_light_steps_through_without_numpy_warnings(tmp_path
         warnings.simplefilter("error")
         assert main(["step", str(scene), "-o", str(tmp_path / "out"), "--size", "32x32"]) == 0
     assert (tmp_path / "out" / "contact_sheet.png").stat().st_size > 0
+    # past what a scene may now hold, the panel itself: |ΔI| of 3·10³⁸ a channel, summed
     difference = np.full((2, 2, 3), 3e38, dtype=np.float32)
     difference[1] = -3e38
-    assert Step("radial", ("radial",), None, difference, "", []).change("en") == \
-        "what this term changed"
+    step = Step("radial", ("radial",), None, difference, "", [])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert difference_png(step, "en").startswith(b"\x89PNG")
+    assert step.change("en") == "what this term changed"
 
 
 @pytest.mark.parametrize("chosen, says", [
