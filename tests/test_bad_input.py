@@ -769,6 +769,7 @@ SIDE_FILE_MISTAKES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("what, kind, name, there, reason", SIDE_FILE_MISTAKES,
                          ids=[m[0] for m in SIDE_FILE_MISTAKES])
 def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, what, kind,
@@ -798,6 +799,7 @@ def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, w
                                     "# exported by a tool; no mtllib used\n"],
                          ids=["a missing .mtl", "mtllib alone in a comment",
                               "mtllib in a comment"])
+@pytest.mark.slow
 def test_an_obj_naming_a_material_file_that_is_not_there_loads(folder, mtllib):
     """An OBJ's materials draw nothing here, and trimesh finds `mtllib` anywhere in the file,
     comments too: a name found nowhere is left out (a glTF's missing buffer, which trimesh

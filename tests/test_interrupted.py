@@ -305,6 +305,7 @@ with stopping_on_signals():
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signals", [1, 2])
 def test_a_signal_held_back_waits_for_the_block_and_a_second_ends_at_once(signals):
     """One Ctrl-C during a deferred block (a mesh's parse) is acted on when the block ends;

@@ -353,6 +353,7 @@ print(len(load_mesh(bundled_path("cube")).faces))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("what", ["a pipe", "a folder"])
 def test_something_in_a_cache_files_place_is_a_miss_not_a_wait(tmp_path, monkeypatch, what):
     """A pipe where the cached arrays should be made the next process wait for ever."""

@@ -211,6 +211,7 @@ def _glyph(character: str, font) -> np.ndarray:
     return np.asarray(canvas.buffer_rgba())
 
 
+@pytest.mark.slow
 def test_the_contact_sheets_chinese_captions_are_drawn_whatever_matplotlibs_cache_holds(
         tmp_path):
     """A matplotlib font cache made before fonts-wqy-microhei was installed (a fresh
