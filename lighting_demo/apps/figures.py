@@ -219,10 +219,10 @@ def _check_drawable(source: str, texts: dict[str, str]) -> None:
     """Each text the figure's PNG draws has a glyph in one of the fonts, or a SceneError naming
     its field (matplotlib would draw an empty box, with a warning on stderr)."""
     from .plotting import font_families, missing_glyph
-    for field, text in texts.items():
+    for where, text in texts.items():
         glyph = missing_glyph(text)
         if glyph is not None:
-            raise SceneError(source, field, f"{shown(glyph)} (U+{ord(glyph):04X} "
+            raise SceneError(source, where, f"{shown(glyph)} (U+{ord(glyph):04X} "
                              f"{unicodedata.name(glyph, 'unnamed')}) is in none of the fonts "
                              f"({', '.join(font_families())}): the figure would show an empty "
                              "box for it")
