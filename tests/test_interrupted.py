@@ -13,6 +13,7 @@ import pytest
 
 from lighting_demo import images
 from lighting_demo.images import write_atomically
+from signal_at import MOMENTS
 
 SIGNAL_AT = Path(__file__).with_name("signal_at.py")
 WORDS = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated", signal.SIGHUP: "hung up"}
@@ -182,26 +183,6 @@ def _contents(folder: Path) -> dict[str, bytes]:
 def _assert_stopped(result, signum) -> None:
     assert result.returncode == 128 + signum, result.stderr   # the shell's 130, 143, 129
     assert result.stderr == f"lighting-demo: {WORDS[signum]}\n"   # no traceback, no warning
-
-
-MOMENTS = [
-    "call:argparse:ArgumentParser.parse_args",
-    "import:importlib.metadata",   # the command line's own (--version)
-    "import:numpy",
-    # a mesh parsed (a cold cache): trimesh's optional imports catch BaseException
-    "import:scipy.spatial", "import:scipy.sparse", "import:networkx", "import:shapely",
-    "import:rtree", "import:trimesh.path", "import:trimesh.voxel",
-    "import:trimesh.exchange.ply",   # a KeyboardInterrupt caught there broke trimesh
-    "call:trimesh.graph:connected_component_labels",   # trimesh's code, not an import
-    "import:moderngl",
-    # ctx.program: moderngl's C code calls these (an exception in them crashed it, SIGSEGV)
-    "call:_moderngl:resolve_includes", "call:_moderngl:make_attribute",
-    "call:_moderngl:make_uniform",
-    "import:PIL.PngImagePlugin",
-    "call:lighting_demo.images:_temporary",   # about to make the first temporary file
-    "call:os:fdopen",                          # a temporary file made, still empty
-    "call:lighting_demo.images:_mode_for",     # a temporary file written whole
-]
 
 
 @pytest.mark.slow
