@@ -29,6 +29,12 @@ class Image:
     def _repr_png_(self) -> bytes:
         return png_bytes(self.array)
 
+    def __repr__(self) -> str:   # a line, not the array
+        height, width = self.array.shape[:2]
+        finite = self.array[np.isfinite(self.array)]
+        values = f"values in [{finite.min():.4g}, {finite.max():.4g}]" if finite.size else "no value"
+        return f"Image({width}x{height}, float32, {values})"
+
     def __array__(self, dtype=None, copy=None):
         return self.array if dtype is None else self.array.astype(dtype)
 

@@ -105,7 +105,16 @@ class Materials(dict):
         return (Materials, (dict(self),))
 
 
-@dataclass(frozen=True)
+PREVIEW = 256   # pixels along the longer side of a scene shown in a notebook
+
+
+def preview_size(width: int, height: int) -> tuple[int, int]:
+    """width x height scaled down to PREVIEW pixels along the longer side (never up)."""
+    scale = min(1.0, PREVIEW / max(width, height))
+    return max(1, round(width * scale)), max(1, round(height * scale))
+
+
+@dataclass(frozen=True, repr=False)
 class Scene:
     ambient: Vec3 = (0.0, 0.0, 0.0)          # I_a
     render: RenderSettings = field(default_factory=RenderSettings)
@@ -125,6 +134,20 @@ class Scene:
                                  f"in this scene (it has: "
                                  f"{clipped(', '.join(self.materials)) or 'none'})")
         object.__setattr__(self, "materials", Materials(self.materials))
+
+    def __repr__(self) -> str:   # a line: the dataclass's would print every field
+        count = lambda n, what: f"{n} {what}" + ("" if n == 1 else "s")
+        return (f"Scene({self.source!r}: {count(len(self.objects), 'object')}, "
+                f"{count(len(self.lights), 'light')}, {self.render.width}x{self.render.height} "
+                f"{self.render.shading})")
+
+    def _repr_png_(self) -> bytes:
+        """In a notebook: the scene rendered as `render` draws it, PREVIEW pixels a side at
+        most (its aspect kept)."""
+        from .gl.renderer import Renderer
+        from .images import png_bytes
+        with Renderer(*preview_size(self.render.width, self.render.height)) as renderer:
+            return png_bytes(renderer.render(self))
 
     @property
     def files(self) -> tuple[Path, ...]:

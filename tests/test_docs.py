@@ -181,7 +181,8 @@ def test_the_python_sessions_shown_print_what_they_show(page, tmp_path, monkeypa
     monkeypatch.chdir(tmp_path)
     sessions = blocks(ROOT / page, "pycon")
     assert sessions
-    runner, names = doctest.DocTestRunner(), {}   # the page's sessions are one session
+    # the page's sessions are one session; "..." stands for a path, as in console blocks
+    runner, names = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS), {}
     for k, text in enumerate(sessions):
         test = doctest.DocTestParser().get_doctest(text, names, f"{page}[{k}]", page, 0)
         runner.run(test, clear_globs=False)

@@ -5,6 +5,7 @@ arrow-key press the screenshot changes and the next step is the one shown.
 """
 from __future__ import annotations
 
+import html
 import io
 import re
 from importlib.resources import files
@@ -269,3 +270,46 @@ def test_chinese_captions_without_a_chinese_font_are_a_clear_error(tmp_path, cap
     assert error.count("\n") == 1 and "fonts-wqy-microhei" in error and "--lang en" in error
     assert not (tmp_path / "out").exists(), "nothing written"
     assert main(["step", "-o", str(tmp_path / "en"), "--size", "16x16", "--lang", "en"]) == 0
+
+
+# --- in a notebook: each object shows itself, and none prints an array ------------------------
+
+def test_steps_show_themselves_as_slides_and_print_as_lines():
+    from lighting_demo.apps.step import TEXT
+    result = steps(default_scene(), size=(SIZE, SIZE // 2), lang="zh")
+    n = len(result)
+    page = result._repr_html_()
+    assert page.count("<img") == 2 * n, "each render and its difference, embedded"
+    for k, step in enumerate(result, start=1):
+        assert f"{TEXT['zh']['step'].format(k=k, n=n)}: {step.caption('zh')}" in page
+        assert html.escape(step.formula) in page
+        assert step._repr_html_().count("<img") == 2
+    printed = [repr(result), repr(result[0]), repr(result[0].image), repr(default_scene())]
+    assert all("\n" not in line and "array" not in line for line in printed), printed
+    assert repr(result[2]).startswith("Step('specular': I = k_s I_l (V·R)^n_s")
+    assert repr(result[0].image) == f"Image({SIZE}x{SIZE // 2}, float32, values in [0, " \
+        f"{result[0].image.array.max():.4g}])"
+    assert len(repr(default_scene())) < 120
+
+
+def test_steps_refuse_a_language_they_have_no_captions_in():
+    from lighting_demo import UserError
+    with pytest.raises(UserError, match="lang 'fr': allowed zh, en"):
+        steps(default_scene(), size=(8, 8), lang="fr")
+
+
+@pytest.mark.parametrize("size, shown", [((512, 512), (256, 256)), ((1000, 10), (256, 3)),
+                                         ((100, 50), (100, 50)), ((4000, 1), (256, 1))])
+def test_a_scene_is_previewed_at_most_256_pixels_a_side(size, shown):
+    from lighting_demo.scene import preview_size
+    assert preview_size(*size) == shown
+
+
+def test_a_scene_shows_itself_as_its_render(backend, monkeypatch):
+    """The preview is the render of the scene at the preview's size, to the 8-bit value."""
+    from lighting_demo.images import to_8bit
+    monkeypatch.setenv("LIGHTING_DEMO_BACKEND", backend)
+    scene = default_scene()
+    shown = np.asarray(Image.open(io.BytesIO(scene._repr_png_())))
+    with Renderer(256, 256, backend=backend) as renderer:
+        assert np.array_equal(shown, to_8bit(renderer.render(scene)))

@@ -11,6 +11,7 @@ nothing fetched: it works offline on a projector) and a PNG contact sheet.
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 from dataclasses import dataclass
 
@@ -36,7 +37,7 @@ TEXT = {  # the page's own words
 }
 
 
-@dataclass
+@dataclass(repr=False)
 class Step:
     stage: str                 # the stage this step adds
     stages: tuple[str, ...]    # every stage on in this step
@@ -45,6 +46,17 @@ class Step:
                                # the render with no stage, the objects black)
     formula: str
     parameters: list[str]
+    lang: str = "en"           # of its captions where it shows itself (a notebook)
+
+    def __repr__(self) -> str:   # a line, not the arrays
+        height, width, _ = self.image.shape
+        return (f"Step({self.stage!r}: {self.formula}; stages {'+'.join(self.stages)}; "
+                f"{width}x{height})")
+
+    def _repr_html_(self) -> str:
+        """In a notebook: the slide of `step` (its render, its difference with the scale, its
+        formula and parameters)."""
+        return slide_html(self, self.caption(self.lang))
 
     def caption(self, lang: str) -> str:
         row = lecture.TABLE[self.stage]
@@ -91,9 +103,22 @@ def parameters(stage: str, scene: Scene, features: Features) -> list[str]:
     return []
 
 
+class Steps(list):
+    """The steps, a list that a notebook shows as the slides one below the other."""
+
+    def _repr_html_(self) -> str:
+        return "".join(slide_html(step, f"{TEXT[step.lang]['step'].format(k=k, n=len(self))}: "
+                                        f"{step.caption(step.lang)}")
+                       for k, step in enumerate(self, start=1))
+
+
 def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
-          backend=None, shaders=None, renderer: Renderer | None = None) -> list[Step]:
-    """The accumulating steps, for the command line and for notebooks alike."""
+          backend=None, shaders=None, renderer: Renderer | None = None,
+          lang: str = "en") -> Steps:
+    """The accumulating steps, for the command line and for notebooks alike; `lang` is that of
+    their captions where they show themselves."""
+    if lang not in LANGUAGES:
+        raise UserError(f"lang {lang!r}: allowed {', '.join(LANGUAGES)}")
     full = Features.from_scene(scene, None, shading, specular, viewer)
     if not full.stages:
         chosen = scene.render.stages
@@ -107,14 +132,14 @@ def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
         # step 0: no stage at all, the objects black on the background
         previous = renderer.render_features(scene, Features.from_scene(scene, (), shading,
                                                                        specular, viewer))
-        out = []
+        out = Steps()
         for k, stage in enumerate(full.stages, start=1):
             on = full.stages[:k]
             features = Features.from_scene(scene, on, shading, specular, viewer)
             image = renderer.render_features(scene, features)
             difference = image - previous
             out.append(Step(stage, on, Image(image), difference, formula(stage, features),
-                            parameters(stage, scene, features)))
+                            parameters(stage, scene, features), lang))
             previous = image
         return out
     finally:
@@ -163,24 +188,33 @@ def contact_sheet_figure(all_steps: list[Step], lang: str):
     return figure, axes
 
 
-def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
-    words = TEXT[lang]
+def slide_html(step: Step, heading: str) -> str:
+    """A step's slide under `heading`, in step.lang: its render beside its difference in false
+    colour, the formula and the parameters; the images embedded."""
+    words = TEXT[step.lang]
     data_uri = lambda png: "data:image/png;base64," + base64.b64encode(png).decode("ascii")
-    slides = []
-    for k, step in enumerate(all_steps, start=1):
-        rows = "".join(f"<li>{html.escape(p)}</li>" for p in step.parameters)
-        slides.append(f"""
-<section class="slide" id="step{k}" data-step="{k}"{' hidden' if k > 1 else ''}>
-  <h2>{words['step'].format(k=k, n=len(all_steps))}: {html.escape(step.caption(lang))}</h2>
+    rows = "".join(f"<li>{html.escape(p)}</li>" for p in step.parameters)
+    return f"""
+  <h2>{html.escape(heading)}</h2>
   <p class="formula">{html.escape(step.formula)}</p>
   <div class="images">
     <figure><img src="{data_uri(png_bytes(step.image.array))}" alt="{html.escape(step.stage)}">
       <figcaption>{words['sum']}: {html.escape(' + '.join(step.stages))}</figcaption></figure>
-    <figure><img src="{data_uri(difference_png(step, lang))}" alt="difference">
-      <figcaption>{html.escape(step.change(lang))}</figcaption></figure>
+    <figure><img src="{data_uri(difference_png(step, step.lang))}" alt="difference">
+      <figcaption>{html.escape(step.change(step.lang))}</figcaption></figure>
   </div>
-  <h3>{words['parameters']}</h3><ul>{rows}</ul>
-</section>""")
+  <h3>{words['parameters']}</h3><ul>{rows}</ul>"""
+
+
+def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
+    words = TEXT[lang]
+    slides = []
+    for k, step in enumerate(all_steps, start=1):
+        heading = f"{words['step'].format(k=k, n=len(all_steps))}: {step.caption(lang)}"
+        shown = dataclasses.replace(step, lang=lang)
+        slides.append(f"""
+<section class="slide" id="step{k}" data-step="{k}"{' hidden' if k > 1 else ''}>"""
+                      f"{slide_html(shown, heading)}\n</section>")
     return f"""<!DOCTYPE html>
 <html lang="{lang}"><head><meta charset="utf-8">
 <title>{html.escape(words['title'])}</title>
@@ -229,7 +263,7 @@ def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, spe
                         "or use --lang en")
     folder = output_folder(folder)
     all_steps = steps(scene, shading=shading, specular=specular, viewer=viewer, size=size,
-                      shaders=shaders)
+                      shaders=shaders, lang=lang)
     # everything encoded before anything is written: a failure leaves the folder as it was
     outputs = {f"step_{k}_{s.stage}.png": png_bytes(s.image.array)
                for k, s in enumerate(all_steps, start=1)}
