@@ -287,7 +287,8 @@ def _main(argv) -> int:
         with warnings.catch_warnings():
             warnings.showwarning = _note_warning
             try:
-                args = build_parser().parse_args(_attach_negative_sizes(argv))
+                # no command at all: the help, as a newcomer typing the name alone wants
+                args = build_parser().parse_args(_attach_negative_sizes(argv) or ["--help"])
             except SystemExit as exit_:   # --help, --version, or argparse's refusal
                 status = exit_.code
             else:

@@ -40,6 +40,14 @@ def test_info_names_backend_renderer_and_version(backend):
     assert "GL_RENDERER:" in result.stdout and "GL_VERSION:" in result.stdout
 
 
+def test_the_name_alone_prints_the_help(capsys):
+    """`lighting-demo` with nothing after it: the help with every command, not an error."""
+    assert main([]) == 0
+    printed = capsys.readouterr()
+    assert printed.out.startswith("usage: lighting-demo") and printed.err == ""
+    assert all(f"    {command} " in printed.out for command in ("render", "check", "step"))
+
+
 def test_a_newline_in_an_output_name_stays_one_line_of_output(tmp_path, capsys):
     """Errors were kept one line; the success line printed the name raw, over two lines."""
     out = tmp_path / "a\nb.png"
