@@ -73,6 +73,25 @@ def test_the_printed_terms_add_up_to_the_oracles_pixel(capsys, monkeypatch, back
     assert "GPU (" in out and "within the bound" in out
 
 
+@pytest.mark.parametrize("column, row, inside", [(200, 300, False), (400, 300, False),
+                                                 (330, 450, True), (400, 400, True)])
+def test_a_spot_lights_cosine_is_shown_against_its_cone(capsys, column, row, inside):
+    """V_obj·V_light beside cos θ_l = cos 25°, so that a student sees why the cone gives 0:
+    the side it is on says what f_angatten is (0 outside, above 0 inside)."""
+    status, out, _ = run(capsys, "--pixel", str(column), str(row))
+    assert status == 0
+    lines = out.splitlines()
+    k = next(i for i, line in enumerate(lines) if line.lstrip().startswith("V_obj·V_light"))
+    cosine = float(lines[k].split()[1])
+    edge = np.cos(np.radians(default_scene().lights[2].cutoff))
+    assert f"cos θ_l = {edge:.7g}" in lines[k]
+    assert (cosine >= edge) == inside
+    said = "≥ cos θ_l" if inside else "< cos θ_l"
+    assert said in lines[k] and ("inside the cone" in lines[k]) == inside
+    f_angatten = float(lines[k + 1].split()[-1])
+    assert (f_angatten > 0) == inside
+
+
 def test_a_pixel_outside_the_image_is_a_clear_error(capsys):
     status, _, err = run(capsys, "--pixel", "512", "0")
     assert status == 2

@@ -54,11 +54,13 @@ def explain_lines(scene: Scene, features: Features, expected, gpu: np.ndarray, c
                 lines.append(f"  {label:<48} {_show(terms[name])}")
         for i, light in enumerate(scene.lights):
             prefix = f"light[{i}] ({light.type})."
-            shown = [(label, terms[prefix + name])
+            shown = [(name, label, terms[prefix + name])
                      for name, label in lecture.LIGHT_QUANTITIES.items() if prefix + name in terms]
             if shown:
                 lines.append(f"  light[{i}] ({light.type})")
-                lines += [f"    {label:<46} {_show(value)}" for label, value in shown]
+                lines += [f"    {label:<46} {_show(value)}"
+                          + (_against_the_cone(light, value) if name == "VobjoVlight" else "")
+                          for name, label, value in shown]
         lit = terms.get("I_refl", surface_value(surface, pixel))
         lines.append(f"  {SUM:<48} {_show(lit)}")
         if "T" in terms:
@@ -77,6 +79,14 @@ def explain_lines(scene: Scene, features: Features, expected, gpu: np.ndarray, c
     lines.append(f"|GPU − oracle| {_show(error)}   bound {_show(comparison.bound[row, column])}: "
                  f"{verdict}")
     return lines
+
+
+def _against_the_cone(light, cosine) -> str:
+    """V_obj·V_light beside cos θ_l, the lecture's test of the cone: f_angatten is 0 outside."""
+    edge = float(np.cos(np.radians(light.cutoff)))
+    inside = float(cosine) >= edge
+    return (f"  {'≥' if inside else '<'} cos θ_l = {edge:.7g}: "
+            f"{'inside the cone' if inside else 'outside the cone, so f_angatten = 0'}")
 
 
 def surface_terms(surface, pixel: int) -> dict:
