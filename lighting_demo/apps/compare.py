@@ -26,8 +26,9 @@ def side_by_side_figure(pyplot, panels: list[tuple[np.ndarray, str]]):
     pixel to MIN_PANEL_INCHES wide, so that the titles fit and do not run into each other."""
     height, width = panels[0][0].shape[:2]
     scale = max(1.0, min(MIN_PANEL_INCHES * DPI / width, MAX_ENLARGED_INCHES * DPI / height))
+    lines = max(title.count("\n") + 1 for _, title in panels)   # 0.2 inches each at 9 pt
     figure, axes = pyplot.subplots(1, len(panels), squeeze=False, figsize=(
-        len(panels) * width * scale / DPI + 0.6, height * scale / DPI + 0.9))
+        len(panels) * width * scale / DPI + 0.6, height * scale / DPI + 0.5 + 0.2 * lines))
     for axis, (image, title) in zip(axes[0], panels):
         axis.imshow(image, interpolation="nearest")
         axis.set_title(title, fontsize=9)
@@ -60,26 +61,49 @@ def compare_with_pyrender(scene: Scene, output, *, size=None,
     finally:
         offscreen.delete()
     ours_ms, theirs_ms = ms["ours"], ms["theirs"]
-    left_out = lights_left_out(scene, pyrender.constants.MAX_N_LIGHTS)
-    for line in left_out:
-        say(f"note: {line} from pyrender's picture")
+    left_out = pyrender_leaves_out(scene, pyrender.constants.MAX_N_LIGHTS)
+    for _, sentence in left_out:
+        say(f"note: {sentence}")
     from .plotting import png_bytes_of, pyplot
     figure = side_by_side_figure(pyplot(), [
         (np.clip(ours, 0, 1), f"lighting_demo: the lecture's model ({features.shading})\n"
                               f"{ours_ms:.1f} ms a frame"),
         # pyrender draws into a 4× multisampled buffer, always (its renderer fixes it)
         (theirs, f"pyrender: PBR (metallic-roughness), 4× MSAA\n{theirs_ms:.1f} ms a frame"
-                 + "".join(f"\n{line}" for line in left_out))])
+                 + "".join(f"\n{words}" for words, _ in left_out))])
     write_atomically(output, png_bytes_of(figure, dpi=DPI))
     say(f"wrote {output}: lighting_demo {ours_ms:.1f} ms, pyrender {theirs_ms:.1f} ms a frame")
     return ours, theirs
 
 
-def lights_left_out(scene: Scene, most: int) -> list[str]:
-    """What pyrender does not draw: at most `most` lights of each type (its MAX_N_LIGHTS), the
-    ones nearest each mesh; a scene may have 32."""
+def pyrender_leaves_out(scene: Scene, most: int) -> list[tuple[str, str]]:
+    """What of the scene pyrender's picture cannot show (pyrender_bridge.to_pyrender maps the
+    rest): (a few words for the picture, the sentence for the notes). Lights past its `most`
+    (MAX_N_LIGHTS) of a type, the ones nearest each mesh drawn; transparency; a radial
+    attenuation other than its 1/d²; a spot's exponent; the stage switches."""
     counts = {kind: sum(light.type == kind for light in scene.lights)
               for kind in ("point", "directional", "spot")}
-    return [f"pyrender draws at most {most} {kind} lights: {count - most} of the {count} "
-            f"{'is' if count - most == 1 else 'are'} missing"
-            for kind, count in counts.items() if count > most]
+    left_out = [(f"{count - most} of {count} {kind} lights missing",
+                 f"pyrender draws at most {most} {kind} lights: {count - most} of the {count} "
+                 f"{'is' if count - most == 1 else 'are'} missing from its picture")
+                for kind, count in counts.items() if count > most]
+    glass = [f"object[{i}]" for i, obj in enumerate(scene.objects)
+             if max(scene.materials[obj.material].kt) > 0]
+    if glass:
+        left_out.append(("no transparency, no refraction",
+                         f"pyrender draws {', '.join(glass)} opaque: no transparency (k_t), "
+                         f"no refraction"))
+    for i, light in enumerate(scene.lights):
+        if light.type != "directional" and tuple(light.attenuation) != (0.0, 0.0, 1.0):
+            left_out.append((f"light[{i}]: f_radatten = 1/d²",
+                             f"light[{i}]: pyrender's f_radatten is always 1/d², not "
+                             f"1/(a0 + a1 d + a2 d²) with a = {list(light.attenuation)}"))
+        if light.type == "spot" and light.exponent != 0:
+            left_out.append((f"light[{i}]: its own cone fall-off",
+                             f"light[{i}]: pyrender's spot fades from its axis to the cone's "
+                             f"edge its own way, not as (V_obj·V_light)^a_l with a_l = "
+                             f"{light.exponent:g}"))
+    if scene.render.stages is not None:
+        left_out.append(("every stage on", "pyrender lights every term: render.stages has no "
+                                           "effect on its picture"))
+    return left_out
