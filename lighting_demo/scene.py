@@ -105,6 +105,8 @@ class Materials(dict):
         return (Materials, (dict(self),))
 
 
+# the built-in scene's file (the package is installed as files, never zipped)
+DEFAULT_SCENE_FILE = Path(str(importlib.resources.files("lighting_demo.scenes") / "default.toml"))
 PREVIEW = 256   # pixels along the longer side of a scene shown in a notebook
 
 
@@ -135,9 +137,20 @@ class Scene:
                                  f"{clipped(', '.join(self.materials)) or 'none'})")
         object.__setattr__(self, "materials", Materials(self.materials))
 
+    @property
+    def builtin(self) -> bool:
+        """The built-in scene, which a command reads when given no scene file."""
+        return Path(self.source) == DEFAULT_SCENE_FILE
+
+    @property
+    def name(self) -> str:
+        """What a report or a page calls it: "default scene" for the built-in one (its file
+        is deep in the installed package), otherwise its file. Errors name the file."""
+        return "default scene" if self.builtin else self.source
+
     def __repr__(self) -> str:   # a line: the dataclass's would print every field
         count = lambda n, what: f"{n} {what}" + ("" if n == 1 else "s")
-        return (f"Scene({self.source!r}: {count(len(self.objects), 'object')}, "
+        return (f"Scene({self.name!r}: {count(len(self.objects), 'object')}, "
                 f"{count(len(self.lights), 'light')}, {self.render.width}x{self.render.height} "
                 f"{self.render.shading})")
 
@@ -772,6 +785,4 @@ def read_toml(path: Path) -> dict:
 
 def default_scene() -> Scene:
     """The built-in scene, lighting_demo/scenes/default.toml: every stage of the lecture."""
-    resource = importlib.resources.files("lighting_demo.scenes") / "default.toml"
-    with importlib.resources.as_file(resource) as path:
-        return load_scene(path)
+    return load_scene(DEFAULT_SCENE_FILE)

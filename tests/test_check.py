@@ -198,6 +198,20 @@ WRONG = {   # a mistake a student might make → the stage and term the check mu
 }
 
 
+def test_the_builtin_scene_is_named_so_and_its_explain_needs_no_file(capsys, broken_shaders):
+    """The report's first line and the explain command of its worst pixel: the built-in
+    scene's file is deep in the installed package, and explain reads it without one."""
+    from lighting_demo.cli import main
+    broken_shaders("return NoL > 0.0 ? kd * Il * NoL : vec3(0.0);",
+                   "return NoL > 0.0 ? kd * Il : vec3(0.0);")   # N·L left out
+    assert main(["check", "--size", "64x64", "--stages", "ambient,diffuse"]) == 1
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("default scene: 64x64 on ")
+    explain = next(line for line in lines if "each formula there" in line)
+    assert re.search(r"lighting-demo explain --pixel \d+ \d+ --stages ambient,diffuse "
+                     r"--size 64x64$", explain), explain
+
+
 @pytest.mark.parametrize("mistake", WRONG)
 def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broken_shaders,
                                                       mistake):

@@ -141,8 +141,8 @@ def _explain(renderer, scene, features, subset, comparison, choices, geometry) -
 def _explain_command(scene: Scene, features: Features, renderer: Renderer, column: int,
                      row: int) -> str:
     """The `lighting-demo explain` of the pixel in the render that failed."""
-    words = ["lighting-demo explain", shlex.quote(scene.source), f"--pixel {column} {row}",
-             f"--stages {','.join(features.stages)}"]
+    words = ["lighting-demo explain", *([] if scene.builtin else [shlex.quote(scene.source)]),
+             f"--pixel {column} {row}", f"--stages {','.join(features.stages)}"]
     if (renderer.width, renderer.height) != (scene.render.width, scene.render.height):
         words.append(f"--size {renderer.width}x{renderer.height}")
     for choice in ("shading", "specular", "viewer"):
@@ -181,7 +181,7 @@ def check(scene: Scene, *, size=None, shading=None, specular=None, viewer=None, 
     if diff is not None:
         diff = output_file(diff, "--diff", inputs=scene.files)
     with Renderer(width, height, backend=backend, shaders=shaders) as renderer:
-        say(f"{scene.source}: {width}x{height} on {renderer.backend} ({renderer.gl.renderer})")
+        say(f"{scene.name}: {width}x{height} on {renderer.backend} ({renderer.gl.renderer})")
         if shaders is not None:
             say(f"shaders: {renderer.shaders.where}")
         for line in idle_stages(decide(scene, stages, shading, specular, viewer)[1], stages):

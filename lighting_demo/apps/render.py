@@ -20,7 +20,7 @@ def render(scene: Scene, *, png=None, npy=None, size=None, shading=None, specula
     for line in idle_stages(reasons, stages):
         say(f"note: {line}")
     if explain:
-        say(f"features for {scene.source}:")
+        say(f"features for {scene.name}:")
         for reason in reasons:
             say(f"  {reason}")
         say(f"shaders: {shaders.where}")

@@ -227,7 +227,7 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
 </style></head>
 <body>
 <h1>{html.escape(words['title'])}</h1>
-<p>{html.escape(scene.source)}</p>
+<p>{html.escape(scene.name)}</p>
 <nav><button id="previous">← {words['previous']}</button>
 <button id="next">{words['next']} →</button> <span id="counter"></span></nav>
 {''.join(slides)}
