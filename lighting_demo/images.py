@@ -65,27 +65,31 @@ def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Pa
     """An output file's path, checked before any work (a UserError otherwise, so that a long
     render is not lost at the end): named `*suffix`, in a folder that exists, not a folder,
     device or link target such as /dev/null, and none of the `inputs` (the scene, its
-    meshes and the files they name) that it would overwrite."""
-    path = Path(path)
+    meshes and the files they name) that it would overwrite. A symbolic link is written
+    where it points, as the shell's `>` would, and stays a link: the path returned is its
+    target's, checked as any output."""
+    given = Path(path)
+    what = f"{option} {given}"
     try:
+        path = given.resolve() if given.is_symlink() else given
+        if path != given:
+            what += f" (a link to {path})"
         if path.is_dir():
-            raise UserError(f"{option} {path}: is a folder; give a file name")
+            raise UserError(f"{what}: is a folder; give a file name")
         if path.name.lower() == suffix:   # ".png" is a hidden file with no suffix
-            raise UserError(f"{option} {path}: give the file a name before {suffix}")
+            raise UserError(f"{what}: give the file a name before {suffix}")
         if path.suffix.lower() != suffix:
-            raise UserError(f"{option} {path}: the file is {suffix[1:].upper()}; name it "
-                            f"*{suffix}")
+            raise UserError(f"{what}: the file is {suffix[1:].upper()}; name it *{suffix}")
         if not path.parent.is_dir():
-            raise UserError(f"{option} {path}: the folder {path.parent} does not exist")
-        _require_writable(path.parent, f"{option} {path}")
+            raise UserError(f"{what}: the folder {path.parent} does not exist")
+        _require_writable(path.parent, what)
         if path.exists() and not path.is_file():
-            raise UserError(f"{option} {path}: is not a regular file (a device or a pipe)")
+            raise UserError(f"{what}: is not a regular file (a device or a pipe)")
         if is_one_of(path, inputs):
-            raise UserError(f"{option} {path}: is an input of this run; it would be "
-                            "overwritten")
-    except (OSError, ValueError) as exc:   # a name too long, a NUL byte, a symlink loop
+            raise UserError(f"{what}: is an input of this run; it would be overwritten")
+    except (OSError, ValueError, RuntimeError) as exc:   # too long, a NUL byte, a link loop
         reason = getattr(exc, "strerror", None) or exc
-        raise UserError(f"{option} {path!s}: not a usable file name ({reason})") from None
+        raise UserError(f"{option} {given!s}: not a usable file name ({reason})") from None
     return path
 
 

@@ -408,18 +408,45 @@ def test_view_without_a_display_is_one_line_naming_what_to_do(tmp_path, display,
     ("--npy", "out.png", ["--npy", "the file is NPY; name it *.npy"]),
     ("-o", "scene.png", ["-o", "is an input of this run; it would be overwritten"]),
     ("-o", "fifo.png", ["-o", "is not a regular file"]),
+    # a link is written where it points: there, each of these is a mistake of its own
+    ("-o", "to_scene.png", ["-o", "(a link to", "scene.png)", "is an input of this run"]),
+    ("-o", "dangling.png", ["-o", "(a link to", "gone/x.png)", "gone does not exist"]),
+    ("-o", "to_fifo.png", ["-o", "(a link to", "fifo.png)", "is not a regular file"]),
+    ("-o", "loop.png", ["-o", "loop.png: not a usable file name (Symlink loop"]),
 ])
 def test_an_output_that_would_destroy_something_is_refused(folder, capsys, option, name, words):
     """A PNG under an .npy name (or the other way round), the scene file itself, a pipe or a
-    device: refused before any work, nothing written."""
+    device, or a link to one: refused before any work, nothing written, each link as it
+    was (the fuzzer found a dangling one replaced by the PNG)."""
     scene = folder / "scene.png"   # a scene file may have any name
     scene.write_text(OBJECT.format(mesh="sphere"))
     os.mkfifo(folder / "fifo.png")
+    links = {"to_scene.png": "scene.png", "dangling.png": "gone/x.png",
+             "to_fifo.png": "fifo.png", "loop.png": "loop.png"}
+    for link, target in links.items():
+        (folder / link).symlink_to(target)
     before = snapshot(folder)
     target = str(folder / name) if name else ""
     status, err = cli("render", str(scene), option, target, "--size", "8x8", capsys=capsys)
     assert_one_clear_line(status, err, words)
     assert snapshot(folder) == before
+    assert {link: os.readlink(folder / link) for link in links} == links
+
+
+def test_an_output_that_is_a_link_is_written_where_it_points(tmp_path, capsys):
+    """As the shell's `>`: the link stays a link, and the file it names is the render."""
+    (tmp_path / "out.png").symlink_to("pictures/render.png")
+    (tmp_path / "out.npy").symlink_to("pictures/render.npy")
+    (tmp_path / "pictures").mkdir()
+    status, out, err = cli_out_err("render", "-o", str(tmp_path / "out.png"), "--npy",
+                                   str(tmp_path / "out.npy"), "--size", "8x8", capsys=capsys)
+    assert (status, err) == (0, "")
+    assert os.readlink(tmp_path / "out.png") == "pictures/render.png"
+    assert os.readlink(tmp_path / "out.npy") == "pictures/render.npy"
+    assert PIL.Image.open(tmp_path / "pictures/render.png").size == (8, 8)
+    assert np.load(tmp_path / "pictures/render.npy").shape == (8, 8, 3)
+    assert sorted(p.name for p in (tmp_path / "pictures").iterdir()) == ["render.npy",
+                                                                        "render.png"]
 
 
 def test_a_scene_file_that_is_a_pipe_is_refused_without_waiting(folder, capsys):
