@@ -398,7 +398,7 @@ def _small_scene(rng: random.Random) -> dict[str, bytes]:
             "m.ply": trimesh.creation.box().export(file_type="ply")}
 
 
-ODD_OUTPUTS = {   # -o PATH: (the files it needs there, in words)
+ODD_OUTPUTS = {   # -o PATH: (the files it needs there, in words[, the file written: a link's])
     "out.png": ({}, "a plain name"),
     "new/folder/out.png": ({}, "in a missing folder"),
     "taken": ({"taken": FOLDER}, "a folder"),
@@ -412,6 +412,7 @@ ODD_OUTPUTS = {   # -o PATH: (the files it needs there, in words)
     "pipe.png": ({"pipe.png": FIFO}, "a pipe"),
     "link.png": ({"link.png": Link("scene.toml")}, "a link to the scene"),
     "dangling.png": ({"dangling.png": Link("gone/x.png")}, "a dangling link"),
+    "other.png": ({"other.png": Link("real.png")}, "a link to another file", "real.png"),
     "scene.toml/x.png": ({}, "under a file"),
     "out.PNG": ({}, "upper case"),
     "out.jpg": ({}, "another extension"),
@@ -424,7 +425,7 @@ ODD_OUTPUTS = {   # -o PATH: (the files it needs there, in words)
 def _output(rng: random.Random) -> Case:
     files = _small_scene(rng)
     path = rng.choice(sorted(ODD_OUTPUTS))
-    extra, what = ODD_OUTPUTS[path]
+    extra, what, *written = ODD_OUTPUTS[path]
     files |= extra
     choice = rng.choice(["-o", "--npy", "both", "same", "step", "check"])
     size = ["--size", "16x16"]
@@ -442,6 +443,7 @@ def _output(rng: random.Random) -> Case:
         outputs = [path.rstrip("/") + "/"]
     else:
         argv, outputs = ["check", "scene.toml", "--diff", path, *size], [path]
+    outputs = [written[0] if name == path and written else name for name in outputs]
     stdout = rng.choices(["pipe", "closed", "full"], [6, 1, 1])[0]
     return Case(0, "", f"{choice} {what}; stdout {stdout}", files, argv, outputs,
                 stdout=stdout)
