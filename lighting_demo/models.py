@@ -270,10 +270,14 @@ class _SideFiles:
     __getitem__ = get
 
     def _find(self, name: str) -> Path:
+        """The file `name` names in the mesh's folder. The name may not lead out of it (`..`,
+        an absolute path); a link in the folder is the user's own and is followed, to a file
+        checked as any (a link to /dev/zero is refused, not passed over as missing)."""
         for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
-            path = (self.folder / candidate).resolve()
-            if candidate and path.is_relative_to(self.folder) and path.exists():
-                return path
+            path = Path(os.path.normpath(self.folder / candidate))   # links not followed
+            where = path.resolve()   # (a NUL byte in the name: ValueError, refused)
+            if candidate and path.is_relative_to(self.folder) and where.exists():
+                return where
         raise _NotThere(0, f"there is no such file in {self.folder}, the mesh's folder")
 
 

@@ -793,6 +793,12 @@ SIDE_FILE_MISTAKES = [
     ("an OBJ's texture that is a folder", "OBJ texture", "tex.png", "folder", "it is a folder"),
     ("a PLY's texture that is a pipe", "PLY texture", "tex.png", "pipe",
      "it is a pipe, socket or device, not a file"),
+    # a link in the mesh's folder is followed, and what it leads to checked (it was passed
+    # over as missing, and the texture the .mtl names left open to an output: the fuzzer)
+    ("an OBJ's .mtl that is a link to /dev/zero", "OBJ .mtl", "box.mtl", "/dev/zero",
+     "it is a pipe, socket or device, not a file"),
+    ("a glTF buffer that is a link to /dev/zero", "glTF buffer", "buf.bin", "/dev/zero",
+     "it is a pipe, socket or device, not a file"),
 ]
 
 
@@ -810,6 +816,8 @@ def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, w
         (folder / name).mkdir()
     elif there == "empty":
         (folder / name).write_bytes(b"")
+    elif there.startswith("/"):
+        (folder / name).symlink_to(there)
     scene = folder / "scene.toml"
     scene.write_text(OBJECT.format(mesh=mesh))
     before = snapshot(folder)

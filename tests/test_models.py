@@ -347,6 +347,29 @@ def test_a_mesh_names_the_files_it_was_read_from(tmp_path, monkeypatch):
     models._load.cache_clear()
 
 
+def test_a_link_in_the_meshs_folder_is_followed_and_a_name_leading_out_is_not(tmp_path,
+                                                                            monkeypatch):
+    """A side file may be a link the user made in the mesh's folder (to a shared material
+    library): it is read where it leads. A name that leads out itself (`..`) reads nothing,
+    and an OBJ does without it."""
+    from lighting_demo import models
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    tmp_path = tmp_path.resolve()
+    (tmp_path / "shared").mkdir()
+    for name in ("box.mtl", "other.mtl"):
+        (tmp_path / "shared" / name).write_text("newmtl m\nKd 1 0 0\n")
+    (tmp_path / "mesh").mkdir()
+    (tmp_path / "mesh" / "box.mtl").symlink_to("../shared/box.mtl")
+    box = trimesh.creation.box().export(file_type="obj")
+    for mtllib, read in [("box.mtl", (tmp_path / "shared" / "box.mtl",)),
+                         ("../shared/other.mtl", ())]:   # (its last part: not there)
+        path = tmp_path / "mesh" / "box.obj"
+        path.write_text(f"mtllib {mtllib}\n" + box)
+        models._load.cache_clear()
+        assert load_mesh(path).side_files == read, mtllib
+    models._load.cache_clear()
+
+
 LOAD_THE_CUBE = """
 from lighting_demo.models import bundled_path, load_mesh
 print(len(load_mesh(bundled_path("cube")).faces))
