@@ -26,6 +26,21 @@ def cjk_font_file() -> str | None:
     return next((found[name] for name in CJK_FONT_FILES if name in found), None)
 
 
+LANGUAGES = ("zh", "en")   # of the captions of step and figures
+
+
+def require_language(lang: str) -> None:
+    """--lang LANG: one of LANGUAGES, and for zh an installed font with Chinese glyphs (a
+    UserError otherwise, before any work: the captions would be empty boxes)."""
+    from ..errors import UserError
+    if lang not in LANGUAGES:
+        raise UserError(f"--lang {lang}: allowed {', '.join(LANGUAGES)}")
+    if lang == "zh" and cjk_font_file() is None:
+        raise UserError("--lang zh: no font with Chinese glyphs is installed (looked for "
+                        f"{', '.join(CJK_FONT_FILES)}); install Debian's fonts-wqy-microhei, "
+                        "or use --lang en")
+
+
 @lru_cache(maxsize=1)
 def font_families() -> tuple[str, ...]:
     """The font families: the CJK font first where one is installed (for step's captions, and

@@ -23,9 +23,9 @@ from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import Image, is_one_of, output_folder, png_bytes, write_files
 from ..scene import Scene
-from .plotting import CJK_FONT_FILES, cjk_font_file, png_bytes_of, pyplot
+from .plotting import LANGUAGES, png_bytes_of, pyplot, require_language
 
-LANGUAGES = ("zh", "en")   # a stage's caption is its name in lecture.TABLE
+# a stage's caption is its name in lecture.TABLE
 TEXT = {  # the page's own words
     "zh": {"title": "光照模型：逐步加入每一项", "step": "第 {k} 步，共 {n} 步", "added": "本项增加的光强",
            "removed": "本项减少的光强", "changed": "本项改变的光强",
@@ -255,12 +255,7 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
 def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, specular=None,
          viewer=None, shaders=None, say=print) -> list[Step]:
     """Write DIR/steps.html, DIR/contact_sheet.png and DIR/step_K.png (each render)."""
-    if lang not in LANGUAGES:
-        raise UserError(f"--lang {lang}: allowed {', '.join(LANGUAGES)}")
-    if lang == "zh" and cjk_font_file() is None:   # before any work
-        raise UserError("--lang zh: no font with Chinese glyphs is installed (looked for "
-                        f"{', '.join(CJK_FONT_FILES)}); install Debian's fonts-wqy-microhei, "
-                        "or use --lang en")
+    require_language(lang)   # before any work
     folder = output_folder(folder)
     all_steps = steps(scene, shading=shading, specular=specular, viewer=viewer, size=size,
                       shaders=shaders, lang=lang)
