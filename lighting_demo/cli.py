@@ -105,7 +105,7 @@ def _view(args) -> None:
 
 def _figures(args) -> None:
     from .apps.figures import figures
-    figures(args.output, check=args.check, paths=args.files or None, say=_say)
+    figures(args.output, check=args.check, paths=args.files or None, lang=args.lang, say=_say)
 
 
 def _bench(args) -> None:
@@ -185,6 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
         "figure files of your own (a copy of a shipped one, changed); default: the shipped "
         "twelve"))
     figures.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder to write")
+    figures.add_argument("--lang", choices=("en", "zh"), default="en", help=(
+        "titles, captions and labels in English or in the lecture's Chinese terms"))
     figures.add_argument("--check", action="store_true",
                          help="first check every panel against the oracle (slower)")
     figures.set_defaults(run=_figures)

@@ -2,12 +2,14 @@
 are byte-identical over two runs, are listed in the index, and pass the oracle's check."""
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from markdown_it import MarkdownIt
 from PIL import Image
 
-from lighting_demo.apps.figures import figures, shipped
+from lighting_demo.apps.figures import figures, load_figure, shipped
 from lighting_demo.float32 import U
 
 
@@ -281,7 +283,7 @@ def test_two_figure_files_of_one_name_are_refused(tmp_path, capsys):
      "there is no material.flor; did you mean 'floor'?"),
     # a panel that renders no scene ignored what would set one up
     ("plot = 'f_radatten'", "figure.panel[0].set", "a plot panel renders no scene"),
-    ("difference = [1, 2]", "figure.panel[2].set", "takes only label and difference"),
+    ("difference = [1, 2]", "figure.panel[2].set", "takes only label, label_zh and difference"),
     ("difference = [1, 1]", "figure.panel[2].difference", "two different panels, got [1, 1]"),
 ])
 def test_a_mistake_in_a_panel_names_the_panel(tmp_path, capsys, panel, field, says):
@@ -429,3 +431,47 @@ def test_a_character_no_font_has_is_refused_naming_the_field(tmp_path, capsys, f
                           "SNOW) is in none of the fonts (") and err.count("\n") == 1, err
     assert "DejaVu Sans" in err and "the figure would show an empty box for it" in err
     assert out == "" and not (tmp_path / "out").exists()
+
+
+# --- in Chinese: --lang zh ------------------------------------------------------------------
+
+def test_every_shipped_figure_has_its_texts_in_the_lectures_chinese():
+    """A title and a caption in Chinese for each figure, and no English word of a panel's
+    label left untranslated (its symbols and the shadings' names stay as the slides write
+    them)."""
+    for k, path in enumerate(shipped(), start=1):
+        figure = load_figure(path, k, "zh")
+        assert re.search(r"[\u4e00-\u9fff]", figure.title), path.name
+        assert re.search(r"[\u4e00-\u9fff]", figure.caption), path.name
+        for panel in figure.panels:
+            assert not re.search(r"\b[a-z]{4,}\b", panel.label), (path.name, panel.label)
+        english = load_figure(path, k)
+        assert english.title != figure.title and english.formula == figure.formula
+
+
+def test_figures_in_chinese_title_the_pictures_and_the_index(tmp_path, capsys):
+    """The index's own words and each figure's title, caption and labels in Chinese; the
+    formulas and the panels' parameters as the English run writes them."""
+    [figure] = figures(tmp_path / "zh", only={10}, lang="zh", progress=False,
+                       say=lambda line: None)
+    page = (tmp_path / "zh" / "index.html").read_text(encoding="utf-8")
+    assert '<html lang="zh">' in page and "<h1>讲义插图</h1>" in page
+    assert "多个彩色光源" in page and "三者交汇处为白色" in page and "<td>红色光源</td>" in page
+    markdown = (tmp_path / "zh" / "index.md").read_text(encoding="utf-8")
+    assert markdown.startswith("# 讲义插图") and "| 面板 | 参数 |" in markdown
+    assert f"公式: `{figure.formula}`" in markdown
+    [english] = figures(tmp_path / "en", only={10}, progress=False, say=lambda line: None)
+    for ours, theirs in zip(figure.panels, english.panels):
+        assert np.array_equal(ours.image, theirs.image)   # the same renders, other words
+    assert (tmp_path / "zh" / "10_coloured_lights.png").read_bytes() != \
+        (tmp_path / "en" / "10_coloured_lights.png").read_bytes()
+
+
+def test_a_chinese_text_in_a_figure_is_checked_as_the_english(tmp_path, capsys):
+    from lighting_demo.cli import main
+    mine = tmp_path / "mine.toml"
+    mine.write_text(PLOTS_ONLY.replace("[figure]\n", "[figure]\ntitle_zh = 7\n"),
+                    encoding="utf-8")
+    assert main(["figures", str(mine), "-o", str(tmp_path / "out"), "--lang", "zh"]) == 2
+    err = capsys.readouterr().err
+    assert f"{mine}: figure.title_zh: must be a string, got 7" in err and err.count("\n") == 1

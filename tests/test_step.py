@@ -262,15 +262,18 @@ def test_the_contact_sheets_chinese_captions_are_drawn_whatever_matplotlibs_cach
         assert np.array_equal(_glyph("增", boxes), _glyph("减", boxes)), "empty boxes are alike"
 
 
+@pytest.mark.parametrize("command", [["step", "--size", "16x16"],
+                                     ["figures", str(files("lighting_demo.figures")
+                                                     / "02_radial_attenuation.toml")]])
 def test_chinese_captions_without_a_chinese_font_are_a_clear_error(tmp_path, capsys,
-                                                                    monkeypatch):
-    from lighting_demo.apps import step as step_module
-    monkeypatch.setattr(step_module, "cjk_font_file", lambda: None)
-    assert main(["step", "-o", str(tmp_path / "out"), "--size", "16x16"]) == 2
+                                                                    monkeypatch, command):
+    from lighting_demo.apps import plotting
+    monkeypatch.setattr(plotting, "cjk_font_file", lambda: None)
+    assert main([*command, "-o", str(tmp_path / "out"), "--lang", "zh"]) == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and "fonts-wqy-microhei" in error and "--lang en" in error
     assert not (tmp_path / "out").exists(), "nothing written"
-    assert main(["step", "-o", str(tmp_path / "en"), "--size", "16x16", "--lang", "en"]) == 0
+    assert main([*command, "-o", str(tmp_path / "en"), "--lang", "en"]) == 0
 
 
 # --- in a notebook: each object shows itself, and none prints an array ------------------------

@@ -32,9 +32,25 @@ from ..scene import (RENDER_CHOICES, Scene, did_you_mean, environment_root, pars
 SUPERSAMPLE = 4
 MAX_PANEL_SIDE = 2048   # supersampled 4 × 4: 8192², the largest float readback
 PLOTS = ("f_radatten",)
-_PANEL_KEYS = {"label", "set", "stages", "shading", "specular", "viewer", "difference", "plot"}
-_FIGURE_KEYS = {"title", "caption", "formula", "columns", "panel_size", "stages", "shading",
-                "specular", "viewer", "panel"}
+_PANEL_KEYS = {"label", "label_zh", "set", "stages", "shading", "specular", "viewer",
+               "difference", "plot"}
+_FIGURE_KEYS = {"title", "title_zh", "caption", "caption_zh", "formula", "columns",
+                "panel_size", "stages", "shading", "specular", "viewer", "panel"}
+WORDS = {   # the index's own words; a figure's are in its file (title and title_zh, ...)
+    "en": {"heading": "The lecture's figures", "formula": "Formula", "scene": "Scene file",
+           "panel": "panel", "parameters": "parameters",
+           "made": "Rendered by `lighting-demo figures`, each from the scene file named "
+                   "under it."},
+    "zh": {"heading": "讲义插图", "formula": "公式", "scene": "场景文件", "panel": "面板",
+           "parameters": "参数",
+           "made": "由 `lighting-demo figures` 绘制，每幅图来自其下所列的场景文件。"},
+}
+
+
+def _in(lang: str, table: dict, key: str, default: str):
+    """The text of `key` in `lang`: KEY_zh for Chinese where the file has it, else KEY."""
+    return table.get(f"{key}_zh", table.get(key, default)) if lang == "zh" \
+        else table.get(key, default)
 
 
 @dataclass
@@ -61,6 +77,7 @@ class Figure:
     size: tuple[int, int]
     panels: list[Panel]
     scene: Scene   # the file's own, before any panel's `set`
+    lang: str = "en"   # of its title, caption and labels
 
     @property
     def file_name(self) -> str:
@@ -124,15 +141,16 @@ def _count(value, source: str, field: str, *, at_most: int) -> int:
 def _renders_nothing(entry: dict, kind: str, source: str, where: str) -> None:
     """A difference or plot panel renders no scene: a key that would set one up is a mistake
     (it was ignored without a word)."""
-    extra = sorted(set(entry) - {"label", kind})
+    extra = sorted(set(entry) - {"label", "label_zh", kind})
     if extra:
         raise SceneError(source, f"{where}.{extra[0]}", f"a {kind} panel renders no scene of "
-                         f"its own: it takes only label and {kind}")
+                         f"its own: it takes only label, label_zh and {kind}")
 
 
-def load_figure(path: Path, number: int) -> Figure:
+def load_figure(path: Path, number: int, lang: str = "en") -> Figure:
     """A figure file: its scene, and its [figure] table, every field checked (a teacher's own
-    copy is validated like a scene: one SceneError naming the file and the field)."""
+    copy is validated like a scene: one SceneError naming the file and the field); its texts
+    in `lang`."""
     raw = read_toml(path)
     source = str(path)
     spec = raw.pop("figure", None)
@@ -155,9 +173,11 @@ def load_figure(path: Path, number: int) -> Figure:
         if unknown:
             raise SceneError(source, f"{where}.{clipped(sorted(unknown)[0])}",
                              f"unknown key; allowed: {', '.join(sorted(_PANEL_KEYS))}")
-        label = entry.get("label", f"{i + 1}")
-        if not isinstance(label, str):
-            raise SceneError(source, f"{where}.label", f"must be a string, got {shown(label)}")
+        for key in ("label", "label_zh"):
+            if not isinstance(entry.get(key, ""), str):
+                raise SceneError(source, f"{where}.{key}", f"must be a string, got "
+                                 f"{shown(entry[key])}")
+        label = _in(lang, entry, "label", f"{i + 1}")
         if "difference" in entry:
             pair = entry["difference"]
             if not (isinstance(pair, list) and len(pair) == 2 and i > 0):
@@ -204,15 +224,15 @@ def load_figure(path: Path, number: int) -> Figure:
                      for side in size)
     columns = _count(spec.get("columns", len(panels)), source, "figure.columns",
                      at_most=len(panels))
-    for key in ("title", "caption", "formula"):
+    for key in ("title", "title_zh", "caption", "caption_zh", "formula"):
         if not isinstance(spec.get(key, ""), str):
             raise SceneError(source, f"figure.{key}", f"must be a string, got {shown(spec[key])}")
     name = path.stem
-    title, formula = spec.get("title", name), spec.get("formula", "")
+    title, formula = _in(lang, spec, "title", name), spec.get("formula", "")
     _check_drawable(source, {"figure.title": title, "figure.formula": formula,
                              **{f"figure.panel[{i}].label": p.label for i, p in enumerate(panels)}})
-    return Figure(number, name, path, title, spec.get("caption", ""), formula, columns,
-                  (width, height), panels, own)
+    return Figure(number, name, path, title, _in(lang, spec, "caption", ""), formula, columns,
+                  (width, height), panels, own, lang)
 
 
 def _check_drawable(source: str, texts: dict[str, str]) -> None:
@@ -343,20 +363,23 @@ def _cell(text: str) -> str:
     return _text(text).replace("|", "\\|")
 
 
-def index_markdown(figures: list[Figure]) -> str:
-    lines = ["# The lecture's figures", "",
-             "Rendered by `lighting-demo figures`, each from the scene file named under it.", ""]
+def index_markdown(figures: list[Figure], lang: str = "en") -> str:
+    words = WORDS[lang]
+    lines = [f"# {words['heading']}", "", words["made"], ""]
     for f in figures:
         title = _text(f.title)
         lines += [f"## {f.number}. {title}", "", f"![{title}]({urllib.parse.quote(f.file_name)})", "",
-                  _text(f.caption), ""] + ([f"Formula: {_code(f.formula)}", ""] if f.formula else []) + [
-                  f"Scene file: {_code(f.source.name)}", "", "| panel | parameters |", "|---|---|"]
+                  _text(f.caption), ""] + ([f"{words['formula']}: {_code(f.formula)}", ""]
+                                           if f.formula else []) + [
+                  f"{words['scene']}: {_code(f.source.name)}", "",
+                  f"| {words['panel']} | {words['parameters']} |", "|---|---|"]
         lines += [f"| {_cell(p.label)} | {_cell(_parameters(p))} |" for p in f.panels]
         lines.append("")
     return "\n".join(lines)
 
 
-def index_html(figures: list[Figure]) -> str:
+def index_html(figures: list[Figure], lang: str = "en") -> str:
+    words = WORDS[lang]
     parts = []
     for f in figures:
         rows = "".join(f"<tr><td>{html.escape(p.label)}</td><td>{html.escape(_parameters(p))}</td></tr>"
@@ -364,23 +387,26 @@ def index_html(figures: list[Figure]) -> str:
         parts.append(f"""<section id="figure{f.number}"><h2>{f.number}. {html.escape(f.title)}</h2>
 <img src="{html.escape(urllib.parse.quote(f.file_name))}" alt="{html.escape(f.title)}">
 <p>{html.escape(f.caption)}</p><p class="formula">{html.escape(f.formula)}</p>
-<p>scene file: <code>{html.escape(f.source.name)}</code></p>
-<table><tr><th>panel</th><th>parameters</th></tr>{rows}</table></section>""")
+<p>{words['scene']}: <code>{html.escape(f.source.name)}</code></p>
+<table><tr><th>{words['panel']}</th><th>{words['parameters']}</th></tr>{rows}</table></section>""")
     return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>The lecture's figures</title>
+<html lang="{lang}"><head><meta charset="utf-8"><title>{words['heading']}</title>
 <style>body {{ font-family: sans-serif; margin: 2em; }} img {{ max-width: 100%; }}
 .formula {{ font-family: serif; font-size: 1.3em; }} td, th {{ padding: 0 1em; text-align: left; }}</style>
-</head><body><h1>The lecture's figures</h1>
+</head><body><h1>{words['heading']}</h1>
 {''.join(parts)}
 </body></html>
 """
 
 
-def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
-            progress: bool = True) -> list[Figure]:
+def figures(folder, *, check: bool = False, only=None, paths=None, lang: str = "en",
+            say=print, progress: bool = True) -> list[Figure]:
     """Render every shipped figure (or those numbered in `only`, or the figure files `paths`)
-    into `folder`."""
+    into `folder`, titled in `lang`."""
     from tqdm import tqdm
+
+    from .plotting import require_language
+    require_language(lang)
     folder = output_folder(folder)
     paths = [Path(p) for p in paths] if paths else shipped()
     names = [p.stem for p in paths]
@@ -388,7 +414,7 @@ def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
     if twice:   # each figure's PNG is named after its file
         raise UserError(f"two figure files are named {twice}.toml; each writes {twice}.png, "
                         "so give them different names")
-    all_figures = [load_figure(p, k) for k, p in enumerate(paths, start=1)
+    all_figures = [load_figure(p, k, lang) for k, p in enumerate(paths, start=1)
                    if only is None or k in only]
     if check:   # the oracle checks the supersampled panels: refused before any work
         from ..oracle.render import MAX_PIXELS
@@ -426,8 +452,8 @@ def figures(folder, *, check: bool = False, only=None, paths=None, say=print,
     finally:
         for renderer in renderers.values():
             renderer.release()
-    outputs["index.md"] = index_markdown(all_figures).encode("utf-8")
-    outputs["index.html"] = index_html(all_figures).encode("utf-8")
+    outputs["index.md"] = index_markdown(all_figures, lang).encode("utf-8")
+    outputs["index.html"] = index_html(all_figures, lang).encode("utf-8")
     write_files(folder, outputs,
                 inputs=[*paths, *(f for figure in all_figures for f in figure.files)])
     count = f"{len(all_figures)} figure{'s' if len(all_figures) != 1 else ''}"
