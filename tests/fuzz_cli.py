@@ -283,6 +283,9 @@ material = "m"
 """
 
 
+MTL = b"newmtl red\nKd 0.8 0.1 0.1\nmap_Kd tex.png\n"   # an OBJ's material, naming its texture
+
+
 def _obj(mesh, mtl: bool) -> bytes:
     lines = ["mtllib m.mtl", "usemtl red"] if mtl else []
     lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in mesh.vertices]
@@ -311,7 +314,7 @@ def _mesh_files(rng: random.Random) -> tuple[str, dict]:
     if form.startswith("obj"):
         files = {"m.obj": _obj(mesh, form == "obj+mtl")}
         if form == "obj+mtl":
-            files |= {"m.mtl": b"newmtl red\nKd 0.8 0.1 0.1\nmap_Kd tex.png\n", "tex.png": _png()}
+            files |= {"m.mtl": MTL, "tex.png": _png()}
         return "m.obj", files
     if form == "gltf":
         files = export_gltf(mesh)
@@ -383,7 +386,8 @@ def _mesh(rng: random.Random) -> Case:
             done.append(f"{name}: {what}")
     files["scene.toml"] = MESH_SCENE.format(mesh=mesh).encode()
     argv, outputs = _command(rng, "scene.toml")
-    if rng.random() < 0.2 and "tex.png" in files:   # an output over a side file
+    # an output over a side file (one the run reads: the texture its intact .mtl names)
+    if rng.random() < 0.2 and "tex.png" in files and files.get("m.mtl") == MTL:
         argv = ["render", "scene.toml", "-o", "tex.png", "--size", "16x16"]
         outputs, done = ["tex.png"], [*done, "-o tex.png"]
     return Case(0, "", "; ".join(done), files, argv, outputs)
@@ -727,6 +731,7 @@ def run_round(seed: int, numbers, jobs: int, keep: Path | None = None, progress=
                 if keep and (outcome.problems or len(numbers) == 1):
                     shutil.copytree(folder, keep / folder.name, symlinks=True,
                                     ignore_dangling_symlinks=True, dirs_exist_ok=True)
+                    (keep / f"{folder.name}.txt").write_text(_told(outcome), errors="replace")
                 _remove(folder)
                 if progress:
                     progress(outcome)
@@ -767,6 +772,16 @@ def report(outcomes: list[Outcome], seed: int) -> str:
     return "\n".join(lines)
 
 
+def _told(o: Outcome) -> str:
+    """A case's run as a user would replay it, and what was wrong with it."""
+    return (f"case {o.case.number} ({o.case.kind}: {o.case.what})\n$ LIGHTING_DEMO_BACKEND="
+            f"{o.case.backend} lighting-demo {' '.join(map(repr, o.case.argv))}"
+            + (f"  # {signal.Signals(o.case.signum).name} at {o.case.moment}" if o.case.moment
+               else "") + (f"  # stdout {o.case.stdout}" if o.case.stdout != "pipe" else "")
+            + f"\nexit {o.status}\n--- stdout\n{o.stdout}--- stderr\n{o.stderr}--- problems\n"
+            + "".join(f"{problem}\n" for problem in o.problems))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seed", type=int, default=0)
@@ -782,10 +797,7 @@ def main(argv=None) -> int:
                              progress=lambda outcome: bar.update())
     print(report(outcomes, args.seed))
     if args.case is not None:
-        o = outcomes[0]
-        print(f"\n$ cd {args.keep or '<folder>'}/case{args.case} && LIGHTING_DEMO_BACKEND="
-              f"{o.case.backend} lighting-demo {' '.join(map(repr, o.case.argv))}\n"
-              f"exit {o.status}\n--- stdout\n{o.stdout}--- stderr\n{o.stderr}")
+        print(f"\n{_told(outcomes[0])}")
     return 1 if any(o.problems for o in outcomes) else 0
 
 
