@@ -723,19 +723,22 @@ def run_round(seed: int, numbers, jobs: int, keep: Path | None = None, progress=
                                                                    f"{error!r}"])
 
     outcomes = []
+    pool = concurrent.futures.ThreadPoolExecutor(jobs)
     try:
-        with concurrent.futures.ThreadPoolExecutor(jobs) as pool:
-            for outcome in pool.map(one, numbers):
-                outcomes.append(outcome)
-                folder = root / f"case{outcome.case.number}"
-                if keep and (outcome.problems or len(numbers) == 1):
-                    shutil.copytree(folder, keep / folder.name, symlinks=True,
-                                    ignore_dangling_symlinks=True, dirs_exist_ok=True)
-                    (keep / f"{folder.name}.txt").write_text(_told(outcome), errors="replace")
-                _remove(folder)
-                if progress:
-                    progress(outcome)
+        for outcome in pool.map(one, numbers):
+            outcomes.append(outcome)
+            folder = root / f"case{outcome.case.number}"
+            if keep and (outcome.problems or len(numbers) == 1):
+                shutil.copytree(folder, keep / folder.name, symlinks=True,
+                                ignore_dangling_symlinks=True, dirs_exist_ok=True)
+                (keep / f"{folder.name}.txt").write_text(_told(outcome), errors="replace")
+            _remove(folder)
+            if progress:
+                progress(outcome)
+    except KeyboardInterrupt:   # Ctrl-C or SIGTERM: the cases run so far are the round
+        pass
     finally:
+        pool.shutdown(cancel_futures=True)   # the two running end; the rest never start
         _remove(root)
     return outcomes
 
@@ -791,11 +794,14 @@ def main(argv=None) -> int:
     parser.add_argument("--keep", type=Path, help="copy the failing cases' folders here")
     args = parser.parse_args(argv)
     numbers = [args.case] if args.case is not None else list(range(args.cases))
+    signal.signal(signal.SIGTERM, signal.default_int_handler)   # stopped: report what ran
     from tqdm import tqdm
     with tqdm(total=len(numbers), unit="process", file=sys.stderr) as bar:
         outcomes = run_round(args.seed, numbers, args.jobs, args.keep,
                              progress=lambda outcome: bar.update())
-    print(report(outcomes, args.seed))
+    print(report(outcomes, args.seed)
+          + (f"\n(stopped after {len(outcomes)} of {len(numbers)} cases)"
+             if len(outcomes) < len(numbers) else ""))
     if args.case is not None:
         print(f"\n{_told(outcomes[0])}")
     return 1 if any(o.problems for o in outcomes) else 0
