@@ -139,6 +139,58 @@ def test_arrow_keys_step_through_the_page_in_headless_chromium(written, chromium
     assert page.screenshot() == shots[n - 2], "back to the step before, pixel for pixel"
 
 
+FITS = """() => {
+    const slide = document.querySelector(".slide:not([hidden])");
+    const inside = (e) => { const r = e.getBoundingClientRect();
+        return r.top >= 0 && r.left >= 0 && r.bottom <= innerHeight + 0.5
+            && r.right <= innerWidth + 0.5; };
+    const page = document.scrollingElement;
+    return {scrolls: page.scrollHeight > innerHeight || page.scrollWidth > innerWidth,
+            outside: Array.from(slide.querySelectorAll("h2, .formula, img, figcaption, li"))
+                          .filter(e => !inside(e)).map(e => e.textContent || e.tagName),
+            image: Math.min(...Array.from(slide.querySelectorAll("img"))
+                                  .map(i => i.getBoundingClientRect().height))};
+}"""
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("width, height", [(1280, 720), (1920, 1080)])
+def test_every_slide_fits_a_projectors_screen_without_scrolling(written, chromium_page, width,
+                                                                 height):
+    """At a projector's 1280×720 and 1920×1080 each step's heading, formula, pictures and
+    parameters are on the screen, nothing scrolls, and the pictures take a good part of it."""
+    page = chromium_page
+    page.set_viewport_size({"width": width, "height": height})
+    page.goto((written / "steps.html").as_uri())
+    for k in range(1, len(Features.from_scene(default_scene()).stages) + 1):
+        page.wait_for_function(f"document.body.dataset.step === '{k}'")
+        fits = page.evaluate(FITS)
+        assert not fits["scrolls"] and fits["outside"] == [], (k, fits)
+        assert fits["image"] >= 0.4 * height, (k, fits)
+        page.keyboard.press("ArrowRight")
+
+
+@pytest.mark.browser
+def test_home_end_full_screen_and_each_steps_link_surviving_a_reload(written, chromium_page):
+    page = chromium_page
+    n = len(Features.from_scene(default_scene()).stages)
+    step_shown = lambda: page.evaluate("document.body.dataset.step")
+    page.goto((written / "steps.html").as_uri() + "#step3")
+    assert step_shown() == "3"
+    page.reload()
+    assert step_shown() == "3", "the link survives a reload"
+    page.keyboard.press("End")
+    assert step_shown() == str(n) and page.evaluate("location.hash") == f"#step{n}"
+    page.reload()
+    assert step_shown() == str(n)
+    page.keyboard.press("Home")
+    assert step_shown() == "1" and page.evaluate("location.hash") == "#step1"
+    page.keyboard.press("f")
+    page.wait_for_function("document.fullscreenElement === document.documentElement")
+    page.keyboard.press("f")
+    page.wait_for_function("document.fullscreenElement === null")
+
+
 def test_a_term_that_both_adds_and_takes_away_is_said_to_change_the_light():
     """f_radatten = 1/(0.5 + 0.1 d²) is above 1 near the light and below it far away."""
     from lighting_demo.apps.step import Step

@@ -197,13 +197,15 @@ def slide_html(step: Step, heading: str) -> str:
     return f"""
   <h2>{html.escape(heading)}</h2>
   <p class="formula">{html.escape(step.formula)}</p>
-  <div class="images">
-    <figure><img src="{data_uri(png_bytes(step.image.array))}" alt="{html.escape(step.stage)}">
-      <figcaption>{words['sum']}: {html.escape(' + '.join(step.stages))}</figcaption></figure>
-    <figure><img src="{data_uri(difference_png(step, step.lang))}" alt="difference">
-      <figcaption>{html.escape(step.change(step.lang))}</figcaption></figure>
-  </div>
-  <h3>{words['parameters']}</h3><ul>{rows}</ul>"""
+  <div class="content">
+    <div class="images">
+      <figure><img src="{data_uri(png_bytes(step.image.array))}" alt="{html.escape(step.stage)}">
+        <figcaption>{words['sum']}: {html.escape(' + '.join(step.stages))}</figcaption></figure>
+      <figure><img src="{data_uri(difference_png(step, step.lang))}" alt="difference">
+        <figcaption>{html.escape(step.change(step.lang))}</figcaption></figure>
+    </div>
+    <div class="parameters"><h3>{words['parameters']}</h3><ul>{rows}</ul></div>
+  </div>"""
 
 
 def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
@@ -219,19 +221,34 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
 <html lang="{lang}"><head><meta charset="utf-8">
 <title>{html.escape(words['title'])}</title>
 <style>
-  body {{ font-family: sans-serif; background: #111; color: #eee; margin: 1em 2em; }}
-  .formula {{ font-size: 1.6em; font-family: serif; }}
-  .images {{ display: flex; gap: 2em; align-items: flex-start; }}
-  .images img {{ max-height: 60vh; image-rendering: pixelated; }}
-  nav {{ margin: 1em 0; }} button {{ font-size: 1.2em; }}
+  /* one screen, never scrolled: the images take what the words leave (1280×720 and up) */
+  html, body {{ height: 100%; margin: 0; overflow: hidden; }}
+  body {{ font-family: sans-serif; background: #111; color: #eee; box-sizing: border-box;
+         padding: 0.6em 1.5em; display: flex; flex-direction: column; }}
+  header {{ display: flex; gap: 1.5em; align-items: baseline; color: #aaa; }}
+  header h1 {{ font-size: 1.1em; margin: 0; color: #eee; }}
+  button {{ font-size: 1em; }}
+  .slide {{ flex: 1; min-height: 0; display: flex; flex-direction: column; }}
+  .slide[hidden] {{ display: none; }}
+  .slide h2 {{ font-size: 1.5em; margin: 0.3em 0 0; }}
+  .formula {{ font-size: 1.6em; font-family: serif; margin: 0.2em 0 0.4em; }}
+  .content {{ flex: 1; min-height: 0; display: flex; gap: 2em; }}
+  .images {{ flex: 3; min-width: 0; display: flex; gap: 1.5em; }}
+  figure {{ margin: 0; flex: 1; min-width: 0; display: flex; flex-direction: column; }}
+  figure img {{ flex: 1; min-height: 0; width: 100%; object-fit: contain;
+               object-position: left top; image-rendering: pixelated; }}
+  figcaption {{ order: -1; margin-bottom: 0.3em; }}   /* above its picture, not a screen below */
+  .parameters {{ flex: 1; min-width: 12em; font-size: 0.95em; }}
+  .parameters h3 {{ margin: 0; }}
 </style></head>
 <body>
-<h1>{html.escape(words['title'])}</h1>
-<p>{html.escape(scene.name)}</p>
+<header><h1>{html.escape(words['title'])}</h1><span>{html.escape(scene.name)}</span>
 <nav><button id="previous">← {words['previous']}</button>
-<button id="next">{words['next']} →</button> <span id="counter"></span></nav>
+<button id="next">{words['next']} →</button> <span id="counter"></span></nav></header>
 {''.join(slides)}
 <script>
+  // keys: → ↓ PageDown Space the next step, ← ↑ PageUp the one before, Home the first,
+  // End the last, F full screen; each step's link (#step3) survives a reload
   const slides = Array.from(document.querySelectorAll(".slide"));
   let current = 0;
   function show(k) {{
@@ -239,14 +256,27 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
     slides.forEach((s, i) => s.hidden = i !== current);
     document.getElementById("counter").textContent = (current + 1) + " / " + slides.length;
     document.body.dataset.step = current + 1;
+    history.replaceState(null, "", "#step" + (current + 1));
+  }}
+  function fromLink() {{
+    const found = /^#step(\\d+)$/.exec(location.hash);
+    show(found ? Number(found[1]) - 1 : 0);
   }}
   document.getElementById("previous").onclick = () => show(current - 1);
   document.getElementById("next").onclick = () => show(current + 1);
   document.addEventListener("keydown", (e) => {{
-    if (e.key === "ArrowRight" || e.key === "PageDown" || e.key === " ") show(current + 1);
-    if (e.key === "ArrowLeft" || e.key === "PageUp") show(current - 1);
+    if (["ArrowRight", "ArrowDown", "PageDown", " "].includes(e.key)) show(current + 1);
+    else if (["ArrowLeft", "ArrowUp", "PageUp"].includes(e.key)) show(current - 1);
+    else if (e.key === "Home") show(0);
+    else if (e.key === "End") show(slides.length - 1);
+    else if (e.key === "f" || e.key === "F") {{
+      if (document.fullscreenElement) document.exitFullscreen();
+      else document.documentElement.requestFullscreen();
+    }} else return;
+    e.preventDefault();
   }});
-  show(0);
+  window.addEventListener("hashchange", fromLink);
+  fromLink();
 </script>
 </body></html>
 """
