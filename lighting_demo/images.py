@@ -71,15 +71,15 @@ def output_file(path, option: str = "-o", suffix: str = ".png", inputs=()) -> Pa
     given = Path(path)
     what = f"{option} {given}"
     try:
+        if given.is_dir():
+            raise UserError(f"{what}: is a folder; give a file name")
+        if given.name.lower() == suffix:   # ".png" is a hidden file with no suffix
+            raise UserError(f"{what}: give the file a name before {suffix}")
+        if given.suffix.lower() != suffix:   # the name the user gave; a link is theirs
+            raise UserError(f"{what}: the file is {suffix[1:].upper()}; name it *{suffix}")
         path = given.resolve() if given.is_symlink() else given
         if path != given:
             what += f" (a link to {path})"
-        if path.is_dir():
-            raise UserError(f"{what}: is a folder; give a file name")
-        if path.name.lower() == suffix:   # ".png" is a hidden file with no suffix
-            raise UserError(f"{what}: give the file a name before {suffix}")
-        if path.suffix.lower() != suffix:
-            raise UserError(f"{what}: the file is {suffix[1:].upper()}; name it *{suffix}")
         if not path.parent.is_dir():
             raise UserError(f"{what}: the folder {path.parent} does not exist")
         _require_writable(path.parent, what)
