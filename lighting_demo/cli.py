@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import logging
 import os
 import sys
 import traceback
@@ -264,6 +265,19 @@ def _note_warning(message, category, filename, lineno, file=None, line=None) -> 
     _say(f"note: {category.__name__}: {clipped(str(message))}")
 
 
+class _LoggedNotes(logging.Handler):
+    """A library's logged warning (matplotlib's "building the font cache" on a first run) as a
+    note among the command's lines, as its warnings are: with no handler of its own, Python
+    would print it on standard error."""
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+
+    def emit(self, record: logging.LogRecord) -> None:
+        with contextlib.suppress(OSError, UserError):   # a full stdout: said at the last flush
+            _say(f"note: {record.name}: {clipped(record.getMessage())}")
+
+
 def main(argv=None) -> int:
     # The handlers first, before any slow import (this module makes none): Ctrl-C, SIGTERM or
     # SIGHUP at any moment from here on, the parsing of the command line too, is one line
@@ -285,6 +299,8 @@ def _main(argv) -> int:
         return 2
     argv = sys.argv[1:] if argv is None else list(argv)
     args = None
+    notes = _LoggedNotes()
+    logging.getLogger().addHandler(notes)
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _note_warning
@@ -312,6 +328,8 @@ def _main(argv) -> int:
             print(f"{PROG}: internal error: {type(exc).__name__}: {_one_line(str(exc))} "
                   "(--debug shows the traceback)", file=sys.stderr)
         return 1
+    finally:
+        logging.getLogger().removeHandler(notes)
     return status or 0
 
 

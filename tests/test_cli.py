@@ -48,6 +48,28 @@ def test_the_name_alone_prints_the_help(capsys):
     assert all(f"    {command} " in printed.out for command in ("render", "check", "step"))
 
 
+def test_a_librarys_logged_warning_is_a_note_not_standard_error(monkeypatch, capsys):
+    """matplotlib logs "building the font cache" when its first run on a machine takes more
+    than 5 s; with no handler of the program's, Python printed it on standard error (the
+    fuzzer caught it, under load, beside a Ctrl-C's line). Logged as matplotlib does it."""
+    import logging
+
+    from lighting_demo.apps import info
+
+    def logging_info(say):
+        logging.getLogger("matplotlib.font_manager").warning(
+            "Matplotlib is building the font cache; this may take a moment.")
+        say("the command's line")
+    monkeypatch.setattr(info, "info", logging_info)
+    assert main(["info"]) == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    assert out == ("note: matplotlib.font_manager: Matplotlib is building the font cache; "
+                   "this may take a moment.\nthe command's line\n")
+    logging.getLogger("matplotlib.font_manager").warning("after the command: not its note")
+    assert "not its note" not in capsys.readouterr().out
+
+
 def test_a_newline_in_an_output_name_stays_one_line_of_output(tmp_path, capsys):
     """Errors were kept one line; the success line printed the name raw, over two lines."""
     out = tmp_path / "a\nb.png"
