@@ -93,6 +93,13 @@ class Comparison:
         return r.max(axis=2)
 
     @property
+    def median_ratio(self) -> float:
+        """The median error/bound over the compared pixels: how much of its bound a typical
+        pixel's error uses (beside the worst, it shows a bound much wider than the error)."""
+        ratio = self.ratio[self.compared & ~self.coverage_mismatch]
+        return float(np.median(ratio)) if ratio.size else 0.0
+
+    @property
     def worst(self) -> tuple[int, int]:
         """(column, row) of the compared pixel with the largest error/bound."""
         ratio = np.where(self.compared, self.ratio, -1.0)
@@ -142,7 +149,8 @@ class Comparison:
         status = "ok" if self.passed else "FAIL: " + "; ".join(self.problems())
         open_bounds = self.open_bounds
         return (f"{self.label:<40} max {self.max_error:.1e}  mean {self.mean_error:.1e}  "
-                f"worst error/bound {ratio_text(self.ratio[row, column])} at ({column}, {row})  "
+                f"error/bound median {ratio_text(self.median_ratio)} "
+                f"worst {ratio_text(self.ratio[row, column])} at ({column}, {row})  "
                 f"compared {np.count_nonzero(self.compared & ~self.coverage_mismatch)}"
                 f"{f' ({open_bounds} with an open bound)' if open_bounds else ''}  "
                 f"excluded {np.count_nonzero(self.excluded)} "
@@ -175,5 +183,6 @@ def compare_with_oracle(gpu: np.ndarray, gpu_depth: np.ndarray, expected: Oracle
 
 
 def ratio_text(ratio: float) -> str:
-    """An error/bound for a line of text: 0.24, 13.08, or 1.1e+37 (not 38 digits)."""
-    return f"{ratio:.2f}" if ratio < 1e4 else f"{ratio:.1e}"
+    """An error/bound for a line of text: 0.24, 13.08, 1.1e+37 (not 38 digits), or 5.7e-05
+    (not 0.00: a median far below the bound shows how much wider than the error it is)."""
+    return f"{ratio:.2f}" if 0.01 <= ratio < 1e4 or ratio == 0 else f"{ratio:.1e}"

@@ -540,8 +540,25 @@ def test_the_uber_shader_renders_what_the_variant_does(renderer_of, scene_from, 
 def test_a_huge_error_over_its_bound_is_written_short():
     """A squashed sphere's tie once printed 10748241459717651989286314644858732544.00."""
     from lighting_demo.compare import ratio_text
-    assert [ratio_text(r) for r in (0.2449, 13.081, 9999.0, 1.0748e37)] == \
-        ["0.24", "13.08", "9999.00", "1.1e+37"]
+    assert [ratio_text(r) for r in (0.2449, 13.081, 9999.0, 1.0748e37, 5.69e-5, 0.0)] == \
+        ["0.24", "13.08", "9999.00", "1.1e+37", "5.7e-05", "0.00"]
+
+
+def test_the_summary_says_how_much_of_its_bound_the_median_pixel_used():
+    """Four compared pixels using 0, 10⁻⁴, 3·10⁻⁴ and half of their bounds (the largest of
+    their channels), one excluded using 40 times its bound: the median is 2·10⁻⁴, the
+    worst 0.5; the excluded pixel (over the background) counts in neither."""
+    from types import SimpleNamespace
+    error = np.zeros((1, 5, 3))
+    error[0, :, 1] = [0.0, 1e-4, 3e-4, 0.5, 40.0]
+    excluded = np.array([[False, False, False, False, True]])
+    nowhere = np.zeros_like(excluded)
+    bounds = SimpleNamespace(lo=-np.ones_like(error), hi=np.ones_like(error))
+    comparison = Comparison("", error, bounds, error, np.ones_like(error), excluded,
+                            outside=nowhere, coverage_mismatch=nowhere, covered=~excluded,
+                            finite=True)
+    assert comparison.median_ratio == pytest.approx(2e-4, rel=1e-12)
+    assert "error/bound median 2.0e-04 worst 0.50 at (3, 0)" in comparison.summary()
 
 
 def test_a_light_too_small_to_check_alone_is_not_the_one_explained(backend, scene_from,

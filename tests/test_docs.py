@@ -114,7 +114,7 @@ def check_check(words, shown, printed, tmp_path):
     def said(lines):
         kept = []
         for line in lines[1:]:
-            if "worst error/bound" in line and not line.startswith(" "):   # a stage set
+            if "error/bound median" in line and not line.startswith(" "):   # a stage set
                 kept.append((line.split()[0], line.split("  ")[-1].split(":")[0]))
             elif "alone fails:" in line:
                 kept.append(line.split(", ")[0])
