@@ -38,6 +38,7 @@ class Comparison:
     finite: bool
     ambiguous: np.ndarray | None = None   # (H, W) bool: excluded as the oracle's doubt (a
                                           # depth tie, an edge within a sub-pixel unit)
+    gpu_depth: np.ndarray | None = None   # (H, W) the readback's depth buffer
 
     @property
     def compared(self) -> np.ndarray:
@@ -179,7 +180,48 @@ def compare_with_oracle(gpu: np.ndarray, gpu_depth: np.ndarray, expected: Oracle
     outside = ~excluded & ~mismatch & ~inside.all(axis=2)
     covered = gpu_covered | fragments.covered
     return Comparison(label, gpu, expected, error, bound, excluded, outside, mismatch, covered,
-                      finite, expected.ambiguous | depth_ties(fragments))
+                      finite, expected.ambiguous | depth_ties(fragments), gpu_depth)
+
+
+# A readback laid out wrongly, and how to undo it: (what it is, the undoing of an (H, W, …)
+# array, the line of pixels the undoing brings in from the opposite side, left unjudged: a
+# shifted readback has nothing of the image there). A shift names where the image moved.
+LAYOUTS = (
+    ("upside down (GL's bottom row first)", lambda a: a[::-1], None),
+    ("mirrored left to right", lambda a: a[:, ::-1], None),
+    ("turned half round", lambda a: a[::-1, ::-1], None),
+    ("shifted one pixel right", lambda a: np.roll(a, -1, axis=1), (slice(None), -1)),
+    ("shifted one pixel left", lambda a: np.roll(a, 1, axis=1), (slice(None), 0)),
+    ("shifted one pixel down", lambda a: np.roll(a, -1, axis=0), (-1, slice(None))),
+    ("shifted one pixel up", lambda a: np.roll(a, 1, axis=0), (0, slice(None))),
+)
+BGR = ("in BGR order", lambda a: a[..., ::-1], None)
+
+
+def readback_layout(comparison: Comparison) -> str | None:
+    """What is wrong with the readback's layout, if one mistake of it accounts for every
+    difference: the colour image, the depth buffer or both flipped, mirrored or shifted by a
+    pixel, or the colour's channels in BGR order, undone, agree with the oracle everywhere
+    (judged from the colour image against the oracle's bound and from the depth against its
+    coverage, as any comparison is). None if no such mistake does."""
+    gpu, depth, expected = comparison.gpu, comparison.gpu_depth, comparison.expected
+    if depth is None or comparison.passed:
+        return None
+    trials = [(f"the colour image is {name}", undo, None, line) for name, undo, line
+              in LAYOUTS + (BGR,)]
+    trials += [(f"the depth buffer is {name}", None, undo, line) for name, undo, line in LAYOUTS]
+    trials += [(f"the colour image and the depth buffer are {name}", undo, undo, line)
+               for name, undo, line in LAYOUTS]
+    for name, undo_colour, undo_depth, line in trials:
+        trial = compare_with_oracle(gpu if undo_colour is None else undo_colour(gpu),
+                                    depth if undo_depth is None else undo_depth(depth),
+                                    expected)
+        wrong = trial.outside | trial.coverage_mismatch
+        if line is not None:
+            wrong[line] = False
+        if trial.finite and not trial.too_few_compared and not wrong.any():
+            return name
+    return None
 
 
 def ratio_text(ratio: float) -> str:

@@ -237,6 +237,49 @@ def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broke
     assert [c for c in report.comparisons if c.expected.term_names] == [first]
 
 
+def _upside_down(a):
+    return a[::-1]
+
+
+def _moved_right(a):
+    """The image one pixel to the right, its first column black (a readback that starts a
+    pixel early)."""
+    return np.concatenate([np.zeros_like(a[:, :1]), a[:, :-1]], axis=1)
+
+
+# A readback laid out wrongly, in the colour image, the depth buffer or both, and the name
+# check must give it (the default scene is asymmetric: its objects, lights and floor)
+READBACK_MISTAKES = {
+    "colour upside down": (_upside_down, None, "the colour image is upside down"),
+    "colour mirrored": (lambda a: a[:, ::-1], None, "the colour image is mirrored left to right"),
+    "colour BGR": (lambda a: a[..., ::-1], None, "the colour image is in BGR order"),
+    "colour one pixel right": (_moved_right, None, "the colour image is shifted one pixel right"),
+    "depth upside down": (None, _upside_down, "the depth buffer is upside down"),
+    "both upside down": (_upside_down, _upside_down,
+                         "the colour image and the depth buffer are upside down"),
+}
+
+
+@pytest.mark.parametrize("mistake", READBACK_MISTAKES)
+def test_a_readback_laid_out_wrongly_is_named_as_such_not_as_a_formula(backend, monkeypatch,
+                                                                       mistake):
+    """Flipped, mirrored, BGR or shifted, the image failed as a mistake of the ambient stage."""
+    colour, depth, named = READBACK_MISTAKES[mistake]
+    if colour is not None:
+        read = Renderer._read
+        monkeypatch.setattr(Renderer, "_read", lambda self: np.ascontiguousarray(colour(read(self))))
+    if depth is not None:
+        read_depth = Renderer.read_depth
+        monkeypatch.setattr(Renderer, "read_depth",
+                            lambda self: np.ascontiguousarray(depth(read_depth(self))))
+    with Renderer(128, 128, backend=backend) as renderer:   # (its own: not one shared)
+        report = check_scene(renderer, default_scene())
+    assert not report.passed
+    assert len(report.findings) == 1, report.findings
+    assert report.findings[0].startswith(f"not a formula: the readback's layout: {named}"), \
+        report.findings
+
+
 # A floor seen at a grazing angle, its one light under the far side and travelling toward the
 # eye: N·L < 0 at every pixel, while V·R and N·H come near 1 (by the oracle: V·R > 0.9 on
 # three quarters of the floor, N·H > 0.8 on more than a quarter). Only the gate N·L > 0

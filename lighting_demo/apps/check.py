@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import lecture, oracle
-from ..compare import Comparison, compare_with_oracle, ratio_text
+from ..compare import Comparison, compare_with_oracle, ratio_text, readback_layout
 from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
 from ..images import output_file, png_bytes, write_atomically
@@ -97,6 +97,10 @@ def compare_render(renderer: Renderer, scene: Scene, features: Features,
 
 def _explain(renderer, scene, features, subset, comparison, choices, geometry) -> list[str]:
     stage = subset[-1] if subset else None
+    layout = readback_layout(comparison)
+    if layout is not None:
+        return [f"not a formula: the readback's layout: {layout} (undone, it agrees with "
+                "the oracle everywhere)"]
     if stage is None or not comparison.outside.any():
         return [f"not a formula: {'; '.join(comparison.problems())}"]
     added = lecture.TABLE[stage]
