@@ -237,6 +237,68 @@ def test_a_wrong_formula_fails_the_check_and_is_named(backend, scene_from, broke
     assert [c for c in report.comparisons if c.expected.term_names] == [first]
 
 
+# (V·R)^n_s or (N·H)^n_s with the exponent off by one: the highlight moves by about
+# x^n_s |ln x|, up to 7·10⁻³ (two levels of an 8-bit image) at n_s = 32, and less as n_s
+# grows (0.39 of the bound at n_s = 100 when the cosines' bound was not flat near x = 1)
+EXPONENT_OFF_BY_ONE = list(itertools.product(SPECULAR_MODELS, (8.0, 32.0, 100.0), (-1.0, 1.0)))
+SPECULAR_POWER = {"phong": "power(VoR, ns)", "blinn": "power(NoH, ns)"}
+
+
+def check_exponent_off_by_one(backend, scene_from, broken_shaders, size, specular, ns, off):
+    old = SPECULAR_POWER[specular]
+    broken_shaders(old, old.replace("ns)", f"(ns + {off}))"))
+    scene = scene_from(close_sphere(size).replace("ns = 24.0", f"ns = {ns}") + LIGHTS["point"])
+    with Renderer(size, size, backend=backend) as renderer:   # its own program cache
+        report = check_scene(renderer, scene, specular=specular)
+    assert not report.passed, f"{specular} with n_s {off:+} at n_s = {ns} was not caught"
+    assert report.findings[0] == "the difference appears when the stage `specular` is added " \
+        "(term specular)", report.findings
+
+
+@pytest.mark.parametrize("specular, ns, off", EXPONENT_OFF_BY_ONE)
+def test_the_specular_exponent_off_by_one_fails_and_is_named(backend, scene_from,
+                                                             broken_shaders, specular, ns, off):
+    check_exponent_off_by_one(backend, scene_from, broken_shaders, 96, specular, ns, off)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("size", [256, 512])
+@pytest.mark.parametrize("specular, ns, off", EXPONENT_OFF_BY_ONE)
+def test_the_specular_exponent_off_by_one_fails_at_larger_sizes(backend, scene_from,
+                                                                broken_shaders, size, specular,
+                                                                ns, off):
+    check_exponent_off_by_one(backend, scene_from, broken_shaders, size, specular, ns, off)
+
+
+@pytest.mark.parametrize("specular", SPECULAR_MODELS)
+@pytest.mark.parametrize("ns", [8.0, 32.0, 100.0])
+def test_the_sphere_of_the_exponent_tests_passes_with_the_right_exponent(renderer_of, scene_from,
+                                                                         specular, ns):
+    """The control for the tests above: the scene and its sharp highlights are not what fails."""
+    scene = scene_from(close_sphere(96).replace("ns = 24.0", f"ns = {ns}") + LIGHTS["point"])
+    assert_passes(check_scene(renderer_of(96, 96), scene, specular=specular))
+
+
+def test_phongs_normal_interpolated_without_perspective_fails(backend, scene_from, tmp_path):
+    """Phong's normal interpolated linearly in the window (`noperspective`), not as the
+    lecture's perspective-correct attribute, on the close sphere at 96²: the normal first
+    shows where diffuse is added."""
+    from importlib.resources import files
+    copy = tmp_path / "shaders"
+    copy.mkdir()
+    for name, declaration in (("phong.vert", "out vec3 v_normal;"),
+                              ("phong.frag", "in vec3 v_normal;")):
+        text = files("lighting_demo.shaders").joinpath(name).read_text(encoding="utf-8")
+        assert declaration in text
+        (copy / name).write_text(text.replace(declaration, f"noperspective {declaration}"),
+                                 encoding="utf-8")
+    scene = scene_from(close_sphere(96) + "".join(LIGHTS.values()))
+    with Renderer(96, 96, backend=backend, shaders=str(copy)) as renderer:
+        report = check_scene(renderer, scene, shading="phong")
+    assert not report.passed, "a normal interpolated without perspective was not caught"
+    assert "the stage `diffuse` is added (term diffuse)" in report.findings[0], report.findings
+
+
 def _upside_down(a):
     return a[::-1]
 

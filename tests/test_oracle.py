@@ -492,3 +492,50 @@ def test_a_geometry_starts_anew_for_anything_its_parts_depend_on(scene_from, sha
                              ("depth", lambda o: o.fragments.depth),
                              ("rival depth", lambda o: o.fragments.rival_depth)):
                 assert np.array_equal(of(shared), of(alone)), (name, width, height, bits, window)
+
+
+# -- the bounds on unit vectors and their cosines (oracle/error.py) --------------------------
+
+def _units(rng, n):
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def _moved(rng, a, reach):
+    """Unit vectors up to `reach` (n,) from the unit vectors a, and how far each moved."""
+    moved = a + _units(rng, len(a)) * (reach * rng.uniform(0, 1, len(a)))[:, None]
+    moved /= np.linalg.norm(moved, axis=1, keepdims=True)
+    return moved, np.linalg.norm(moved - a, axis=1)
+
+
+@pytest.mark.parametrize("reach", [1e-6, 1e-3, 0.1, 0.5])
+def test_the_cosines_of_moved_unit_vectors_stay_within_their_bounds(reach):
+    """Exact unit vectors moved to other unit vectors (no rounding: every rounding term of
+    the bounds is slack here), half of them near Phong's mirror point R = V, where V·R is
+    flat in N: a·b within unit_dot_radius, V·R within mirror_cosine_radius, and v/|v| of a
+    moved v within unit_radius. Each is within a few per cent of tight at some reach (a
+    bound that dropped its second-order term, the factor 2 of N's or the e/2 of a unit
+    vector's, fails here)."""
+    from lighting_demo.oracle.error import (NORMALIZE, mirror_cosine_radius, unit_dot_radius,
+                                            unit_radius)
+    rng = np.random.default_rng(25)
+    n = 100_000
+    N, L, V = (_units(rng, n) for _ in range(3))
+    R = 2 * np.sum(N * L, axis=1)[:, None] * N - L
+    V[: n // 2] = R[: n // 2] + 0.05 * rng.normal(size=(n // 2, 3))
+    V /= np.linalg.norm(V, axis=1, keepdims=True)
+    reaches = reach * rng.uniform(0, 1, size=(3, n))
+    (N2, rN), (L2, rL), (V2, rV) = (_moved(rng, a, r) for a, r in zip((N, L, V), reaches))
+    NoL = np.sum(N * L, axis=1)
+    assert np.all(np.abs(np.sum(N2 * L2, axis=1) - NoL) <= unit_dot_radius(NoL, rN, rL))
+    VoR = np.sum(V * R, axis=1)
+    R2 = 2 * np.sum(N2 * L2, axis=1)[:, None] * N2 - L2
+    assert np.all(np.abs(np.sum(V2 * R2, axis=1) - VoR)
+                  <= mirror_cosine_radius(N, L, V, VoR, rN, rL, rV))
+    v = rng.normal(size=(n, 3)) * rng.uniform(0.01, 10, size=(n, 1))
+    length = np.linalg.norm(v, axis=1)
+    e = reach * length * rng.uniform(0, 4, n)   # past 2|v| too, where the direction is lost
+    w = v + _units(rng, n) * (e * rng.uniform(0, 1, n))[:, None]
+    moved = np.linalg.norm(w / np.linalg.norm(w, axis=1, keepdims=True) - v / length[:, None],
+                           axis=1)
+    assert np.all(moved <= unit_radius(e, length) - NORMALIZE)

@@ -31,7 +31,16 @@ interval is built by propagating error radii through the lecture's formulas:
 * Underflow. GLSL lets an implementation flush denormals (below 2⁻¹²⁶) to zero, so every
   operation may also be off by that much in absolute terms.
 * Vectors carry one radius, a bound on the Euclidean norm of their error; every scalar term
-  carries its own. Radii add to first order (the products of radii are below u²).
+  carries its own. Radii add to first order (the products of radii are below u²). A unit
+  vector v/‖v‖ of a v known within e lies within 2e/(‖v‖ + ‖v'‖) ≤ e/(‖v‖ − e/2) of the
+  exact one (the Dunkl–Williams inequality of inner-product spaces), plus normalize()'s own
+  rounding.
+* Cosines of unit vectors. A dot a·b = x of unit vectors is flat where a and b are parallel:
+  for unit a' = a + α, b' = b + β, b·β = −‖β‖²/2, so a·β = x (b·β) + a⊥·β with ‖a⊥‖ =
+  √(1 − x²), and |a'·b' − x| ≤ √(1 − x²)(r_a + r_b) + (r_a + r_b)²/2 (unit_dot_radius).
+  Phong's V·R = 2(N·L)(N·V) − L·V is flat in N where R = V (mirror_cosine_radius). So the
+  error of a cosine near 1, which (x ± e)^n_s magnifies by n_s, shrinks with the angle. The
+  GPU's unit vectors are unit only to UNIT_LENGTH, whose stretch adds its own small term.
 * Non-negative terms (f_radatten, f_angatten, diffuse, specular and their products) are
   carried as intervals: every one of them is monotone in its arguments (f_radatten falls
   with d; a gated power x^n with the gate x > 0 rises with x, for n ≥ 0 including n = 0;
@@ -62,10 +71,70 @@ ORIGIN_INTERPOLATE = 16 * U  # and times the planes' lever at the framebuffer's 
 DEPTH_PRECISION = 2.0**-22
 
 
+# How far from 1 the length of a unit vector the GPU makes may lie: normalize() and
+# s·inversesqrt(s·s) 7.5u (3u of the dot halved, 4u of inversesqrt, u of the product; the
+# per-component rounding of the product moves the direction, not the length, and is in their
+# radius), to_light / length(to_light) 13u (length 8u, the division 5u), a unit uniform u.
+UNIT_LENGTH = 13 * U
+
+
 def unit_radius(vector_radius, length):
-    """The radius of v/‖v‖ given the radius of v (at most 2e/‖v‖, and never above 2)."""
-    safe = np.maximum(length, 1e-300)
-    return np.minimum(2.0 * vector_radius / safe + NORMALIZE, 2.0)
+    """The radius of v/‖v‖ given the radius e of v: e/(‖v‖ − e/2) by Dunkl–Williams (above),
+    plus normalize()'s rounding, and never above 2."""
+    known = vector_radius < 2.0 * length   # else v may be 0: its direction is anything
+    direction = vector_radius / np.where(known, length - vector_radius / 2, 1.0)
+    return np.where(known, np.minimum(direction + NORMALIZE, 2.0), 2.0)
+
+
+def _direction_radius(radius):
+    """How far the direction a'/‖a'‖ of the GPU's unit vector a' lies from the exact unit a,
+    given ‖a' − a‖ ≤ radius: 2 r/(1 + ‖a'‖) ≤ r/(1 − r/2) (Dunkl–Williams), at most 2."""
+    return np.where(radius < 1.0, radius / (1.0 - np.minimum(radius, 1.0) / 2), 2.0)
+
+
+_STRETCH = (1 + UNIT_LENGTH)**2 - 1   # a' · b' = (1 + ε_a)(1 + ε_b) â'·b̂': a dot's stretch
+
+
+def unit_dot_radius(x, *radii):
+    """How far the GPU's a'·b' (b' may be exact: radius 0) may lie from x = a·b of unit
+    vectors a, b, the GPU's within `radii` of them, of length within UNIT_LENGTH of 1, and
+    rounded as a dot product (DOT): with r the sum of the directions' radii,
+    (1 + stretch)(√(1 − x²) r + r²/2) + stretch |x| + DOT (the module's note)."""
+    r = sum(_direction_radius(radius) for radius in radii)
+    sine = np.sqrt(np.maximum(1.0 - np.square(x), 0.0))
+    return (1 + _STRETCH) * (sine * r + r * r / 2) + _STRETCH * np.abs(x) + DOT * (1 + _STRETCH)
+
+
+# R' = 2(N'·L')N' − L' and then V'·R' in float32: the doubled dot 6u, its product with N' 2u,
+# the subtraction 3u (|2(N'·L')N'| + |L'| ≤ 3), then the dot with V' (|R'| ≤ 3) 9u: 20u,
+# with room for the lengths' stretch
+MIRROR_ROUNDING = 24 * U
+
+
+def mirror_cosine_radius(N, L, V, x, N_radius, L_radius, V_radius):
+    """How far the GPU's V'·R', R' = 2(N'·L')N' − L', may lie from x = V·R of unit N, L, V.
+
+    Moving one vector at a time from the exact to the GPU's unit direction (Dunkl–Williams
+    radii r_N, r_L, r_V): x = 2(N·L)(N·V) − L·V moves, with N, by 2δ·g + 2(δ·L)(δ·V) for
+    g = (N·V)L + (N·L)V, and δ·N = −‖δ‖²/2: at most 2‖g⊥‖ r_N + 4 r_N² (g⊥ the part of g
+    across N, 0 where R = V); with L, by λ·(2(N'·V)N' − V), a unit vector within 4 r_N of
+    the reflection of V, whose dot with L is x: at most √(1 − x²) r_L + r_L²/2 + 4 r_N r_L;
+    with V, by ν·R', R' within 4 r_N + 3 r_L of R: √(1 − x²) r_V + r_V²/2 + r_V (4 r_N +
+    3 r_L). All the second-order terms are within 4(r_N + r_L + r_V)². The lengths' stretch:
+    x' = 2(1 + ε_N)²(1 + ε_L)(1 + ε_V) p q − (1 + ε_L)(1 + ε_V) t, within 2((1 + ℓ)⁴ − 1)
+    + ((1 + ℓ)² − 1) of the unit vectors' (ℓ = UNIT_LENGTH); and the rounding."""
+    rN, rL, rV = (_direction_radius(r) for r in (N_radius, L_radius, V_radius))
+    p, q = _row_dot(N, L), _row_dot(N, V)
+    g = q[:, None] * L + p[:, None] * V
+    across = np.linalg.norm(g - _row_dot(g, N)[:, None] * N, axis=1)
+    sine = np.sqrt(np.maximum(1.0 - np.square(x), 0.0))
+    stretch = 2 * ((1 + UNIT_LENGTH)**4 - 1) + _STRETCH
+    return (2 * across * rN + sine * (rL + rV) + 4 * (rN + rL + rV)**2 + stretch
+            + MIRROR_ROUNDING)
+
+
+def _row_dot(a, b):
+    return np.einsum("ij,ij->i", a, b)
 
 
 def product(a, b):

@@ -204,7 +204,8 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
             terms[f"{name}.f_radatten"] = f
         if light.kind == "spot":
             x = -(L @ light.direction)
-            x_radius = L_radius + 2 * U + DOT + U * abs(light.cos_cutoff)  # cos θ_l rounded too
+            # V_light a unit uniform (2u off), cos θ_l rounded too
+            x_radius = error.unit_dot_radius(x, L_radius, 2 * U) + U * abs(light.cos_cutoff)
             g = f_angatten(x, light.cos_cutoff, light.exponent)
             g_lo = f_angatten(x - x_radius, light.cos_cutoff, light.exponent)
             g_hi = f_angatten(np.minimum(x + x_radius, 1.0), light.cos_cutoff, light.exponent)
@@ -218,7 +219,7 @@ def _light(points: Points, light: EyeLight, V, V_radius, features: Features, ter
             f, f_lo, f_hi = f * g, error.product(f_lo, g_lo), error.product(f_hi, g_hi)
     terms[f"{name}.L"] = L
     NoL = _dot(N, L)
-    NoL_radius = points.N_radius + L_radius + DOT
+    NoL_radius = error.unit_dot_radius(NoL, points.N_radius, L_radius)
     terms[f"{name}.NoL"] = NoL
 
     bracket = np.zeros((n, 3))
@@ -247,9 +248,8 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
     ks, ns = points.ks, points.ns
     if model == "phong":
         R = reflection_R(N, L)
-        R_radius = 2 * NoL_radius + 2 * points.N_radius + L_radius + 6 * U
         x = _dot(V, R)
-        x_radius = V_radius + R_radius + DOT
+        x_radius = error.mirror_cosine_radius(N, L, V, x, points.N_radius, L_radius, V_radius)
         either, upper = np.zeros(len(x), dtype=bool), x   # R has no guard
         terms[f"{name}.R"], terms[f"{name}.VoR"] = R, x
         formula = specular_phong
@@ -259,7 +259,7 @@ def _specular(points, Il, N, L, L_radius, NoL, NoL_radius, V, V_radius, model, n
         s_radius = L_radius + V_radius + U * length   # of L + V
         H_radius = error.unit_radius(s_radius, length)
         x = _dot(N, H)
-        x_radius = points.N_radius + H_radius + DOT
+        x_radius = error.unit_dot_radius(x, points.N_radius, H_radius)
         # where |L + V|² is within its error of the guard's floor the GPU may take either
         # branch of halfway_H: H = 0 (N·H = 0, no specular) or the halfway vector, with N·H
         # within x_radius of N·(L + V)/|L + V| (the unguarded one: x is 0 under the floor)
