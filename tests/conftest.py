@@ -89,16 +89,16 @@ def scene_from(tmp_path):
 
 @pytest.fixture
 def broken_shaders(monkeypatch):
-    """broken_shaders(old, new): the renderer's lighting.glsl with `old` replaced by `new`
-    (a mistake a student might make), for renderers made after the call."""
+    """broken_shaders(old, new, file="lighting.glsl"): the renderer's shader `file` with `old`
+    replaced by `new` (a mistake a student might make), for renderers made after the call."""
     from lighting_demo.gl import programs
     original = programs.chunk
 
-    def install(old: str, new: str):
+    def install(old: str, new: str, file: str = "lighting.glsl"):
         def chunk(name: str) -> str:
             text = original(name)
-            if name == "lighting.glsl":
-                assert old in text, f"{old!r} is not in lighting.glsl"
+            if name == file:
+                assert old in text, f"{old!r} is not in {file}"
                 text = text.replace(old, new)
             return text
         monkeypatch.setattr(programs, "chunk", chunk)

@@ -342,6 +342,60 @@ def test_a_readback_laid_out_wrongly_is_named_as_such_not_as_a_formula(backend, 
         report.findings
 
 
+# Single-line mistakes in the formulas and their pipeline (file, line, the mistake), each
+# checked on the close sphere at 96² under all three light types, Phong and Gouraud, with
+# Blinn's highlight for the halfway vector. Each that moves a pixel by more than 1/255 must
+# fail; the last three cannot move one on this scene, and why is said beside them.
+SINGLE_LINE_MISTAKES = {
+    "ambient without I_a": ("lighting.glsl", "ka * Ia", "ka"),
+    "f_radatten without d": ("lighting.glsl", "a.y * d + a.z", "a.y + a.z"),
+    "f_radatten with d for d²": ("lighting.glsl", "a.z * d * d", "a.z * d"),
+    "diffuse without I_l": ("lighting.glsl", "NoL > 0.0 ? kd * Il * NoL", "NoL > 0.0 ? kd * NoL"),
+    "R = 2(N·L)N + L": ("lighting.glsl", "2.0 * dot(N, L) * N - L", "2.0 * dot(N, L) * N + L"),
+    "specular without I_l": ("lighting.glsl", "ks * Il * power(VoR, ns)", "ks * power(VoR, ns)"),
+    "H not normalised": ("lighting.glsl", "s * inversesqrt(s2)", "s * 0.5"),
+    "Phong's normal not renormalised": ("lighting.glsl", "n2 >= 1e-6 ? n * inversesqrt(n2)",
+                                        "n2 >= 1e-6 ? n"),
+    "V away from the viewer": ("illuminate.glsl", "normalize(-P)", "normalize(P)"),
+    "L not normalised": ("illuminate.glsl", "to_light / d", "to_light"),
+    "V_obj taken as L": ("illuminate.glsl", "dot(-L, u_spot_direction[i])",
+                         "dot(L, u_spot_direction[i])"),
+    "a light's attenuation dropped": ("illuminate.glsl", "return f * I;", "return I;"),
+    # a centre exactly on the cone's edge in float32: no pixel of the scene is
+    "the cone's edge left out": ("lighting.glsl", "VobjoVlight >= cos_cutoff",
+                                 "VobjoVlight > cos_cutoff"),
+    # a cosine past 1 only by rounding, which pow(x, 24) turns into 10⁻⁶ at most
+    "power's cap at 1 dropped": ("lighting.glsl", "pow(min(x, 1.0), n)", "pow(x, n)"),
+    # no surface point lies within 10⁻³ of a light
+    "L's guard at d = 10⁻³": ("illuminate.glsl", "d > 1e-15 ? to_light", "d > 1e-3 ? to_light"),
+}
+CANNOT_SHOW = ("the cone's edge left out", "power's cap at 1 dropped", "L's guard at d = 10⁻³")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("shading", ["phong", "gouraud"])
+@pytest.mark.parametrize("mistake", SINGLE_LINE_MISTAKES)
+def test_every_single_line_mistake_that_shows_fails(backend, scene_from, broken_shaders,
+                                                    mistake, shading):
+    file, old, new = SINGLE_LINE_MISTAKES[mistake]
+    scene = scene_from(close_sphere(96) + "".join(LIGHTS.values()))
+    specular = "blinn" if "H " in mistake else "phong"
+    with Renderer(96, 96, backend=backend) as renderer:
+        right = renderer.render_features(scene, Features.from_scene(scene, None, shading, specular))
+    broken_shaders(old, new, file)
+    with Renderer(96, 96, backend=backend) as renderer:
+        wrong = renderer.render_features(scene, Features.from_scene(scene, None, shading,
+                                                                    specular))
+        report = check_scene(renderer, scene, shading=shading, specular=specular)
+    moved = np.abs(wrong.astype(np.float64) - right).max()
+    if mistake in CANNOT_SHOW or (mistake == "Phong's normal not renormalised"
+                                  and shading == "gouraud"):   # (Gouraud does not call it)
+        assert moved <= 1 / 255
+    else:
+        assert moved > 1 / 255, "the mistake shows"
+        assert not report.passed, f"{mistake} moves a pixel by {moved * 255:.3g}/255 and passed"
+
+
 # A floor seen at a grazing angle, its one light under the far side and travelling toward the
 # eye: N·L < 0 at every pixel, while V·R and N·H come near 1 (by the oracle: V·R > 0.9 on
 # three quarters of the floor, N·H > 0.8 on more than a quarter). Only the gate N·L > 0
