@@ -27,24 +27,19 @@ them, see the last tests.
 from __future__ import annotations
 
 import inspect
-import zlib
-from functools import lru_cache
 
 import numpy as np
 import pytest
 
 from lighting_demo import formula_bounds
 from lighting_demo.formula_bounds import HarnessMismatch, bound, compare_with_twin, refraction_parts
+from lighting_demo.formula_inputs import (AXES, ETA_R, F32, at_angle, grid_of, inputs_for,
+                                          rng_for, ulps_around, unit_vectors, vec)
 from lighting_demo.gl.harness import Harness, with_functions
 from lighting_demo.gl.programs import ShaderError, chunk
 from lighting_demo.gl.prototypes import signature
 from lighting_demo.oracle import terms
 from lighting_demo.oracle.terms import FORMULAS
-
-SEED = 20240613
-RANDOM = 10_000                       # random rows per formula; grid and thresholds come on top
-TINY = np.float32(2.0**-126)          # the smallest normal float32
-F32 = np.float32
 
 _harnesses: dict[str, Harness] = {}
 
@@ -64,341 +59,6 @@ def _release_harnesses():
     for harness in _harnesses.values():
         harness.release()
     _harnesses.clear()
-
-
-# -- inputs --------------------------------------------------------------------------------
-
-def _rng(name: str) -> np.random.Generator:
-    return np.random.default_rng([SEED, zlib.crc32(name.encode())])
-
-
-def _unit(rng, n):
-    v = rng.normal(size=(n, 3))
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _around(values):
-    """Each value and its float32 neighbours; ±2^-126 stand in for the denormals around 0."""
-    out = []
-    for v in np.asarray(values, F32):
-        below, above = np.nextafter(v, F32(-np.inf)), np.nextafter(v, F32(np.inf))
-        out += [v, below if v != 0 else -TINY, above if v != 0 else TINY]
-    return np.array(out, F32)
-
-
-def _ulps_around(value, k):
-    """float32(value) and its k float32 neighbours on either side, in order."""
-    v = F32(value)
-    below, above = [v], [v]
-    for _ in range(k):
-        below.append(np.nextafter(below[-1], F32(-np.inf)))
-        above.append(np.nextafter(above[-1], F32(np.inf)))
-    return np.array(below[::-1] + above[1:], F32)
-
-
-# scalar dot products at and next to 0, the threshold of every `> 0.0` test
-NEAR_ZERO = np.array([0.0, -0.0, TINY, -TINY, 1e-30, -1e-30, 1e-7, -1e-7], F32)
-
-
-def _rows(*pieces):
-    """Concatenate pieces (tuples of per-argument arrays) into one float32 array per argument."""
-    return [np.concatenate([np.asarray(p[i], F32) for p in pieces]) for i in range(len(pieces[0]))]
-
-
-def _grid(*axes):
-    """Every combination of the axes' values, one flat array per axis."""
-    return [a.ravel() for a in np.meshgrid(*axes, indexing="ij")]
-
-
-def _vec(*components):
-    return np.stack(np.broadcast_arrays(*components), axis=-1)
-
-
-def _specular_inputs(rng):
-    n = RANDOM
-    ks, Il = rng.random((n, 3)), rng.random((n, 3))
-    NoL = rng.uniform(-1, 1, n)
-    cosine = rng.uniform(-1, 1, n)
-    cosine[: n // 4] = 1 - 10 ** rng.uniform(-7, -1, n // 4)   # near the peak: large n_s stays > 0
-    ns = rng.uniform(0, 200, n)
-    ns[::10] = 10 ** rng.uniform(np.log10(200), 4, len(ns[::10]))  # some up to 10^4
-    cos_g, ns_g, nol_g = _grid(np.linspace(-1, 1, 81), np.array([0, 0.5, 1, 2, 10, 50, 200, 1e3, 1e4]),
-                               np.array([-0.5, 0.0, 0.5]))
-    grid = (np.full((len(cos_g), 3), 0.8), np.full((len(cos_g), 3), 0.9), nol_g, cos_g, ns_g)
-    # N·L and V·R (N·H) at and beside 0, the peak 1 and one ulp below, n_s from 0 to 10^4
-    cosines = np.concatenate([NEAR_ZERO, _around([1.0])])
-    cos_t, nol_t, ns_t = _grid(cosines, np.concatenate([NEAR_ZERO, [0.5, 1.0]]),
-                               np.array([0, 1, 7.5, 200, 1e4]))
-    m = len(cos_t)
-    thresholds = (rng.random((m, 3)), rng.random((m, 3)), nol_t, cos_t, ns_t)
-    return _rows((ks, Il, NoL, cosine, ns), grid, thresholds)
-
-
-@lru_cache(maxsize=None)
-def inputs_for(name: str) -> tuple[np.ndarray, ...]:
-    rng, n = _rng(name), RANDOM
-    if name == "power":
-        x = rng.random(n)
-        x[::97] = 0.0
-        ns = rng.uniform(0, 200, n)
-        ns[::10] = 10 ** rng.uniform(np.log10(200), 4, len(ns[::10]))   # some up to 10^4
-        ns[::7] = 0.0
-        # x: 0 (and −0), the smallest normal and its neighbour above (below it: denormals),
-        # 1 and one ulp either side; n: 0 (x^0 = 1 for every x, 0^0 included), small, 1 … 10^4
-        xs = np.concatenate([[0.0, -0.0, TINY, np.nextafter(TINY, F32(1))],
-                             _around([1e-30, 1e-7, 0.5, 1.0]), np.linspace(0, 1, 41)])
-        gx, gn = _grid(xs, np.array([0.0, -0.0, TINY, 1e-30, 1e-7, 1e-3, 0.5, 1.0, 7.5, 200, 1e4]))
-        # a cosine rounded up to 1 + k ulp, to n = 10⁹: (1 + 2^-23)^(10⁹) overflows float32 where
-        # pow is not given min(x, 1), beyond the bound (2^(10⁹·2^-21) ≈ 10¹⁴³ in float64)
-        near_one = np.array([1.0 + k * 2.0**-23 for k in range(-1, 6)], F32)
-        # n = 0 with x < 0: the guard gives 1 without calling pow (pow(x < 0, y) is undefined)
-        negative = F32([-TINY, -1e-7, -0.5, -1.0, -2.0])
-        return tuple(_rows((x, ns), (gx, gn), (negative, np.zeros(5)), (negative, np.full(5, -0.0)),
-                           (near_one, np.full(len(near_one), 1e9))))
-    if name == "ambient":
-        g = np.linspace(0, 1, 17)
-        a, b = _grid(g, g)
-        return tuple(_rows((rng.random((n, 3)), rng.random((n, 3))),
-                           (_vec(a, b, 0.5), _vec(b, a, 1.0)),
-                           (_vec(*_grid([0, 1], [0, 1], [0, 1])), np.ones((8, 3)))))
-    if name == "f_radatten":
-        d = 10 ** rng.uniform(-4, 6, n)   # a wide range of distances
-        d[::50] = 0.0
-        a = _vec(10 ** rng.uniform(-3, 0.3, n), rng.random(n), rng.random(n))  # a0 > 0
-        a[::5, 1] = 0.0
-        a[::7, 2] = 0.0
-        gd, a0, a1, a2 = _grid(np.r_[0.0, np.geomspace(1e-3, 1e4, 36)], np.array([1e-3, 0.5, 1.0]),
-                               np.array([0.0, 0.1, 1.0]), np.array([0.0, 0.01, 1.0]))
-        # the guard: a0 = 0 at d = 0 (also a = 0, which a scene may not have) and at small d,
-        # the denominator below the floor 1e-6 (f = 10⁶ on both sides) and across it; and a0,
-        # a1 d or a2 d² within float32 ulps of the floor, where either branch may be taken
-        zd, z1, z2 = _grid(np.r_[0.0, np.geomspace(1e-12, 1e-2, 41)], np.array([0.0, 0.5, 1.0, 3.0]),
-                           np.array([0.0, 1.0, 100.0]))
-        floor = _ulps_around(1e-6, 8)
-        root = _ulps_around(1e-3, 8)
-        return tuple(_rows((d, a), (gd, _vec(a0, a1, a2)), (zd, _vec(0.0, z1, z2)),
-                           (np.zeros(len(floor)), _vec(floor, 0.0, 0.0)),
-                           (floor, _vec(0.0 * floor, 1.0, 0.0)), (root, _vec(0.0 * root, 0.0, 1.0))))
-    if name == "f_angatten":
-        cos_cutoff = rng.random(n)
-        x = rng.uniform(-1, 1, n)
-        x[::2] = rng.uniform(cos_cutoff[::2], 1)   # half of them inside the cone
-        a_l = rng.uniform(0, 64, n)
-        gx, gc, ga = _grid(np.linspace(-1, 1, 41), np.linspace(0, 1, 11),
-                           np.array([0, 0.5, 1, 2, 8, 64]))
-        # the cone edge: V_obj·V_light == cos θ_l exactly and one float32 ulp either side,
-        # for random cutoffs and for θ_l = 90°, tiny θ_l (cos = 1) and 1°; a_l = 0 in a
-        # quarter of them, 0^0 = 1 at θ_l = 90° included
-        edges = np.concatenate([F32(rng.random(300)), F32([0.0, 1.0, np.cos(np.radians(1.0))])])
-        ex = np.concatenate([_around([c]) for c in edges])
-        ec = np.repeat(edges, 3)
-        ea = rng.uniform(0, 64, len(ex))
-        ea[::4] = 0.0
-        # 0^0 with every sign of zero (expected 1), and a_l = 0 inside a cone wider than 90°
-        zx, zc, za = _grid([0.0, -0.0], [0.0, -0.0], [0.0, -0.0])
-        wide = (F32([-0.5, -1.0, 0.0]), F32([-1.0, -1.0, -1.0]), np.zeros(3))
-        return tuple(_rows((x, cos_cutoff, a_l), (gx, gc, ga), (ex, ec, ea), (zx, zc, za), wide))
-    if name == "diffuse":
-        g = np.linspace(-1, 1, 201)
-        colours = np.array([[1.0, 0.5, 0.25], [0.2, 0.4, 0.6], [1.0, 1.0, 1.0]])
-        gi, gk = _grid(np.arange(3), g)
-        near = np.tile(np.concatenate([NEAR_ZERO, _around([1.0])]), 25)
-        m = len(near)
-        return tuple(_rows((rng.random((n, 3)), rng.random((n, 3)), rng.uniform(-1, 1, n)),
-                           (colours[gi], colours[::-1][gi], gk),
-                           (rng.random((m, 3)), rng.random((m, 3)), near)))
-    if name in ("reflection_R", "halfway_H"):
-        theta, phi = _grid(np.linspace(0, np.pi, 33), np.linspace(0, 2 * np.pi, 33))
-        sphere = _vec(np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta))
-        z = np.broadcast_to([0.0, 0.0, 1.0], sphere.shape)   # the grid's θ = π: L ≈ −V
-        if name == "halfway_H":
-            L = _unit(rng, 300)
-            # L = V, L ⟂ V, and L nearly −V (L + V cancels to 1e-1 … 1e-5 of its length)
-            perpendicular = np.cross(L, _unit(rng, 300))
-            opposite = [-L + eps * _unit(rng, 300) for eps in (1e-1, 1e-3, 1e-5)]
-            special = (np.concatenate([L, L] + [L] * 3),
-                       np.concatenate([L, perpendicular / np.linalg.norm(perpendicular, axis=-1,
-                                                                         keepdims=True)] + opposite))
-            return tuple(_rows((_unit(rng, n), _unit(rng, n)), (z, sphere), (sphere, z), special,
-                               *_halfway_guard_inputs(rng)))
-        # N·L = 0 exactly and ±tiny (N = z, L in the xy-plane), L = ±N, and N·L ≈ 0 from
-        # L ⟂ N for random N (float32 rounding leaves |N·L| ~ 1e-8)
-        phi_t = rng.uniform(0, 2 * np.pi, 40)
-        tilts = np.concatenate([NEAR_ZERO, [1.0, -1.0]])
-        p, t = _grid(phi_t, tilts)
-        L = _vec(np.cos(p) * np.sqrt(1 - t * t), np.sin(p) * np.sqrt(1 - t * t), t)
-        N = _unit(rng, 300)
-        side = np.cross(N, _unit(rng, 300))
-        special = (np.concatenate([np.broadcast_to([0.0, 0.0, 1.0], L.shape), N]),
-                   np.concatenate([L, side / np.linalg.norm(side, axis=-1, keepdims=True)]))
-        return tuple(_rows((_unit(rng, n), _unit(rng, n)), (z, sphere), (sphere, z), special))
-    if name in ("specular_phong", "specular_blinn"):
-        return tuple(_specular_inputs(rng))
-    if name == "shading_normal":
-        return tuple(_shading_normal_inputs(rng))
-    if name == "unit_normal":
-        return tuple(_unit_normal_inputs(rng))
-    if name == "transmit":
-        return tuple(_transmit_inputs(rng))
-    if name == "refraction_T":
-        return tuple(_refraction_inputs(rng))
-    raise KeyError(name)
-
-
-def _transmit_inputs(rng):
-    """transmit: k_t in [0, 1] per channel, exactly 0 and 1 in some channels of many rows (the
-    result is then I_refl resp. I_trans exactly), intensities in [0, 4] and up to 10³."""
-    n = RANDOM
-    kt = rng.random((n, 3))
-    kt[::7] = 0.0
-    kt[::11] = 1.0
-    kt[::13, 1], kt[::13, 2] = 0.0, 1.0                    # mixed channels
-    I_refl, I_trans = rng.uniform(0, 4, (n, 3)), rng.uniform(0, 4, (n, 3))
-    I_refl[::17] *= 250.0                                  # up to 10³ (many lights summed)
-    I_trans[::19] = 0.0
-    # k_t at 0, 1, 1/2 and their float32 neighbours inside [0, 1], a grid, against intensities
-    # from 0 to 10³ (the I_refl and I_trans of a row differ)
-    kts = np.concatenate([[0.0, TINY, 1e-7, np.nextafter(F32(1), F32(0)), 1.0],
-                          _around([0.5]), np.linspace(0, 1, 21)])
-    levels = F32([0.0, 0.25, 1.0, 1.5, 3.0, 1e3])
-    k, a, b = _grid(kts, levels, levels)
-    grid = (_vec(k, k, k), _vec(a, b, a), _vec(b, a, 1.0))
-    return _rows((kt, I_refl, I_trans), grid)
-
-
-ETA_R = np.array([0.5, 2 / 3, 0.75, 1 / 1.33, 1.0, 1.33, 1.5, 2.0, 2.5])   # eta_i = 1
-
-
-def _tangent(rng, N):
-    """A random unit vector perpendicular to each row of N (float64)."""
-    t = np.cross(N, _unit(rng, len(N)))
-    return t / np.linalg.norm(t, axis=-1, keepdims=True)
-
-
-def _at_angle(rng, N, theta):
-    """Unit V at the angle theta from the unit N, in a random azimuth (float64)."""
-    theta = np.asarray(theta, np.float64)[:, None]
-    return np.cos(theta) * N + np.sin(theta) * _tangent(rng, N)
-
-
-def _critical_inputs(rng):
-    """Around the critical angle asin(eta_r / eta_i) (eta_r < eta_i = 1, ρ = 1/eta_r > 1).
-    N = ±axis, where cos_i = N·V is V's component exactly: cos_i = F32(cos θ_c) and 8 float32
-    ulps either side (cos2_r crosses 0 there; the rounding band is ~2 ulps wide); and θ =
-    F32(θ_c), ±1 float32 ulp, with V = (cos θ) N + (sin θ) t rounded, for axis and random N.
-    The band where either branch may be taken is ±7 ulps of cos_i wide at ρ = 2 (the bound
-    cannot see that a dot product with an axis is exact), so cos_i also steps out to ±64."""
-    eta_r = np.concatenate([ETA_R[ETA_R < 1], rng.uniform(0.5, 1.0, 60)]).astype(F32)
-    cos_c = np.sqrt(1.0 - eta_r.astype(np.float64) ** 2)
-    steps = np.r_[-64, -32, -16, -12, np.arange(-8, 9), 12, 16, 32, 64]
-    ei, ci = _grid(np.arange(len(eta_r)), steps + 64)
-    ei, ci = ei.astype(int), ci.astype(int)
-    cos_i = np.stack([_ulps_around(c, 64) for c in cos_c])[ei, ci].astype(np.float64)
-    axis = AXES[rng.integers(0, 6, len(ei))]
-    sin_i = np.sqrt(1 - cos_i**2)[:, None]
-    V = (cos_i[:, None] * axis + sin_i * _tangent(rng, axis)).astype(F32)
-    V[np.arange(len(V)), np.argmax(np.abs(axis), axis=-1)] = (cos_i * axis.sum(-1)).astype(F32)
-    by_cos = (axis, V, np.ones(len(V)), eta_r[ei])
-    theta = np.stack([_ulps_around(np.arcsin(e), 1) for e in eta_r.astype(np.float64)])
-    m = theta.size
-    N = np.concatenate([AXES[rng.integers(0, 6, m)], _unit(rng, m)])
-    by_angle = (N, _at_angle(rng, N, np.tile(theta.ravel(), 2)), np.ones(2 * m),
-                np.tile(np.repeat(eta_r, 3), 2))
-    return by_cos, by_angle
-
-
-def _refraction_inputs(rng):
-    """refraction_T: random unit N and V with N·V > 0 (the normal on the viewer's side, as
-    the renderer passes it) and some N·V < 0, eta_i = 1, eta_r in [0.5, 2.5] (< 1 an air
-    bubble, with total internal reflection; 1 and 1.5 exactly); a grid over the incidence
-    angle 0…90° for the lecture's η; normal incidence V = N; the critical angle."""
-    n = RANDOM
-    N, V = _unit(rng, n), _unit(rng, n)
-    NoV = np.sum(N * V, axis=-1)
-    V[(NoV < 0) & (rng.random(n) < 0.9)] *= -1            # ~5% stay on the far side
-    eta_r = rng.uniform(0.5, 2.5, n)
-    eta_r[::10] = rng.choice(ETA_R, len(eta_r[::10]))
-    random = (N, V, np.ones(n), eta_r)
-    theta, er = _grid(np.radians(np.linspace(0, 90, 91)), ETA_R)
-    Ng = _unit(rng, len(theta))
-    grid = (Ng, _at_angle(rng, Ng, theta), np.ones(len(theta)), er)
-    Na = AXES[rng.integers(0, 6, len(theta))]
-    grid_axes = (Na, _at_angle(rng, Na, theta), np.ones(len(theta)), er)
-    # normal incidence V = N exactly, random N and the axes, every η (eta_i ≠ 1 too)
-    Nn = np.concatenate([_unit(rng, 200), AXES]).astype(F32)
-    ni, ne = _grid(np.arange(len(Nn)), np.arange(len(ETA_R)))
-    ni, ne = ni.astype(int), ne.astype(int)
-    normal = (Nn[ni], Nn[ni], np.where(ni % 2, 1.0, 1.5), ETA_R[ne])
-    return _rows(random, grid, grid_axes, normal, *_critical_inputs(rng))
-
-
-AXES = np.concatenate([np.eye(3), -np.eye(3)])   # ±x, ±y, ±z
-
-
-def _halfway_guard_inputs(rng):
-    """halfway_H's guard |L + V|² > 1e-12: L = −V exactly, |L + V| from 1e-8 to 1e-4, and
-    |L + V| within float32 rounding of 1e-6, where either branch (H or 0) may be taken."""
-    L = _unit(rng, 300).astype(F32)
-    exact = (L, -L)                                    # L + V = 0 exactly: H = 0
-    axes = (AXES, -AXES)
-    # V = −L + a small random vector, rounded to float32: |L + V| across the threshold
-    small = np.repeat(np.geomspace(1e-8, 1e-4, 25), 40)
-    Ls = _unit(rng, len(small)).astype(F32)
-    across = (Ls, (-Ls + small[:, None] * _unit(rng, len(small))).astype(F32))
-    # L = σ e_k + t, V = −σ e_k with t ⟂ e_k of length 10^-6 (1 + 10^-7 j): L + V = t exactly
-    # and |t|² = 1e-12 (1 + 2·10^-7 j), j = −40 … 40; dot's rounding band (γ(7) ≈ 4.2e-7, so
-    # j ≈ −2 … 2, blurred by t's own float32 rounding) allows either branch, the rest not
-    k, j, phi = _grid(np.arange(6), np.arange(-40, 41), rng.uniform(0, 2 * np.pi, 8))
-    k = k.astype(int)
-    axis = AXES[k]
-    e_a, e_b = np.roll(np.abs(axis), 1, axis=-1), np.roll(np.abs(axis), 2, axis=-1)
-    r = (1e-6 * (1 + 1e-7 * j))[:, None]
-    t = (r * (np.cos(phi)[:, None] * e_a + np.sin(phi)[:, None] * e_b)).astype(F32)
-    band = (axis + t, -axis)
-    return exact, axes, across, band
-
-
-def _shading_normal_inputs(rng):
-    """shading_normal: |n| from 1e-6 to 2, at and around the guard's |n| = 10⁻³ (|n|² = 1e-6),
-    zero and cancelled normals; `geometric` a random unit vector."""
-    n = RANDOM
-    length = 10 ** rng.uniform(-6, np.log10(2), n)
-    random = (_unit(rng, n) * length[:, None], _unit(rng, n))
-    theta, phi = _grid(np.linspace(0, np.pi, 9), np.linspace(0, 2 * np.pi, 9))
-    directions = _vec(np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta))
-    directions[np.abs(directions) < 1e-12] = 0.0   # sin π ≈ 1e-16 would scale to a denormal
-    di, gl = _grid(np.arange(len(directions)), np.geomspace(1e-6, 2, 40))
-    grid = (directions[di.astype(int)] * gl[:, None], _unit(rng, len(gl)))
-    # along an axis: F32(10⁻³) and 12 float32 ulps either side. |n|² = t² is within dot's
-    # rounding of 1e-6 only at F32(10⁻³) and one ulp below (either branch allowed there);
-    # from 2 ulps away on, the branch is determined and both sides must take it
-    t = _ulps_around(1e-3, 12)
-    ai, ti = _grid(np.arange(6), np.arange(len(t)))
-    axis = (AXES[ai.astype(int)] * t[ti.astype(int)][:, None], _unit(rng, len(ai)))
-    # random directions, lengths 10⁻³ (1 + 10⁻⁷ j): |n|² from 1e-6 (1 − 2e-6) to (1 + 2e-6)
-    j = np.repeat(np.arange(-10, 11), 100)
-    near = (_unit(rng, len(j)) * (1e-3 * (1 + 1e-7 * j))[:, None], _unit(rng, len(j)))
-    # zero normals (±0), components whose squares flush to 0 (normalize would give inf), and
-    # opposite unit vertex normals a, −a interpolated at w ≈ 1/2 in float32: (1 − w) a − w a
-    zero = (F32([[0, 0, 0], [-0.0, 0, 0], [1e-20, 1e-20, 1e-20], [TINY, 0, 0], [0, TINY, -TINY]]),
-            _unit(rng, 5))
-    a = _unit(rng, 400).astype(F32)
-    w = F32(0.5 + rng.choice([0.0, 1e-8, 1e-6, 1e-4, 1e-3, 3e-3], 400) * rng.choice([-1, 1], 400))
-    cancelled = (F32(1 - w)[:, None] * a + w[:, None] * -a, _unit(rng, 400))
-    return _rows(random, grid, axis, near, zero, cancelled)
-
-
-def _unit_normal_inputs(rng):
-    """unit_normal: vertex normals turned by a normal matrix of norm 1, so |n| ≤ 1 down to the
-    squashed axis of a strong non-uniform scale (10⁻¹⁸), along axes and random directions;
-    zero normals (±0) and components whose squares flush to 0."""
-    n = RANDOM
-    random = (_unit(rng, n) * (10 ** rng.uniform(-18, 0, n))[:, None],)
-    di, gl = _grid(np.arange(6), np.geomspace(1e-18, 1, 40))
-    axis = (AXES[di.astype(int)] * gl[:, None],)
-    zero = (F32([[0, 0, 0], [-0.0, 0, 0], [0, -0.0, 0], [0, 0, -0.0], [-0.0, -0.0, -0.0],
-                 [0, 0, 0], [1e-20, 1e-20, 1e-20], [TINY, 0, 0], [0, TINY, -TINY]]),)
-    return _rows(random, axis, zero)
 
 
 # -- every formula, both stages, both backends ---------------------------------------------
@@ -586,7 +246,7 @@ def _accepts(name, inputs, gpu) -> bool:
 def test_near_a_guard_either_branch_is_allowed_only_within_rounding():
     # shading_normal at |n| = F32(10⁻³) ± k ulps along x: |n|² = t² is 1e-6 (1 + 9.5e-8) at
     # k = 0, and moves by 2.3e-7 per ulp; dot's rounding (γ(3) ≈ 1.8e-7) decides the band
-    t = _ulps_around(1e-3, 3)
+    t = ulps_around(1e-3, 3)
     geometric, unit = [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]]
     accepts = {(k, branch): _accepts("shading_normal", [[[t[k + 3], 0, 0]], geometric], gpu)
                for k in range(-3, 4) for branch, gpu in (("unit", unit), ("geometric", geometric))}
@@ -671,22 +331,22 @@ def test_refraction_T_closed_forms_in_numpy():
     # float64, exactly unit inputs: each result meets ≤ 20 roundings of 2^-53, amplified by
     # ρ² ≤ 4 and through the sqrt by 1/(2 cos θ_r) ≤ 3 (cos θ_r ≥ 1/6 on these angles)
     tolerance = 20 * 4 * 3 * 2.0**-53
-    rng = _rng("refraction_T closed forms")
-    N = _unit(rng, 400)
+    rng = rng_for("refraction_T closed forms")
+    N = unit_vectors(rng, 400)
     for eta_r in ETA_R:
         # normal incidence bends nothing, for any η; nor does η_r = η_i, at any angle (up to
         # cos θ_r = cos θ_i = 1/6 here; the GPU test goes to 89.9°)
         assert np.abs(terms.refraction_T(N, N, 1.0, eta_r) + N).max() <= tolerance
-        V = _at_angle(rng, N, rng.uniform(0, np.arccos(1 / 6), len(N)))
+        V = at_angle(rng, N, rng.uniform(0, np.arccos(1 / 6), len(N)))
         assert np.abs(terms.refraction_T(N, V, eta_r, eta_r) + V).max() <= tolerance
     # Snell's law over 20 angles below the critical one, for each η: sin θ_r = (η_i/η_r) sin θ_i,
     # θ_r the angle between T and −N; T unit, coplanar with N and V, into the surface
     critical = np.arcsin(np.minimum(ETA_R, 1.0))
-    e, j = _grid(np.arange(len(ETA_R)), np.arange(20))
+    e, j = grid_of(np.arange(len(ETA_R)), np.arange(20))
     e = e.astype(int)
     theta_i = np.minimum(np.radians(80), 0.98 * critical[e]) * j / 19
-    N, rho = _unit(rng, len(e)), 1 / ETA_R[e]
-    V = _at_angle(rng, N, theta_i)
+    N, rho = unit_vectors(rng, len(e)), 1 / ETA_R[e]
+    V = at_angle(rng, N, theta_i)
     T = terms.refraction_T(N, V, 1.0, ETA_R[e])
     theta_r = np.arctan2(np.linalg.norm(np.cross(N, T), axis=-1), -np.sum(N * T, axis=-1))
     assert np.cos(theta_r).min() >= 1 / 6
@@ -695,18 +355,18 @@ def test_refraction_T_closed_forms_in_numpy():
     assert np.abs(np.sum(T * np.cross(N, V), axis=-1)).max() <= tolerance
     # beyond the critical angle (η_r < η_i): the mirror direction, N·T = N·V, finite
     inside = ETA_R < 1
-    e, j = _grid(np.flatnonzero(inside), np.arange(20))
+    e, j = grid_of(np.flatnonzero(inside), np.arange(20))
     e = e.astype(int)
     theta_i = critical[e] * 1.02 + (np.radians(89) - critical[e] * 1.02) * j / 19
-    N = _unit(rng, len(e))
-    V = _at_angle(rng, N, theta_i)
+    N = unit_vectors(rng, len(e))
+    V = at_angle(rng, N, theta_i)
     T = terms.refraction_T(N, V, 1.0, ETA_R[e])
     cos_i = np.sum(N * V, axis=-1)
     assert np.isfinite(T).all()
     assert np.abs(T - (2 * cos_i[:, None] * N - V)).max() <= tolerance
     assert np.abs(np.sum(N * T, axis=-1) - cos_i).max() <= tolerance
     # at the critical angle itself: finite, the grazing refracted ray (⊥ N) or the mirror one
-    V = _at_angle(rng, N[:4], critical[inside])
+    V = at_angle(rng, N[:4], critical[inside])
     T = terms.refraction_T(N[:4], V, 1.0, ETA_R[inside])
     cos_i = np.sum(N[:4] * V, axis=-1)
     grazing = np.abs(np.sum(N[:4] * T, axis=-1)) <= 1e-7   # √(float64 rounding of cos2_r)
@@ -716,15 +376,15 @@ def test_refraction_T_closed_forms_in_numpy():
 
 @pytest.mark.parametrize("stage", ["fragment", "vertex"])
 def test_refraction_T_closed_forms_on_the_gpu(harness, stage):
-    rng = _rng("refraction_T closed forms on the GPU")
+    rng = rng_for("refraction_T closed forms on the GPU")
     run = lambda *x: harness.run("refraction_T", list(x), stage).astype(np.float64)
     # normal incidence on exactly unit N = V = ±axis: T = −V exactly, for every η (eta_i 1, 1.5)
-    a, e, i = (g.astype(int) for g in _grid(np.arange(6), np.arange(len(ETA_R)), np.arange(2)))
+    a, e, i = (g.astype(int) for g in grid_of(np.arange(6), np.arange(len(ETA_R)), np.arange(2)))
     N, eta_i, eta_r = AXES[a], F32([1.0, 1.5])[i], ETA_R[e].astype(F32)
     assert compare_with_twin("refraction_T", [N, N, eta_i, eta_r], run(N, N, eta_i, eta_r), -N) <= 1
     # η_r = η_i bends nothing: (ĉ − √(ĉ²)) N − V = −V for any N·V ≥ 0, unit or not
-    N = _unit(rng, 500).astype(F32)
-    V = _at_angle(rng, N.astype(np.float64), rng.uniform(0, np.radians(89.9), 500)).astype(F32)
+    N = unit_vectors(rng, 500).astype(F32)
+    V = at_angle(rng, N.astype(np.float64), rng.uniform(0, np.radians(89.9), 500)).astype(F32)
     eta = F32(rng.choice([0.5, 1.0, 1.33, 1.5, 2.5], 500))
     assert (np.sum(N.astype(np.float64) * V, axis=-1) > 0).all()
     assert compare_with_twin("refraction_T", [N, V, eta, eta], run(N, V, eta, eta),
@@ -734,10 +394,10 @@ def test_refraction_T_closed_forms_on_the_gpu(harness, stage):
     # and |T|² = 1 + ρ²(|V|² − 1); the GPU's T̂ is within b (bound, per component) of it, so
     # |N × T̂| and |T̂| are within β = ‖b‖ of ρ |N × V| and |T|, and T̂·(N × V) within Σ b |N × V|
     critical = np.arcsin(np.minimum(ETA_R, 1.0))
-    e, j, a = (g.astype(int) for g in _grid(np.arange(len(ETA_R)), np.arange(20), np.arange(6)))
+    e, j, a = (g.astype(int) for g in grid_of(np.arange(len(ETA_R)), np.arange(20), np.arange(6)))
     theta_i = np.minimum(np.radians(89), 0.98 * critical[e]) * j / 19
     N = AXES[a].astype(F32)
-    V = _at_angle(rng, N.astype(np.float64), theta_i).astype(F32)
+    V = at_angle(rng, N.astype(np.float64), theta_i).astype(F32)
     eta_r = ETA_R[e].astype(F32)
     x = [N.astype(np.float64), V.astype(np.float64), np.ones(len(e)), eta_r.astype(np.float64)]
     T = run(N, V, np.ones(len(e), F32), eta_r)
@@ -761,10 +421,10 @@ def test_refraction_T_closed_forms_on_the_gpu(harness, stage):
     assert tolerance.max() < 1e-4   # not vacuous: largest at 0.98 θ_c (cos θ_r ≈ 0.2, ρ = 2)
     # beyond the critical angle: the mirror direction 2 (N·V) N − V, finite
     inside = np.flatnonzero(ETA_R < 1)
-    e, j = (g.astype(int) for g in _grid(inside, np.arange(20)))
+    e, j = (g.astype(int) for g in grid_of(inside, np.arange(20)))
     theta_i = critical[e] * 1.02 + (np.radians(89) - critical[e] * 1.02) * j / 19
-    N = _unit(rng, len(e)).astype(F32)
-    V = _at_angle(rng, N.astype(np.float64), theta_i).astype(F32)
+    N = unit_vectors(rng, len(e)).astype(F32)
+    V = at_angle(rng, N.astype(np.float64), theta_i).astype(F32)
     eta_r = ETA_R[e].astype(F32)
     assert (_refraction_branch(N, V, np.ones(len(e)), eta_r) == "reflected").all()
     T = run(N, V, np.ones(len(e), F32), eta_r)
@@ -779,8 +439,8 @@ def test_refraction_T_closed_forms_on_the_gpu(harness, stage):
 def test_at_the_critical_angle_either_branch_is_allowed_only_within_rounding():
     # N = z, η_r = 1/2 (ρ = 2, θ_c = 30°), cos_i = F32(cos 30°) + k ulps: cos2_r moves by
     # 2ρ² cos_i · ulp ≈ 4.1e-7 per ulp, against a rounding band (margin) of 2.9e-6
-    cos_i = _ulps_around(np.sqrt(0.75), 12).astype(np.float64)
-    V = _vec(np.sqrt(1 - cos_i**2), 0.0, cos_i).astype(F32)
+    cos_i = ulps_around(np.sqrt(0.75), 12).astype(np.float64)
+    V = vec(np.sqrt(1 - cos_i**2), 0.0, cos_i).astype(F32)
     N, eta_i, eta_r = np.broadcast_to(F32([0, 0, 1]), V.shape), np.ones(len(V)), np.full(len(V), 0.5)
     p = refraction_parts(N.astype(np.float64), V.astype(np.float64), eta_i, eta_r)
     allowed = {k: {branch for branch in ("refracted", "reflected")
