@@ -171,10 +171,27 @@ def test_removing_a_guard_fails_on_every_input_of_its_hard_case(harness, name, o
     assert shown in message
 
 
-def test_a_broken_copy_that_does_not_compile_names_lighting_glsl(harness):
-    source = chunk("lighting.glsl").replace("return ka * Ia;", "return ka * Ia")
-    with pytest.raises(ShaderError, match=r"ambient \(fragment stage\)[\s\S]*lighting\.glsl:\d+"):
-        harness.run("ambient", [np.zeros((1, 3)), np.zeros((1, 3))], source=source)
+@pytest.mark.parametrize("stage", ["fragment", "vertex"])
+@pytest.mark.parametrize("new", ["return ka * * Ia;", "return ka * Ib;"])
+def test_a_broken_copy_that_does_not_compile_names_lighting_glsl_and_its_line(harness, new,
+                                                                              stage):
+    """A syntax error and an undeclared name (one Mesa gives source number 0 whatever the
+    #line said): each names the copy's own line, as a render's program does."""
+    source = chunk("lighting.glsl")
+    line = source[:source.index("return ka * Ia;")].count("\n") + 1
+    with pytest.raises(ShaderError, match=rf"ambient \({stage} stage\)[\s\S]*\nlighting\.glsl:{line}\("):
+        harness.run("ambient", [np.zeros((1, 3)), np.zeros((1, 3))], stage,
+                    source=source.replace("return ka * Ia;", new))
+
+
+@pytest.mark.parametrize("stage, line", [("fragment", 6), ("vertex", 5)])
+def test_an_error_in_the_wrapper_names_the_harness_not_lighting_glsl(harness, stage, line):
+    """A copy whose macro breaks the wrapper's call: an error inside an expression, which
+    Mesa gives source number 0 whatever the #line said; the line alone names the wrapper."""
+    source = chunk("lighting.glsl") + "\n#define ambient(ka, Ia) ka.x\n"
+    with pytest.raises(ShaderError) as failure:
+        harness.run("ambient", [np.zeros((1, 3)), np.zeros((1, 3))], stage, source=source)
+    assert f"\nharness:{line}(" in str(failure.value) and "lighting.glsl:" not in str(failure.value)
 
 
 def test_points_land_one_per_pixel_across_rows(harness):

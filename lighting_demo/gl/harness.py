@@ -20,7 +20,6 @@ a bound derived from float32 precision.
 from __future__ import annotations
 
 import math
-import re
 
 import moderngl
 import numpy as np
@@ -33,7 +32,10 @@ from .prototypes import COMPONENTS, Signature, signature
 
 STAGES = ("fragment", "vertex")
 WIDTH = 256  # framebuffer width of the fragment stage; the height is ceil(N / WIDTH)
-_SOURCE_NAMES = {"0": "lighting.glsl", "1": "harness"}  # the #line source numbers below
+# the wrapper's #line source numbers, numbered as programs.py numbers a program's files
+# (source N from line N·LINE_BASE + 1), so that a compile error names its file and line
+_SOURCE_NAMES = ["lighting.glsl", "harness"]
+_HARNESS_LINE = f"#line {programs.LINE_BASE + 1} 1"
 
 
 # -- the function's source ----------------------------------------------------------------
@@ -56,11 +58,12 @@ class Harness:
     """`Harness(ctx).run("diffuse", [kd, Il, NoL], stage="vertex")` → float32 results.
 
     Programs are cached per (function, stage, source) and released by `release()`; every
-    other GL object lives for one run only.
+    other GL object lives for one run only. A compile error names lighting.glsl as `label`
+    calls it (a student's copy: its path).
     """
 
-    def __init__(self, ctx: moderngl.Context, width: int = WIDTH):
-        self.ctx, self.width = ctx, width
+    def __init__(self, ctx: moderngl.Context, width: int = WIDTH, label=str):
+        self.ctx, self.width, self.label = ctx, width, label
         self._programs: dict[tuple[str, str, str | None], moderngl.Program] = {}
 
     def run(self, name: str, inputs, stage: str = "fragment", source: str | None = None) -> np.ndarray:
@@ -152,8 +155,8 @@ class Harness:
                     self._programs[key] = (self.ctx.program(**shaders, varyings=["result"])
                                            if stage == "vertex" else self.ctx.program(**shaders))
             except moderngl.Error as exc:
-                message = re.sub(r"(?m)^([01]):(\d+)",
-                                 lambda m: f"{_SOURCE_NAMES[m[1]]}:{m[2]}", str(exc))
+                sources = {stage: (text, _SOURCE_NAMES) for stage, text in shaders.items()}
+                message = programs.name_files(str(exc), sources, self.label)
                 raise ShaderError(f"harness for {sig.name} ({stage} stage) failed to build:\n"
                                   + message) from None
         return self._programs[key]
@@ -178,7 +181,7 @@ def wrapper_source(sig: Signature, stage: str, source: str | None = None) -> dic
     attributes = "\n".join(f"in {type_} in_{pname};" for type_, pname in sig.params)
     if stage == "vertex":
         call = f"{sig.name}({', '.join(f'in_{p}' for _, p in sig.params)})"
-        vertex = (f"{programs.VERSION}\n{lighting}\n#line 1 1\n{attributes}\n"
+        vertex = (f"{programs.VERSION}\n{lighting}\n{_HARNESS_LINE}\n{attributes}\n"
                   f"out {sig.returns} result;\n"
                   f"void main() {{\n    result = {call};\n}}\n")
         return {"vertex_shader": vertex}
@@ -187,7 +190,7 @@ def wrapper_source(sig: Signature, stage: str, source: str | None = None) -> dic
     copies = "\n".join(f"    v_{p} = in_{p};" for _, p in sig.params)
     call = f"{sig.name}({', '.join(f'v_{p}' for _, p in sig.params)})"
     vertex = f"""{programs.VERSION}
-#line 1 1
+{_HARNESS_LINE}
 uniform vec2 u_size;  // framebuffer width and height in pixels
 {attributes}
 {flat_out}
@@ -203,7 +206,7 @@ void main() {{
 """
     fragment = f"""{programs.VERSION}
 {lighting}
-#line 1 1
+{_HARNESS_LINE}
 {flat_in}
 flat in float v_index;
 out vec4 f_result;

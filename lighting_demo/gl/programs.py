@@ -260,13 +260,13 @@ def build(ctx: moderngl.Context, program: str, defines: dict[str, int],
         with deferred():   # moderngl's C code calls Python here: an exception would crash it
             return ctx.program(**{stage: text for stage, (text, _) in sources.items()})
     except moderngl.Error as exc:
-        message = _name_files(str(exc), sources, shaders.label)
+        message = name_files(str(exc), sources, shaders.label)
     if any(shaders.own(name) for _, names in sources.values() for name in names):
         raise shaders.compile_error(program, message)
     raise ShaderError(f"{program} program failed to build:\n" + message)
 
 
-def _name_files(message: str, sources, label) -> str:
+def name_files(message: str, sources, label) -> str:
     """Mesa writes `N:line(col)`: put the chunk's file (as `label` names it) and its own line
     in their place."""
     names = next((names for stage, (_, names) in sources.items() if stage in message),
