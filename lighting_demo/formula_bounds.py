@@ -9,6 +9,8 @@ compares it) or from anywhere else that ran the same function on the same float3
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .float32 import BIG, DIVIDE, INVERSESQRT, TINY, U as U32, pow_relative_error
@@ -345,12 +347,34 @@ def bound(name: str, inputs, expected) -> np.ndarray:
         return np.broadcast_to(_BOUNDS[name](expected, *x), expected.shape)
 
 
-def compare_with_twin(name: str, inputs, gpu, expected, *, stage: str | None = None) -> float:
-    """Raise HarnessMismatch unless every |gpu − expected| ≤ bound, naming the output that
-    exceeds its bound the most; else return the largest |gpu − expected| / bound (≤ 1).
-    `inputs` are the float32 inputs the GPU saw, `expected` the twin's float64 results on them. NaN matches NaN; equal infinities match.
-    Inputs whose GLSL result is undefined (pow(x < 0, y), denormals…) are refused (ValueError).
-    """
+@dataclass(frozen=True)
+class TwinComparison:
+    """A function's results beside its twin's, per output element: `ok` where they agree
+    within the bound, `same` where they are equal (NaN and NaN too). `x` holds the float32 inputs (as float64) broadcast to the rows."""
+    name: str
+    params: list[str]
+    x: list[np.ndarray]
+    gpu: np.ndarray
+    expected: np.ndarray
+    difference: np.ndarray
+    tolerance: np.ndarray
+    same: np.ndarray
+    ok: np.ndarray
+
+    @property
+    def failing_rows(self) -> np.ndarray:
+        """Per input row, whether an output of it is outside the bound."""
+        vector = signature(self.name).components > 1
+        return ~self.ok.all(axis=-1) if vector else ~self.ok
+
+    def inputs_at(self, row) -> str:
+        return _inputs(self.params, self.x, row)
+
+
+def twin_comparison(name: str, inputs, gpu, expected) -> TwinComparison:
+    """`gpu` beside `expected` (the twin's float64 results on the float32 `inputs`) within
+    bound(). NaN matches NaN; equal infinities match. Inputs whose GLSL result is undefined
+    (pow(x < 0, y), denormals…) are refused (ValueError)."""
     sig = signature(name)
     names = [pname for _, pname in sig.params]
     vectors = [type_ != "float" for type_, _ in sig.params]
@@ -369,17 +393,30 @@ def compare_with_twin(name: str, inputs, gpu, expected, *, stage: str | None = N
         difference = np.abs(gpu - expected)
         same = (gpu == expected) | (np.isnan(gpu) & np.isnan(expected))
         ok = same | (difference <= tolerance)
-        ratio = np.where(same, 0.0, difference / tolerance)  # NaN where a value is NaN
+    return TwinComparison(name, names, x, gpu, expected, difference, tolerance, same, ok)
+
+
+def compare_with_twin(name: str, inputs, gpu, expected, *, stage: str | None = None) -> float:
+    """Raise HarnessMismatch unless every |gpu − expected| ≤ bound, naming the output that
+    exceeds its bound the most; else return the largest |gpu − expected| / bound (≤ 1).
+    `inputs` are the float32 inputs the GPU saw, `expected` the twin's float64 results on
+    them (see twin_comparison)."""
+    c = twin_comparison(name, inputs, gpu, expected)
+    gpu, expected, difference, tolerance, ok = (c.gpu, c.expected, c.difference, c.tolerance,
+                                                c.ok)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(c.same, 0.0, difference / tolerance)  # NaN where a value is NaN
     if ok.all():
         return float(np.where(ok, ratio, 0.0).max(initial=0.0))
     # the worst output: the largest excess over its bound (a NaN exceeds every bound)
     excess = np.where(ok, -np.inf, np.nan_to_num(difference - tolerance, nan=np.inf))
     worst = np.unravel_index(int(np.argmax(excess)), excess.shape)
-    row = worst[:-1] if sig.components > 1 else worst
-    where = f" (component {worst[-1]})" if sig.components > 1 else ""
+    vector = signature(name).components > 1
+    row = worst[:-1] if vector else worst
+    where = f" (component {worst[-1]})" if vector else ""
     raise HarnessMismatch(
         f"{name}{f' ({stage} stage)' if stage else ''}: {int((~ok).sum())} of {ok.size} outputs "
-        f"outside the float32 bound; worst at input #{_row(row)}: {_inputs(names, x, row)}; "
+        f"outside the float32 bound; worst at input #{_row(row)}: {c.inputs_at(row)}; "
         f"GPU {_value(gpu[row])} vs NumPy {_value(expected[row])}{where}: "
         f"|GPU − NumPy| = {difference[worst]:.3g} > bound {tolerance[worst]:.3g} (one of the "
         f"two is wrong: shaders/lighting.glsl's {name} or its twin in lighting_demo/oracle/"
