@@ -119,6 +119,26 @@ def _compare(args) -> None:
     compare_with_pyrender(_scene(args.scene), args.output, size=args.size, say=_say)
 
 
+def _lab_new(args) -> None:
+    from .apps.lab import new
+    new(args.folder, exercises=args.exercises, lang=args.lang, say=_say)
+
+
+def _lab_grade(args) -> int:
+    from .apps.lab import grade
+    passed = grade(args.folder, json_out=args.json, html_out=args.html, scenes=args.scenes,
+                   say=_say)
+    return 0 if passed else 1
+
+
+def _exercises(text: str) -> tuple[str, ...]:
+    from .apps.lab import parse_exercises
+    try:
+        return parse_exercises(text)
+    except UserError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--exercises ")) from None
+
+
 def _info(args) -> None:
     from .apps.info import info
     info(say=_say)
@@ -205,11 +225,35 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_argument("-o", "--output", required=True, metavar="OUT.png")
     compare.add_argument("--size", type=_size, metavar="WxH", help="override [render] width, height")
     compare.set_defaults(run=_compare)
+    lab = commands.add_parser("lab", help=(
+        "students write the lecture's formulas, the oracle grades them: lab new, lab grade"))
+    lab_commands = lab.add_subparsers(dest="lab_command", required=True, metavar="COMMAND")
+    lab_new = lab_commands.add_parser("new", help=(
+        "write a lab: lighting.glsl with the exercises' functions stubbed, README.md, lab.toml "
+        "and its scenes"))
+    lab_new.add_argument("folder", metavar="DIR", help="a new or empty folder")
+    lab_new.add_argument("--exercises", type=_exercises, metavar="NAMES", help=(
+        "comma-separated functions of lighting.glsl to stub (default: every lecture formula)"))
+    lab_new.add_argument("--lang", choices=("zh", "en"), default="zh",
+                         help="the exercise sheet in the lecture's Chinese or in English")
+    lab_new.set_defaults(run=_lab_new)
+    lab_grade = lab_commands.add_parser("grade", help=(
+        "grade a submission: each exercise against its NumPy twin, then the lab's scenes "
+        "against the oracle (exit 1 if a point is lost)"))
+    lab_grade.add_argument("folder", metavar="DIR", help="the submission: a lab's folder")
+    lab_grade.add_argument("--json", metavar="OUT.json",
+                           help="the results in Gradescope's results.json format")
+    lab_grade.add_argument("--html", metavar="OUT.html",
+                           help="a report with a difference image of each failing render")
+    lab_grade.add_argument("--scenes", nargs="+", default=(), metavar="FILE", help=(
+        "scene files graded beside lab.toml's (the teacher's, unseen by students)"))
+    lab_grade.set_defaults(run=_lab_grade)
     for command in (render, check, explain, step):
         command.add_argument("--shaders", metavar="DIR", help=(
             "a folder of shader files that replace the package's of the same name (the "
             "others are the package's); `info` says where the package's are"))
-    for command in commands.choices.values():   # `render --debug` too; absent, the top's stands
+    # `render --debug` too (and `lab grade --debug`); absent, the top's stands
+    for command in (*commands.choices.values(), lab_new, lab_grade):
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show tracebacks of internal errors")
     return parser
