@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import lecture
-from ..errors import SceneError, UserError, shown
+from ..errors import SceneError, UserError, clipped, shown
 from ..formula_bounds import twin_comparison
 from ..formula_inputs import inputs_for
 from ..gl import programs
@@ -277,14 +277,14 @@ def read_lab(folder) -> Lab:
     data = read_toml(path)
     for key in data:
         if key not in ("exercises", "scenes"):
-            raise SceneError(path, shown(key), "unknown key; allowed: exercises, scenes")
+            raise SceneError(path, clipped(key), "unknown key; allowed: exercises, scenes")
     exercises = data.get("exercises")
     if not isinstance(exercises, dict) or not exercises:
         raise SceneError(path, "exercises", "must be a table of function = points, at least "
                                             f"one of {', '.join(EXERCISES)}")
     for name, value in exercises.items():
         if name not in EXERCISES:
-            raise SceneError(path, f"exercises.{shown(name)}", "not an exercise; allowed: "
+            raise SceneError(path, f"exercises.{clipped(name)}", "not an exercise; allowed: "
                                                                + ", ".join(EXERCISES))
         _points(path, f"exercises.{name}", value)
     scenes = data.get("scenes", {})
@@ -292,7 +292,7 @@ def read_lab(folder) -> Lab:
         raise SceneError(path, "scenes", "must be a table with points and files")
     for key in scenes:
         if key not in ("points", "files"):
-            raise SceneError(path, f"scenes.{shown(key)}", "unknown key; allowed: points, files")
+            raise SceneError(path, f"scenes.{clipped(key)}", "unknown key; allowed: points, files")
     files = scenes.get("files", [])
     if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):
         raise SceneError(path, "scenes.files", f"must be a list of file names, got {shown(files)}")
