@@ -126,9 +126,17 @@ def _lab_new(args) -> None:
 
 def _lab_grade(args) -> int:
     from .apps.lab import grade
-    passed = grade(args.folder, json_out=args.json, html_out=args.html, scenes=args.scenes,
-                   say=_say)
+    passed = grade(args.folder, lab_folder=args.lab, json_out=args.json, html_out=args.html,
+                   scenes=args.scenes, say=_say)
     return 0 if passed else 1
+
+
+def _lab_grade_all(args) -> int:
+    from .apps.lab_batch import grade_all
+    limit = {} if args.time_limit is None else {"time_limit": args.time_limit}
+    done = grade_all(args.folder, csv_out=args.csv, jobs=args.jobs, lab_folder=args.lab,
+                     say=_say, **limit)
+    return 0 if done else 1
 
 
 def _exercises(text: str) -> tuple[str, ...]:
@@ -247,13 +255,28 @@ def build_parser() -> argparse.ArgumentParser:
                            help="a report with a difference image of each failing render")
     lab_grade.add_argument("--scenes", nargs="+", default=(), metavar="FILE", help=(
         "scene files graded beside lab.toml's (the teacher's, unseen by students)"))
+    lab_grade_all = lab_commands.add_parser("grade-all", help=(
+        "grade a class, one folder per submission, each in its own process: a CSV of scores "
+        "(exit 1 if one could not be graded)"))
+    lab_grade_all.add_argument("folder", metavar="SUBMISSIONS", help="a folder of submissions")
+    lab_grade_all.add_argument("--csv", required=True, metavar="OUT.csv",
+                               help="one line per submission")
+    lab_grade_all.add_argument("--jobs", type=int, default=1, metavar="N",
+                               help="submissions graded at once (default 1)")
+    lab_grade_all.add_argument("--time-limit", type=float, metavar="S",
+                               help="seconds one submission may take (default 120)")
+    for command in (lab_grade, lab_grade_all):
+        command.add_argument("--lab", metavar="LAB", help=(
+            "the lab folder whose lab.toml and scenes grade (the teacher's copy; default: "
+            "each submission's own)"))
     lab_grade.set_defaults(run=_lab_grade)
+    lab_grade_all.set_defaults(run=_lab_grade_all)
     for command in (render, check, explain, step):
         command.add_argument("--shaders", metavar="DIR", help=(
             "a folder of shader files that replace the package's of the same name (the "
             "others are the package's); `info` says where the package's are"))
     # `render --debug` too (and `lab grade --debug`); absent, the top's stands
-    for command in (*commands.choices.values(), lab_new, lab_grade):
+    for command in (*commands.choices.values(), lab_new, lab_grade, lab_grade_all):
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show tracebacks of internal errors")
     return parser

@@ -314,3 +314,65 @@ def test_a_mistake_only_the_sum_shows_is_caught_by_the_renders(here, capsys, old
             f"stage `{stage}` is added") in out
     assert out.endswith("score: 10 of 15 points\n")
     assert "data:image/png;base64," in (here / "r.html").read_text(encoding="utf-8")
+
+
+def test_a_teachers_lab_grades_by_its_own_lab_toml_and_hidden_scenes(here, capsys):
+    """--lab: the teacher's exercises and points, whatever the submission's lab.toml says;
+    --scenes: a scene the students never saw, worth [scenes] points."""
+    write_lab(here / "teacher", ("diffuse", "transmit"))
+    write_lab(here / "student", ("diffuse",))
+    (here / "student" / "lab.toml").write_text("[exercises]\ndiffuse = 1000\n", encoding="utf-8")
+    (here / "student" / "lighting.glsl").write_text(mistaken("transmit", "kt * I_trans", "I_trans"),
+                                                    encoding="utf-8")
+    (here / "hidden.toml").write_text(lab.lab_scenes()["phong.toml"], encoding="utf-8")
+    capsys.readouterr()
+    assert main(["lab", "grade", "student", "--lab", "teacher", "--json", "r.json"]) == 1
+    data = json.loads((here / "r.json").read_text(encoding="utf-8"))
+    assert [(t["name"], t["score"], t["max_score"]) for t in data["tests"]] == [
+        ("diffuse", 10.0, 10.0), ("transmit", 0.0, 10.0)]
+    assert main(["lab", "grade", "teacher", "--scenes", "hidden.toml", "--json", "r.json"]) == 1
+    data = json.loads((here / "r.json").read_text(encoding="utf-8"))
+    assert [(t["name"], t["max_score"]) for t in data["tests"]][-1] == ("scene hidden.toml", 5.0)
+
+
+# Submissions that must not stop a class's grading: (folder, how lighting.glsl is made, the
+# CSV's outcome, what its detail says)
+BAD = [
+    # llvmpipe ends a shader's loops after 65535 iterations in all: rendered at each pixel
+    # of each stage set, as an endless loop would be, it takes minutes
+    ("loop", lambda text: text.replace("return ka * Ia;", "vec3 s = ka; while (s.x >= 0.0) "
+                                       "{ s.x += 1.0; } return s * Ia;"),
+     "timed out", "stopped after 8 s"),
+    ("crash", lambda text: text.replace("return ka * Ia;", "float big[200000000]; "
+                                        "big[int(ka.x)] = 1.0; return ka * Ia * big[int(Ia.x)];"),
+     "crashed", "the grading process died of SIG"),
+    ("huge", lambda text: text + "\n// " + "x" * (10 << 20) + "\n", "graded",
+     "bytes; a shader file of a submission has at most 1,048,576"),
+    ("outside", lambda text: '#include "../../secret.glsl"\n' + text, "graded",
+     "names a file outside"),
+]
+
+
+@pytest.mark.slow
+def test_grade_all_gives_each_bad_submission_its_line_and_goes_on(here, capsys):
+    write_lab(here / "teacher", ("ambient", "diffuse"), scenes=("phong.toml",))
+    (here / "class").mkdir()
+    for name, make, _, _ in [("right", lambda text: text, "", ""), *BAD]:
+        write_lab(here / "class" / name, ("diffuse",))
+        (here / "class" / name / "lighting.glsl").write_text(make(PACKAGED), encoding="utf-8")
+    (here / "secret.glsl").write_text("// the teacher's\n", encoding="utf-8")
+    capsys.readouterr()
+    status = main(["lab", "grade-all", "class", "--lab", "teacher", "--csv", "grades.csv",
+                   "--jobs", "2", "--time-limit", "8"])
+    out = capsys.readouterr().out
+    assert status == 1
+    assert out == ("wrote grades.csv: 5 submissions, 3 graded (1 full marks), 2 not (lab.toml "
+                   f"of {here / 'teacher'})\n")
+    import csv
+    rows = {row["submission"]: row for row in csv.DictReader(open(here / "grades.csv"))}
+    assert sorted(rows) == sorted(["right", *(b[0] for b in BAD)])
+    assert (rows["right"]["score"], rows["right"]["max_score"], rows["right"]["outcome"]) == \
+        ("25", "25", "graded")
+    for name, _, outcome, says in BAD:
+        assert rows[name]["outcome"] == outcome and says in rows[name]["detail"], rows[name]
+        assert rows[name]["score"] == "0" and rows[name]["max_score"] == "25"

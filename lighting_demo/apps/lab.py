@@ -17,7 +17,7 @@ import base64
 import html
 import json
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -46,6 +46,7 @@ EXERCISES = {
     "refraction_T": "refraction"}
 POINTS = 10           # each exercise's and each scene's, as lab new writes lab.toml
 MOST_POINTS = 1000    # what lab.toml may give one exercise or scene
+MOST_SOURCE_BYTES = 1 << 20   # a submission's shader file (the package's lighting.glsl: 5 KB)
 STAGE = "fragment"    # the harness's stage a student's function runs in
 STUDENT_FILE = "lighting.glsl"
 LAB_FILE = "lab.toml"
@@ -267,12 +268,17 @@ def _points(path: Path, where: str, value) -> float:
     return float(value)
 
 
-def read_lab(folder) -> Lab:
-    """DIR/lab.toml, validated: each mistake one SceneError naming the file and field."""
+def _folder(folder) -> Path:
     folder = Path(folder)
     if not folder.is_dir():
         raise UserError(f"lab grade {folder}: " + ("is not a folder" if folder.exists()
                                                   else "no such folder"))
+    return folder
+
+
+def read_lab(folder) -> Lab:
+    """DIR/lab.toml, validated: each mistake one SceneError naming the file and field."""
+    folder = _folder(folder)
     path = folder / LAB_FILE
     data = read_toml(path)
     for key in data:
@@ -375,6 +381,11 @@ def grade_submission(lab: Lab, scenes, backend=None) -> list[Result]:
         if not own.is_file():
             raise UserError(f"{own}: no such file; the submission is the lab's {STUDENT_FILE} "
                             "with its functions written")
+        for name in programs.packaged_names():
+            path = lab.folder / name
+            if path.is_file() and path.stat().st_size > MOST_SOURCE_BYTES:
+                raise UserError(f"{path}: {path.stat().st_size:,} bytes; a shader file of a "
+                                f"submission has at most {MOST_SOURCE_BYTES:,}")
         shaders = ShaderFiles(lab.folder)
         source = shaders.text(STUDENT_FILE)
     except UserError as exc:   # the submission's files: each item fails, told why
@@ -426,8 +437,13 @@ def report_html(folder: Path, results: list[Result]) -> str:
             f"</title>\n<h1>{html.escape(str(folder))}: {total}</h1>\n" + "\n".join(rows) + "\n")
 
 
-def grade(folder, *, json_out=None, html_out=None, scenes=(), backend=None, say=print) -> bool:
-    lab = read_lab(folder)
+def grade(folder, *, lab_folder=None, json_out=None, html_out=None, scenes=(), backend=None,
+          say=print) -> bool:
+    """Grade the submission in `folder` by its lab.toml, or by `lab_folder`'s (the teacher's
+    copy: its exercises, points and scenes)."""
+    lab = read_lab(folder if lab_folder is None else lab_folder)
+    if lab_folder is not None:
+        lab = replace(lab, folder=_folder(folder))
     paths = lab.scenes + tuple(Path(p) for p in scenes)
     loaded = [(path, load_scene(path)) for path in paths]   # every scene checked first
     outputs = {}
