@@ -121,6 +121,10 @@ def test_the_exercises_are_the_lecture_formulas_of_lighting_glsl():
 def test_each_stub_scores_0_and_the_packages_function_copied_back_full(harness, name):
     text = lab.stubbed([name])
     assert lab.stub(name) in text and "TODO" in lab.stub(name)
+    # what a guard must do stays in the stub: the grader's inputs hold its hard case
+    guards = [line for line in lab.packaged_function(name).splitlines() if "guard:" in line]
+    assert all(line in lab.stub(name) for line in guards)
+    assert bool(guards) == (name in ("f_radatten", "halfway_H", "refraction_T"))
     assert lab.formula_comment(name) and f"// {lab.formula_comment(name)[:20]}" in text
     passed, output = lab.grade_function(harness, name, text)
     assert not passed

@@ -148,10 +148,15 @@ def prototype(name: str) -> str:
 
 
 def stub(name: str) -> str:
-    """A definition of `name` that compiles and returns 0, marked TODO."""
+    """A definition of `name` that compiles and returns 0, marked TODO, keeping the comments
+    of the package's body: each says what a guard must do in a hard case (docs/numerics.md),
+    which the grader's inputs include."""
     zero = "0.0" if signature(name).returns == "float" else f"{signature(name).returns}(0.0)"
-    return (f"{prototype(name)} {{\n    // TODO: write the formula in the comment above "
-            f"(lighting-demo lab grade checks it)\n    return {zero};\n}}")
+    guards = [line for line in packaged_function(name).splitlines()
+              if line.lstrip().startswith("//")]
+    return "\n".join([f"{prototype(name)} {{", "    // TODO: write the formula in the comment "
+                      "above (lighting-demo lab grade checks it)", *guards,
+                      f"    return {zero};", "}"])
 
 
 def with_function(text: str, name: str, definition: str) -> str:
@@ -452,11 +457,9 @@ def grade(folder, *, lab_folder=None, json_out=None, html_out=None, scenes=(), b
     if html_out is not None:
         outputs[output_file(html_out, "--html", ".html", inputs=paths)] = "html"
     results = grade_submission(lab, loaded, backend)
-    for r in results:
-        first, *rest = r.output.splitlines() or [""]
+    for r in results:   # each item's first line; a scene's stage sets are in --json, --html
+        first = r.output.split("\n", 1)[0]
         say(f"{r.name}: {_number(r.score)}/{_number(r.max_score)}: {first}")
-        for line in rest:
-            say(f"  {line}")
     data = gradescope(results)
     for path, kind in outputs.items():
         text = (json.dumps(data, indent=2, ensure_ascii=False) + "\n" if kind == "json"
