@@ -23,6 +23,7 @@ from lighting_demo import Renderer, load_scene
 
 BACKENDS = ("egl", "osmesa")
 _renderers: dict[tuple[str, int, int], Renderer] = {}
+_harnesses: dict = {}   # by backend (the `harness` fixture)
 
 
 def pytest_addoption(parser):
@@ -78,6 +79,17 @@ def renderer_of(backend):
 
 
 @pytest.fixture
+def harness(renderer_of, backend):
+    """A Harness (gl/harness.py) per backend on the shared 32×32 renderer's context, kept for
+    the test module (its programs, cached per function and source, are released after it)."""
+    from lighting_demo.gl.harness import Harness
+    ctx = renderer_of(32, 32).ctx
+    if backend not in _harnesses or _harnesses[backend].ctx is not ctx:
+        _harnesses[backend] = Harness(ctx)
+    return _harnesses[backend]
+
+
+@pytest.fixture
 def scene_from(tmp_path):
     """scene_from(toml_text) → the loaded Scene (the file is written to tmp_path)."""
     def load(text: str, name: str = "scene.toml"):
@@ -122,6 +134,14 @@ def chromium_page(tmp_path):
             yield browser.new_page(viewport={"width": 1000, "height": 800})
         finally:
             browser.close()
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _release_harnesses():
+    yield
+    for harness in _harnesses.values():
+        harness.release()
+    _harnesses.clear()
 
 
 def pytest_sessionfinish(session, exitstatus):

@@ -35,31 +35,11 @@ from lighting_demo import formula_bounds
 from lighting_demo.formula_bounds import HarnessMismatch, bound, compare_with_twin, refraction_parts
 from lighting_demo.formula_inputs import (AXES, ETA_R, F32, at_angle, grid_of, inputs_for,
                                           rng_for, ulps_around, unit_vectors, vec)
-from lighting_demo.gl.harness import Harness, with_functions
+from lighting_demo.gl.harness import with_functions
 from lighting_demo.gl.programs import ShaderError, chunk
 from lighting_demo.gl.prototypes import signature
 from lighting_demo.oracle import terms
 from lighting_demo.oracle.terms import FORMULAS
-
-_harnesses: dict[str, Harness] = {}
-
-
-@pytest.fixture
-def harness(renderer_of, backend) -> Harness:
-    """One Harness per backend on the shared 32×32 renderer's context, kept for the module."""
-    ctx = renderer_of(32, 32).ctx
-    if backend not in _harnesses or _harnesses[backend].ctx is not ctx:
-        _harnesses[backend] = Harness(ctx)
-    return _harnesses[backend]
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _release_harnesses():
-    yield
-    for harness in _harnesses.values():
-        harness.release()
-    _harnesses.clear()
-
 
 # -- every formula, both stages, both backends ---------------------------------------------
 

@@ -15,7 +15,6 @@ import pytest
 
 from lighting_demo.apps import lab
 from lighting_demo.cli import main
-from lighting_demo.gl.harness import Harness
 from lighting_demo.gl.programs import chunk
 from lighting_demo.gl.prototypes import signature
 
@@ -68,25 +67,6 @@ MISTAKES = [
      "2.0 * cos_i * N - V", "(ratio * cos_i - sqrt(cos2_r)) * N - ratio * V",
      "no total internal reflection"),
 ]
-
-_harnesses: dict[str, Harness] = {}
-
-
-@pytest.fixture
-def harness(renderer_of, backend) -> Harness:
-    ctx = renderer_of(32, 32).ctx
-    if backend not in _harnesses or _harnesses[backend].ctx is not ctx:
-        _harnesses[backend] = Harness(ctx)
-    return _harnesses[backend]
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _release_harnesses():
-    yield
-    for harness in _harnesses.values():
-        harness.release()
-    _harnesses.clear()
-
 
 def mistaken(name: str, old: str, new: str) -> str:
     """The package's lighting.glsl with `old` replaced by `new` in `name`'s definition."""
