@@ -152,7 +152,7 @@ def test_lab_new_writes_the_lab_and_the_sheet_in_the_chosen_language(here, capsy
     assert main(["lab", "new", "zh"]) == 0
     capsys.readouterr()
     assert sorted(os.listdir("en")) == sorted([lab.STUDENT_FILE, lab.SHEET_FILE, lab.LAB_FILE,
-                                                *lab.SCENES, "glass.toml"])
+                                                *lab.SCENE_FILES])
     text = (here / "en" / "lighting.glsl").read_text(encoding="utf-8")
     assert text == lab.stubbed(["diffuse", "reflection_R"])
     sheet = (here / "en" / "README.md").read_text(encoding="utf-8")
@@ -162,7 +162,7 @@ def test_lab_new_writes_the_lab_and_the_sheet_in_the_chosen_language(here, capsy
     assert "漫反射" in zh and all(f"`{name}`" in zh for name in lab.EXERCISES)
     read = lab.read_lab(here / "en")
     assert read.exercises == {"diffuse": 10.0, "reflection_R": 10.0}
-    assert [p.name for p in read.scenes] == [*lab.SCENES, "glass.toml"]
+    assert [p.name for p in read.scenes] == list(lab.SCENE_FILES)
 
 
 def test_lab_new_refuses_a_folder_that_holds_anything(here, capsys):
@@ -322,10 +322,11 @@ def test_a_teachers_lab_grades_by_its_own_lab_toml_and_hidden_scenes(here, capsy
 # Submissions that must not stop a class's grading: (folder, how lighting.glsl is made, the
 # CSV's outcome, what its detail says)
 BAD = [
-    # llvmpipe ends a shader's loops after 65535 iterations in all: rendered at each pixel
-    # of each stage set, as an endless loop would be, it takes minutes
+    # s.x stops growing at 2^24: endless, but llvmpipe ends a shader's loop after 65535
+    # iterations (s.yz keeps each one busy); run on every input and at every pixel of each
+    # stage set, that takes minutes
     ("loop", lambda text: text.replace("return ka * Ia;", "vec3 s = ka; while (s.x >= 0.0) "
-                                       "{ s.x += 1.0; } return s * Ia;"),
+                                       "{ s.x += 1.0; s.yz = sin(s.yz + s.x); } return s * Ia;"),
      "timed out", "stopped after 8 s"),
     ("crash", lambda text: text.replace("return ka * Ia;", "float big[200000000]; "
                                         "big[int(ka.x)] = 1.0; return ka * Ia * big[int(Ia.x)];"),
@@ -360,3 +361,29 @@ def test_grade_all_gives_each_bad_submission_its_line_and_goes_on(here, capsys):
     for name, _, outcome, says in BAD:
         assert rows[name]["outcome"] == outcome and says in rows[name]["detail"], rows[name]
         assert rows[name]["score"] == "0" and rows[name]["max_score"] == "25"
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_grade_all_at_once_with_its_children(here):
+    """SIGINT to the batch while a child grades an endless loop: the batch kills the child
+    (in a session of its own, it gets no SIGINT) and exits 130 long before the time limit."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    (here / "class").mkdir()
+    write_lab(here / "class" / "loop", ("ambient",), scenes=("phong.toml",))
+    (here / "class" / "loop" / "lighting.glsl").write_text(BAD[0][1](PACKAGED), encoding="utf-8")
+    batch = subprocess.Popen([sys.executable, "-m", "lighting_demo.cli", "lab", "grade-all",
+                              "class", "--csv", "grades.csv", "--time-limit", "100"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    time.sleep(4)   # the child is in the loop by now (in ambient's 10,000 inputs)
+    start = time.monotonic()
+    batch.send_signal(signal.SIGINT)
+    _, err = batch.communicate(timeout=30)
+    assert (batch.returncode, err) == (130, b"lighting-demo: interrupted\n")
+    assert time.monotonic() - start < 10 and not (here / "grades.csv").exists()
+    time.sleep(0.5)   # SIGKILL delivered; the child's exit reaped by init
+    child = subprocess.run(["pgrep", "-f", f"lab grade {here / 'class' / 'loop'}"],
+                           capture_output=True)
+    assert child.returncode == 1, child.stdout   # no process grading it is left

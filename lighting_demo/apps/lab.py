@@ -17,6 +17,7 @@ import base64
 import html
 import json
 import re
+from importlib.resources import files
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -57,7 +58,8 @@ LANGS = ("zh", "en")
 # [render] table replaced: small enough to grade in seconds, large enough that the package's
 # own shaders pass (every stage has pixels to compare).
 SCENE_SIZE = 128
-SCENES = {"phong.toml": "phong", "blinn.toml": "blinn"}
+SCENES = {"phong.toml": "phong", "blinn.toml": "blinn"}   # file: its specular model
+SCENE_FILES = (*SCENES, "glass.toml")
 _RENDER_TABLE = re.compile(r"^\[render\]\n(?:(?!\[).*\n)*", re.MULTILINE)
 GLASS_SCENE = f"""# A glass sphere in front of a wall: transparency and refraction (the built-in scene has
 # neither). k_t blends the sphere's own light with the environment along the bent ray T.
@@ -173,6 +175,7 @@ def packaged_function(name: str) -> str:
 
 
 def stubbed(names) -> str:
+    """The package's lighting.glsl with the functions `names` stubbed."""
     text = programs.chunk("lighting.glsl")
     for name in names:
         text = with_function(text, name, stub(name))
@@ -195,7 +198,7 @@ def parse_exercises(text: str) -> tuple[str, ...]:
 
 def lab_toml(names) -> str:
     exercises = "\n".join(f"{name} = {POINTS}" for name in names)
-    files = ", ".join(f'"{name}"' for name in (*SCENES, "glass.toml"))
+    files = ", ".join(f'"{name}"' for name in SCENE_FILES)
     return f"""# What `lighting-demo lab grade` grades, and the points of each.
 #
 # [exercises]: the functions of lighting.glsl that are exercises, each with its points,
@@ -223,13 +226,12 @@ def sheet(names, lang: str) -> str:
                   f"{words['prototype']}: `{prototype(name)}`", "",
                   f"{words['formula']}: {formula_comment(name)}", ""]
     lines += [f"## {words['scenes']}", ""]
-    lines += [f"- `{name}`" for name in (*SCENES, "glass.toml")] + [""]
+    lines += [f"- `{name}`" for name in SCENE_FILES] + [""]
     return "\n".join(lines)
 
 
 def lab_scenes() -> dict[str, str]:
     """The scene files lab new writes."""
-    from importlib.resources import files
     default = files("lighting_demo.scenes").joinpath("default.toml").read_text(encoding="utf-8")
     assert len(_RENDER_TABLE.findall(default)) == 1, "default.toml's [render] table moved"
     scenes = {}

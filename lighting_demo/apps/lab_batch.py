@@ -5,6 +5,7 @@ the memory costs its own line of the CSV and never the batch.
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -41,14 +42,19 @@ class Row:
 
 
 def grade_one(folder: Path, lab_folder: Path | None, max_score: float | None,
-              time_limit: float = TIME_LIMIT_S, memory: int = MEMORY_LIMIT) -> Row:
+              time_limit: float = TIME_LIMIT_S, memory: int = MEMORY_LIMIT,
+              running: set | None = None) -> Row:
+    """One submission graded in a child process (kept in `running` while it runs, so that
+    the batch, stopped, can end it)."""
     name = folder.name
+    running = set() if running is None else running
     with tempfile.TemporaryDirectory(prefix="lighting-demo-lab.") as scratch:
         results = Path(scratch) / "results.json"
         command = [sys.executable, "-c", _CHILD.format(memory), "lab", "grade", str(folder),
                    "--json", str(results)] + (["--lab", str(lab_folder)] if lab_folder else [])
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                    start_new_session=True, cwd=scratch)
+        running.add(process)
         try:
             _, err = process.communicate(timeout=time_limit)
         except subprocess.TimeoutExpired:
@@ -57,8 +63,10 @@ def grade_one(folder: Path, lab_folder: Path | None, max_score: float | None,
             return Row(name, 0.0, max_score, "timed out",
                        f"stopped after {time_limit:g} s (a loop that never ends?)")
         finally:
-            if process.poll() is None:   # Ctrl-C in the batch: no child left behind
-                os.killpg(process.pid, signal.SIGKILL)
+            running.discard(process)
+            if process.poll() is None:   # this thread stopped: no child left behind
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
         last = (err.decode("utf-8", "replace").strip().splitlines() or [""])[-1]
         if process.returncode < 0:
@@ -115,9 +123,10 @@ def grade_all(submissions, *, csv_out, jobs: int = 1, lab_folder=None,
     if not folders:
         raise UserError(f"lab grade-all {submissions}: holds no folder (one per submission)")
     lab_path = None if lab_folder is None else Path(lab_folder).absolute()
+    running: set[subprocess.Popen] = set()   # the children grading now
     with ThreadPoolExecutor(jobs) as pool:
-        futures = [pool.submit(grade_one, folder.absolute(), lab_path,
-                               _max_score(lab, folder), time_limit) for folder in folders]
+        futures = [pool.submit(grade_one, folder.absolute(), lab_path, _max_score(lab, folder),
+                               time_limit, MEMORY_LIMIT, running) for folder in folders]
         # progress on a terminal only (disable=None), as figures' is
         bar = tqdm(total=len(futures), desc="lab grade-all", unit="submission",
                    disable=None if progress else True)
@@ -126,9 +135,12 @@ def grade_all(submissions, *, csv_out, jobs: int = 1, lab_folder=None,
             for future in futures:
                 rows.append(future.result())
                 bar.update()
-        except BaseException:
+        except BaseException:   # Ctrl-C, SIGTERM: the children end now, not at their limit
             for future in futures:
                 future.cancel()
+            for process in list(running):
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(process.pid, signal.SIGKILL)
             raise
         finally:
             bar.close()
