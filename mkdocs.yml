@@ -11,6 +11,7 @@ nav:
   - Scene files: scene-files.md
   - Commands: commands.md
   - Teaching: teaching.md
+  - Labs: lab.md
   - Checking: checking.md
   - Numerics: numerics.md
   - Performance: performance.md

@@ -144,8 +144,23 @@ def check_info(words, shown, printed, tmp_path):
     assert [line.split(":")[0] for line in printed] == [line.split(":")[0] for line in shown]
 
 
+def check_lab(words, shown, printed, tmp_path):
+    """lab new's line, and lab grade's: each item's verdict and the score (a stub returns
+    0 exactly, and the oracle's values and bounds are float64: the same on every GPU)."""
+    assert printed == shown
+    if words[2] == "new":
+        assert (tmp_path / words[3] / "lab.toml").is_file()
+
+
 CHECKS = {"render": check_render, "check": check_check, "step": check_step,
-          "figures": check_figures, "info": check_info}
+          "figures": check_figures, "info": check_info, "lab": check_lab}
+
+
+def prepare_lab_example():
+    """docs/lab.md's lab grade: the lab its lab new makes."""
+    new = next(words for words, _ in shown_commands(ROOT / "docs" / "lab.md")
+               if words[1:3] == ["lab", "new"])
+    assert main(new[1:]) == 0
 
 
 def prepare_checking_example(tmp_path):
@@ -171,8 +186,14 @@ def test_the_shown_command_prints_what_the_page_shows(page, words, shown, tmp_pa
                                                       monkeypatch, capsys):
     if "lesson.toml" in words:
         prepare_checking_example(tmp_path)
+    if words[1:3] == ["lab", "grade"]:
+        monkeypatch.chdir(tmp_path)
+        prepare_lab_example()
+        capsys.readouterr()
     status, printed = run_shown(words, tmp_path, monkeypatch, capsys)
-    assert status == (1 if shown[-1] == "NOT within the bound" else 0)
+    lost = re.fullmatch(r"score: (\S+) of (\S+) points", shown[-1])
+    assert status == (1 if shown[-1] == "NOT within the bound" or lost and lost[1] != lost[2]
+                      else 0)
     CHECKS[words[1]](words, shown, printed, tmp_path)
 
 
