@@ -387,3 +387,28 @@ def test_ctrl_c_stops_grade_all_at_once_with_its_children(here):
     child = subprocess.run(["pgrep", "-f", f"lab grade {here / 'class' / 'loop'}"],
                            capture_output=True)
     assert child.returncode == 1, child.stdout   # no process grading it is left
+
+
+@pytest.mark.parametrize("words, says", [
+    (["lab", "grade", "missing"], "lab grade missing: no such folder"),
+    (["lab", "grade", "afile"], "lab grade afile: is not a folder"),
+    (["lab", "grade", "lab", "--lab", "missing"], "--lab missing: no such folder"),
+    (["lab", "grade", "lab", "--json", "lab"], "--json lab: is a folder; give a file name"),
+    (["lab", "grade", "lab", "--html", "r.png"], "--html r.png: the file is HTML; name it *.html"),
+    (["lab", "grade", "lab", "--scenes", "missing.toml"], "missing.toml: <file>: no such file"),
+    (["lab", "new", "afile"], "lab new afile: exists and is not a folder"),
+    (["lab", "grade-all", "missing", "--csv", "g.csv"], "lab grade-all missing: no such folder"),
+    (["lab", "grade-all", "lab", "--csv", "g.csv", "--jobs", "0"], "--jobs 0: must be at least 1"),
+    (["lab", "grade-all", "lab", "--csv", "g.csv", "--time-limit", "nan"],
+     "--time-limit nan: must be a number of seconds above 0"),
+    (["lab", "grade-all", "lab", "--csv", "g.txt"], "--csv g.txt: the file is CSV; name it *.csv"),
+])
+def test_a_mistake_in_the_command_is_one_line_exit_2(here, capsys, words, says):
+    write_lab(here / "lab")
+    (here / "afile").write_text("", encoding="utf-8")
+    before = sorted(os.listdir(here))
+    capsys.readouterr()
+    assert main(words) == 2
+    out, err = capsys.readouterr()
+    assert (out, err) == ("", f"lighting-demo: error: {says}\n")
+    assert sorted(os.listdir(here)) == before

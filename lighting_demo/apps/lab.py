@@ -275,17 +275,17 @@ def _points(path: Path, where: str, value) -> float:
     return float(value)
 
 
-def _folder(folder) -> Path:
+def _folder(folder, what: str = "lab grade") -> Path:
     folder = Path(folder)
     if not folder.is_dir():
-        raise UserError(f"lab grade {folder}: " + ("is not a folder" if folder.exists()
-                                                  else "no such folder"))
+        raise UserError(f"{what} {folder}: " + ("is not a folder" if folder.exists()
+                                               else "no such folder"))
     return folder
 
 
-def read_lab(folder) -> Lab:
+def read_lab(folder, what: str = "lab grade") -> Lab:
     """DIR/lab.toml, validated: each mistake one SceneError naming the file and field."""
-    folder = _folder(folder)
+    folder = _folder(folder, what)
     path = folder / LAB_FILE
     data = read_toml(path)
     for key in data:
@@ -448,7 +448,7 @@ def grade(folder, *, lab_folder=None, json_out=None, html_out=None, scenes=(), b
           say=print) -> bool:
     """Grade the submission in `folder` by its lab.toml, or by `lab_folder`'s (the teacher's
     copy: its exercises, points and scenes)."""
-    lab = read_lab(folder if lab_folder is None else lab_folder)
+    lab = read_lab(folder) if lab_folder is None else read_lab(lab_folder, "--lab")
     if lab_folder is not None:
         lab = replace(lab, folder=_folder(folder))
     paths = lab.scenes + tuple(Path(p) for p in scenes)

@@ -118,7 +118,7 @@ def grade_all(submissions, *, csv_out, jobs: int = 1, lab_folder=None,
     if not 0 < time_limit < float("inf"):
         raise UserError(f"--time-limit {time_limit:g}: must be a number of seconds above 0")
     csv_path = output_file(csv_out, "--csv", ".csv")
-    lab = read_lab(lab_folder) if lab_folder is not None else None   # the teacher's, checked
+    lab = None if lab_folder is None else read_lab(lab_folder, "--lab")   # checked first
     folders = sorted(p for p in submissions.iterdir() if p.is_dir())
     if not folders:
         raise UserError(f"lab grade-all {submissions}: holds no folder (one per submission)")
