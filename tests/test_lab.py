@@ -249,6 +249,8 @@ def test_a_compile_error_names_the_students_file_and_line_in_one_message(here, c
     ("[exercises]\ndiffuse = 1\n[scenes]\nfiles = [\"missing.toml\"]\n",
      "lab/missing.toml: <file>: no such file"),
     ("exercises = [\n", "lab/lab.toml: <toml>: invalid TOML"),
+    ("[exercises]\nilluminate = 1\n", "lab/lab.toml: exercises.illuminate: is graded by the "
+                                      "scenes, and scenes.files names none"),
 ])
 def test_a_mistake_in_lab_toml_is_one_line_exit_2_and_nothing_written(here, capsys, toml, says):
     write_lab(here / "lab")
@@ -273,6 +275,26 @@ def test_the_packages_own_functions_earn_full_marks_with_the_labs_scenes(here, c
     assert all(t["status"] == "passed" for t in data["tests"]) and data["score"] == 130.0
 
 
+@pytest.mark.slow
+def test_the_sums_stub_scores_0_and_the_packages_illuminate_full(here, capsys):
+    assert main(["lab", "new", "lab", "--exercises", f"diffuse,{lab.SUM}"]) == 0
+    stub = (here / "lab" / lab.SUM_FILE).read_text(encoding="utf-8")
+    assert stub == lab.stubbed([lab.SUM], lab.SUM_FILE) and lab.stub(lab.SUM) in stub
+    assert "#if MAX_SPOT_LIGHTS > 0" in lab.stub(lab.SUM)   # what the sum may call
+    (here / "lab" / "lighting.glsl").write_text(PACKAGED, encoding="utf-8")
+    (here / "lab" / "lab.toml").write_text(f"[exercises]\ndiffuse = 10\n{lab.SUM} = 10\n"
+                                           "[scenes]\nfiles = [\"phong.toml\"]\n",
+                                           encoding="utf-8")
+    capsys.readouterr()
+    assert main(["lab", "grade", "lab"]) == 1
+    assert capsys.readouterr().out.endswith("score: 10 of 30 points\n")
+    (here / "lab" / lab.SUM_FILE).write_text(chunk(lab.SUM_FILE), encoding="utf-8")
+    assert main(["lab", "grade", "lab"]) == 0
+    out = capsys.readouterr().out
+    assert f"\n{lab.SUM}: 10/10: every scene within the bound\n" in out
+    assert out.endswith("score: 30 of 30 points\n")
+
+
 # A mistake in the sum over the lights (illuminate.glsl), with every function right: only the
 # renders show it, at the stage it first changes
 SUM_MISTAKES = [
@@ -285,7 +307,7 @@ SUM_MISTAKES = [
 @pytest.mark.slow
 @pytest.mark.parametrize("old, new, stage", SUM_MISTAKES, ids=["light-twice", "ambient-per-light"])
 def test_a_mistake_only_the_sum_shows_is_caught_by_the_renders(here, capsys, old, new, stage):
-    write_lab(here / "lab", ("diffuse",), scenes=("phong.toml",))
+    write_lab(here / "lab", ("diffuse", lab.SUM), scenes=("phong.toml",))
     (here / "lab" / "lighting.glsl").write_text(PACKAGED, encoding="utf-8")
     illuminate = chunk("illuminate.glsl")
     assert illuminate.count(old) == 1
@@ -294,9 +316,10 @@ def test_a_mistake_only_the_sum_shows_is_caught_by_the_renders(here, capsys, old
     assert main(["lab", "grade", "lab", "--html", "r.html"]) == 1
     out = capsys.readouterr().out
     assert "diffuse: 10/10: within the float32 bound" in out
-    assert (f"scene phong.toml: 0/5: NOT within the bound: the difference appears when the "
-            f"stage `{stage}` is added") in out
-    assert out.endswith("score: 10 of 15 points\n")
+    verdict = f"NOT within the bound: the difference appears when the stage `{stage}` is added"
+    assert f"\nilluminate: 0/10: scene phong.toml: {verdict}" in out
+    assert f"\nscene phong.toml: 0/5: {verdict}" in out
+    assert out.endswith("score: 10 of 25 points\n")
     assert "data:image/png;base64," in (here / "r.html").read_text(encoding="utf-8")
 
 

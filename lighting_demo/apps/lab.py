@@ -45,6 +45,10 @@ EXERCISES = {
     "diffuse": "diffuse", "reflection_R": "specular", "specular_phong": "specular",
     "halfway_H": "specular", "specular_blinn": "specular", "transmit": "transparency",
     "refraction_T": "refraction"}
+# The exercise of illuminate.glsl, the sum over the lights: no twin grades it alone, the
+# scenes do (lab new writes it only when --exercises names it)
+SUM = "illuminate"
+SUM_FILE = "illuminate.glsl"
 POINTS = 10           # each exercise's and each scene's, as lab new writes lab.toml
 MOST_POINTS = 1000    # what lab.toml may give one exercise or scene
 MOST_SOURCE_BYTES = 1 << 20   # a submission's shader file (the package's lighting.glsl: 5 KB)
@@ -105,6 +109,7 @@ SHEET = {
                 "pixel. The grader shows the first input where a function is wrong."),
         "points": "points", "formula": "Formula", "prototype": "Prototype",
         "scenes": "Scenes rendered with your shaders",
+        "sum": "The sum over the lights, graded by the scenes",
     },
     "zh": {
         "title": "实验：光照模型的公式",
@@ -116,6 +121,7 @@ SHEET = {
                 "评分会给出函数第一次出错的输入。"),
         "points": "分", "formula": "公式", "prototype": "函数原型",
         "scenes": "用你的着色器渲染的场景",
+        "sum": "对所有光源求和（由场景评分）",
     },
 }
 
@@ -132,32 +138,43 @@ def _function_span(text: str, name: str) -> tuple[int, int]:
     return match.start(), end + 2
 
 
+def file_of(name: str) -> str:
+    """The shader file that holds the exercise `name`."""
+    return SUM_FILE if name == SUM else STUDENT_FILE
+
+
 def formula_comment(name: str) -> str:
-    """The comment above `name` in the package's lighting.glsl (the slide's formula), as text."""
-    text = programs.chunk("lighting.glsl")
+    """The comment above `name` in the package's file (the slide's formula), as text; for the
+    sum, with the sum itself from the file's first comment."""
+    text = programs.chunk(file_of(name))
     start, _ = _function_span(text, name)
     lines = []
     for line in reversed(text[:start].splitlines()):
         if not line.startswith("//"):
             break
         lines.insert(0, line.removeprefix("//").strip())
+    if name == SUM:
+        lines.append(next(line.removeprefix("//").strip() for line in text.splitlines()
+                          if line.startswith("//   I = ")))
     return " ".join(lines)
 
 
 def prototype(name: str) -> str:
-    sig = signature(name)
+    sig = signature(name, programs.chunk(file_of(name)))
     return f"{sig.returns} {name}({', '.join(f'{t} {p}' for t, p in sig.params)})"
 
 
 def stub(name: str) -> str:
     """A definition of `name` that compiles and returns 0, marked TODO, keeping the comments
-    of the package's body: each says what a guard must do in a hard case (docs/numerics.md),
-    which the grader's inputs include."""
-    zero = "0.0" if signature(name).returns == "float" else f"{signature(name).returns}(0.0)"
-    guards = [line for line in packaged_function(name).splitlines()
-              if line.lstrip().startswith("//")]
+    and the preprocessor's lines of the package's body: a comment says what a guard must do
+    in a hard case (docs/numerics.md), which the grader's inputs include; the sum's `#if`s
+    which kinds of light a program has."""
+    returns = signature(name, programs.chunk(file_of(name))).returns
+    zero = "0.0" if returns == "float" else f"{returns}(0.0)"
+    kept = [line for line in packaged_function(name).splitlines()
+            if line.lstrip().startswith(("//", "#"))]
     return "\n".join([f"{prototype(name)} {{", "    // TODO: write the formula in the comment "
-                      "above (lighting-demo lab grade checks it)", *guards,
+                      "above (lighting-demo lab grade checks it)", *kept,
                       f"    return {zero};", "}"])
 
 
@@ -169,16 +186,17 @@ def with_function(text: str, name: str, definition: str) -> str:
 
 def packaged_function(name: str) -> str:
     """The package's own definition of `name` (the solution)."""
-    text = programs.chunk("lighting.glsl")
+    text = programs.chunk(file_of(name))
     start, end = _function_span(text, name)
     return text[start:end]
 
 
-def stubbed(names) -> str:
-    """The package's lighting.glsl with the functions `names` stubbed."""
-    text = programs.chunk("lighting.glsl")
+def stubbed(names, file: str = STUDENT_FILE) -> str:
+    """The package's `file` with those of the functions `names` that it holds stubbed."""
+    text = programs.chunk(file)
     for name in names:
-        text = with_function(text, name, stub(name))
+        if file_of(name) == file:
+            text = with_function(text, name, stub(name))
     return text
 
 
@@ -188,12 +206,12 @@ def parse_exercises(text: str) -> tuple[str, ...]:
     """`--exercises diffuse,reflection_R`: a comma-separated choice of EXERCISES, in
     lighting.glsl's order."""
     names = [name.strip() for name in text.split(",") if name.strip()]
-    unknown = [name for name in names if name not in EXERCISES]
+    unknown = [name for name in names if name not in (*EXERCISES, SUM)]
     if unknown or not names:
         raise UserError(f"--exercises {shown(text)}: " + (
             f"{shown(unknown[0])} is not an exercise" if unknown else "names no exercise")
-            + f"; choose from {','.join(EXERCISES)}")
-    return tuple(name for name in EXERCISES if name in names)
+            + f"; choose from {','.join((*EXERCISES, SUM))}")
+    return tuple(name for name in (*EXERCISES, SUM) if name in names)
 
 
 def lab_toml(names) -> str:
@@ -202,7 +220,8 @@ def lab_toml(names) -> str:
     return f"""# What `lighting-demo lab grade` grades, and the points of each.
 #
 # [exercises]: the functions of lighting.glsl that are exercises, each with its points,
-# earned when the function agrees with the oracle on every input within the float32 bound.
+# earned when the function agrees with the oracle on every input within the float32 bound
+# (illuminate, the sum in illuminate.glsl: when every scene does).
 # [scenes]: scene files rendered with the submission's shaders and compared with the oracle
 # (as `lighting-demo check` does), each worth `points`; paths are relative to this folder.
 # `lab grade --scenes FILE ...` adds scenes the students never see, each worth as much.
@@ -221,9 +240,9 @@ def sheet(names, lang: str) -> str:
     lines = [f"# {words['title']}", "", words["intro"], "", words["grade"], "",
              "```sh", "lighting-demo lab grade .", "```", "", words["how"], ""]
     for k, name in enumerate(names, start=1):
-        stage = lecture.TABLE[EXERCISES[name]]
-        lines += [f"## {k}. `{name}`: {getattr(stage, lang)} ({POINTS} {words['points']})", "",
-                  f"{words['prototype']}: `{prototype(name)}`", "",
+        title = words["sum"] if name == SUM else getattr(lecture.TABLE[EXERCISES[name]], lang)
+        lines += [f"## {k}. `{name}`: {title} ({POINTS} {words['points']})", "",
+                  f"{words['prototype']} ({file_of(name)}): `{prototype(name)}`", "",
                   f"{words['formula']}: {formula_comment(name)}", ""]
     lines += [f"## {words['scenes']}", ""]
     lines += [f"- `{name}`" for name in SCENE_FILES] + [""]
@@ -253,6 +272,8 @@ def new(folder, *, exercises: tuple[str, ...] | None = None, lang: str = "zh",
                         "new or empty folder (nothing is written over)")
     outputs = {STUDENT_FILE: stubbed(names), SHEET_FILE: sheet(names, lang),
                LAB_FILE: lab_toml(names), **lab_scenes()}
+    if SUM in names:
+        outputs[SUM_FILE] = stubbed(names, SUM_FILE)
     write_files(folder, {name: text.encode("utf-8") for name, text in outputs.items()})
     say(f"wrote {folder}: {', '.join(outputs)} ({len(names)} exercises: {', '.join(names)})")
 
@@ -296,9 +317,9 @@ def read_lab(folder, what: str = "lab grade") -> Lab:
         raise SceneError(path, "exercises", "must be a table of function = points, at least "
                                             f"one of {', '.join(EXERCISES)}")
     for name, value in exercises.items():
-        if name not in EXERCISES:
+        if name not in (*EXERCISES, SUM):
             raise SceneError(path, f"exercises.{clipped(name)}", "not an exercise; allowed: "
-                                                               + ", ".join(EXERCISES))
+                                                               + ", ".join((*EXERCISES, SUM)))
         _points(path, f"exercises.{name}", value)
     scenes = data.get("scenes", {})
     if not isinstance(scenes, dict):
@@ -309,6 +330,9 @@ def read_lab(folder, what: str = "lab grade") -> Lab:
     files = scenes.get("files", [])
     if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):
         raise SceneError(path, "scenes.files", f"must be a list of file names, got {shown(files)}")
+    if SUM in exercises and not files:
+        raise SceneError(path, f"exercises.{SUM}", "is graded by the scenes, and scenes.files "
+                                                   "names none")
     return Lab(folder, {name: float(value) for name, value in exercises.items()},
                _points(path, "scenes.points", scenes.get("points", POINTS)),
                tuple(folder / f for f in files))
@@ -328,6 +352,11 @@ class Result:
     @property
     def score(self) -> float:
         return self.max_score if self.passed else 0.0
+
+    @property
+    def first_line(self) -> str:
+        """The output's verdict (a scene's stage sets follow it)."""
+        return self.output.split("\n", 1)[0]
 
 
 def _number(value: float) -> str:
@@ -401,6 +430,8 @@ def grade_submission(lab: Lab, scenes, backend=None) -> list[Result]:
         harness = Harness(renderer.ctx, label=shaders.label)
         try:
             for result in results:
+                if result.name == SUM:
+                    continue   # below, by the scenes
                 try:
                     result.passed, result.output = grade_function(harness, result.name, source)
                 except ShaderError as exc:   # every function, where lighting.glsl is wrong
@@ -409,11 +440,17 @@ def grade_submission(lab: Lab, scenes, backend=None) -> list[Result]:
                     result.output = f"could not be run: {exc}"
         finally:
             harness.release()
+    rendered = []
     for path, scene in scenes:
-        result = grade_scene(path, scene, shaders, backend)
-        result.max_score = lab.scene_points
-        results.append(result)
-    return results
+        rendered.append(grade_scene(path, scene, shaders, backend))
+        rendered[-1].max_score = lab.scene_points
+    for result in results:
+        if result.name == SUM:
+            failed = next((r for r in rendered if not r.passed), None)
+            result.passed = failed is None
+            result.output = ("every scene within the bound" if failed is None else
+                             f"{failed.name}: {failed.first_line}")
+    return results + rendered
 
 
 def _all_failed(results, lab, scenes, why: str) -> list[Result]:
@@ -460,8 +497,7 @@ def grade(folder, *, lab_folder=None, json_out=None, html_out=None, scenes=(), b
         outputs[output_file(html_out, "--html", ".html", inputs=paths)] = "html"
     results = grade_submission(lab, loaded, backend)
     for r in results:   # each item's first line; a scene's stage sets are in --json, --html
-        first = r.output.split("\n", 1)[0]
-        say(f"{r.name}: {_number(r.score)}/{_number(r.max_score)}: {first}")
+        say(f"{r.name}: {_number(r.score)}/{_number(r.max_score)}: {r.first_line}")
     data = gradescope(results)
     for path, kind in outputs.items():
         text = (json.dumps(data, indent=2, ensure_ascii=False) + "\n" if kind == "json"
