@@ -132,11 +132,17 @@ def test_every_exercise_has_three_mistakes():
 
 
 def test_a_changed_prototype_fails_its_exercise_and_says_so(harness):
-    text = PACKAGED.replace("vec3 diffuse(vec3 kd, vec3 Il, float NoL)",
-                            "vec3 diffuse(vec3 Il, vec3 kd, float NoL)")
-    passed, output = lab.grade_function(harness, "diffuse", text)
-    assert not passed
-    assert "vec3 diffuse(vec3 kd, vec3 Il, float NoL)" in output and "prototype" in output
+    renamed = lab.packaged_function("diffuse").replace("NoL", "NdotL")
+    passed, output = lab.grade_function(harness, "diffuse",
+                                        lab.with_function(PACKAGED, "diffuse", renamed))
+    assert passed, output   # the same types: the parameters' names are the student's
+    for changed in ("vec3 diffuse(vec3 kd, vec3 Il, vec3 NoL)",
+                    "float diffuse(vec3 kd, vec3 Il, float NoL)",
+                    "vec3 diffuse_(vec3 kd, vec3 Il, float NoL)"):
+        text = PACKAGED.replace("vec3 diffuse(vec3 kd, vec3 Il, float NoL)", changed)
+        passed, output = lab.grade_function(harness, "diffuse", text)
+        assert not passed, changed
+        assert "vec3 diffuse(vec3 kd, vec3 Il, float NoL)" in output and "prototype" in output
 
 
 # -- lab new -------------------------------------------------------------------------------

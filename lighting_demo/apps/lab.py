@@ -371,11 +371,13 @@ def _value(v) -> str:
 
 def grade_function(harness: Harness, name: str, source: str) -> tuple[bool, str]:
     """`name` of the student's `source` against its NumPy twin on the harness's inputs."""
+    def types(sig):   # a parameter renamed is the student's to choose
+        return sig.returns, [type_ for type_, _ in sig.params]
     try:
-        theirs = signature(name, source)
+        theirs = types(signature(name, source))
     except ValueError:
         theirs = None
-    if theirs != signature(name):
+    if theirs != types(signature(name)):
         return False, (f"{STUDENT_FILE} has no function {prototype(name)} {{ ... }}: keep the "
                        "prototype as the lab gives it")
     inputs = [np.asarray(x, np.float32) for x in inputs_for(name)]
