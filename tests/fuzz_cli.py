@@ -13,7 +13,7 @@ The cases take turns at six kinds of attack:
 - `output`: outputs at odd paths (a folder, a missing folder, an input, a link to a device or
   to an input, a pipe, a name too long) and a standard output that is closed or full;
 - `signal`: SIGINT, SIGTERM or SIGHUP sent as a chosen import or call begins
-  (`signal_at.py`), on a cold or a warm mesh cache;
+  (`signal_at.py`), on a mesh cache of its own, empty;
 - `extreme`: valid scenes at the edges of every limit (the brightest intensity allowed, the
   nearest near plane, the narrowest and widest field of view, huge exponents), with MSAA.
 
@@ -471,9 +471,10 @@ def _signal(rng: random.Random) -> Case:
     argv, outputs = _command(rng, "scene.toml")
     signum = rng.choice(SIGNALS)
     moment = rng.choice(MOMENTS_OF_A_RUN)
-    case = Case(0, "", f"{signal.Signals(signum).name} at {moment}", files, argv, outputs,
-                moment=moment, signum=signum, cold_cache=rng.random() < 0.5)
-    return case
+    # a cache of its own, empty: which moments come (trimesh's imports) must not depend on
+    # what other cases, run before or beside it, left in a shared one
+    return Case(0, "", f"{signal.Signals(signum).name} at {moment}", files, argv, outputs,
+                moment=moment, signum=signum, cold_cache=True)
 
 
 def _extreme(rng: random.Random) -> Case:
@@ -613,7 +614,7 @@ def run_case(case: Case, folder: Path, cache: Path) -> Outcome:
 
 # --- what every run must show ---------------------------------------------------------------
 
-ONE_LINE_MAX = 2000   # characters: a quoted value is cut to 100, a path to the system's 4096
+ONE_LINE_MAX = 2000   # characters: a quoted value is cut to 100; a case's paths are short
 
 
 def judge(outcome: Outcome, before: dict, after: dict, folder: Path) -> list[str]:
@@ -628,26 +629,32 @@ def judge(outcome: Outcome, before: dict, after: dict, folder: Path) -> list[str
     problems += [f"left a temporary file: {name!r}" for name in after if name.endswith(".tmp")]
     new = [name for name in after if name not in before]
     renamed = [name for name in old if after.get(name) != before[name]]
+    strays = [f"wrote {name!r}, not an output" for name in new
+              if not _within_outputs(name, case.outputs)]
+
+    def all_written() -> list[str]:
+        """Every output new and whole, and nothing else written."""
+        return strays + [f"kept the old {name!r}" for name in old if name not in renamed] \
+            + _outputs_whole(case, folder)
+
     if outcome.fired and status == 128 + case.signum:
         if err != f"lighting-demo: {WORDS[case.signum]}\n":
             problems.append(f"a signal's status but not its one line: {err!r:.300}")
-        if renamed and (renamed != old or new):   # the renames, once begun, all happen
-            problems.append(f"stopped with outputs {renamed} new and {new} made")
-        return problems
+        # nothing written, or (the signal came during the renames, which then all happen)
+        # every output new and whole
+        return problems + (all_written() if renamed or new else [])
     if outcome.fired:
         problems.append(f"sent {signal.Signals(case.signum).name}, exit status {status}")
     if status == 0:
         if err:
             problems.append(f"exit 0 with standard error: {err!r:.300}")
-        problems += _outputs_whole(case, folder)
-        problems += [f"wrote {name!r}, not an output" for name in new
-                     if not _within_outputs(name, case.outputs)]
         if re.search(r"\b(nan|inf)\b", outcome.stdout, re.IGNORECASE):
             problems.append(f"printed a value that is not finite: {outcome.stdout!r:.300}")
-        return problems
+        return problems + all_written()
     if status == 1 and case.argv[0] == "check" and not err \
             and outcome.stdout.rstrip().endswith("NOT within the bound"):
-        return problems   # a verdict on the scene, not a mistake of the run (counted apart)
+        # a verdict on the scene, not a mistake of the run (counted apart): its heat map new
+        return problems + all_written()
     if status != 2:
         return problems + [f"exit status {status}: {err!r:.300}"]
     if not (err.startswith("lighting-demo: error: ") and err.count("\n") == 1
@@ -655,8 +662,8 @@ def judge(outcome: Outcome, before: dict, after: dict, folder: Path) -> list[str
         problems.append(f"exit 2 but not one error line: {err!r:.300}")
     elif len(err) > ONE_LINE_MAX:
         problems.append(f"an error line of {len(err)} characters")
-    if case.stdout == "full" and "cannot write to standard output" in err:
-        return problems + _outputs_whole(case, folder, renamed)   # written before the line
+    if case.stdout == "full" and "cannot write to standard output" in err and (renamed or new):
+        return problems + all_written()   # written before the line that could not be
     if renamed or new:
         problems.append(f"exit 2 but wrote: {', '.join(map(repr, renamed + new))}")
     return problems

@@ -3,6 +3,7 @@
 seen."""
 from __future__ import annotations
 
+import dataclasses
 import signal
 
 import numpy as np
@@ -70,6 +71,7 @@ def test_a_run_that_keeps_every_promise_has_no_problem(tmp_path):
     (0, "", lambda f: (_renders(f), (f / "other.png").write_bytes(b"")), "not an output"),
     (1, "lighting-demo: internal error: RecursionError\n", None, "exit status 1"),
     (139, "", None, "exit status 139"),
+    (-11, "", None, "exit status -11"),   # a crash, as Popen gives it (SIGSEGV)
     (2, "Traceback (most recent call last):\n  ...\nKeyError\n", None, "not one error line"),
     (2, "lighting-demo: error: x\nlighting-demo: error: y\n", None, "not one error line"),
     (2, "lighting-demo: error: " + "z" * 50_000 + "\n", None, "characters"),
@@ -89,10 +91,52 @@ SIGNALLED = Case(0, "signal", "by hand", RENDER.files, RENDER.argv, RENDER.outpu
     (0, "", _renders, "sent SIGTERM, exit status 0"),
     (143, "Traceback (most recent call last):\n", None, "not its one line"),
     (143, "lighting-demo: terminated\n",
-     lambda f: (f / "out.png").write_bytes(b"new"), "stopped with outputs"),
+     lambda f: (f / "out.png").write_bytes(b"new"), "kept the old 'out.npy'"),
+    (143, "lighting-demo: terminated\n", lambda f: (f / "junk.bin").write_bytes(b""),
+     "'junk.bin', not an output"),
+    (143, "lighting-demo: terminated\n",
+     lambda f: [(f / name).write_bytes(b"broken") for name in ("out.png", "out.npy")],
+     "unreadable"),
 ])
 def test_the_judge_sees_a_signal_gone_astray(tmp_path, status, stderr, run, words):
     assert _judged(tmp_path, 143, "lighting-demo: terminated\n", case=SIGNALLED,
                    fired=True) == []
     problems = _judged(tmp_path / "2", status, stderr, run=run, case=SIGNALLED, fired=True)
+    assert any(words in problem for problem in problems), problems
+
+
+STEP = Case(0, "output", "by hand", {"scene.toml": b"ambient = 0.2\n"},
+            ["step", "scene.toml", "-o", "slides"], ["slides/"], moment="import:numpy",
+            signum=signal.SIGTERM)
+CHECK = Case(0, "grammar", "by hand", {"scene.toml": b"ambient = 0.2\n"},
+             ["check", "scene.toml", "--diff", "diff.png"], ["diff.png"])
+
+
+def _slides(folder, whole=True):
+    (folder / "slides").mkdir()
+    (folder / "slides" / "step_1_ambient.png").write_bytes(b"\x89PNG half")
+    if whole:
+        (folder / "slides" / "steps.html").write_text("<html></html>")
+
+
+@pytest.mark.parametrize("case, status, stderr, stdout, run, words", [
+    # a folder of outputs stopped half-written by a signal
+    (STEP, 143, "lighting-demo: terminated\n", "", _slides, "unreadable"),
+    (STEP, 143, "lighting-demo: terminated\n", "", lambda f: _slides(f, whole=False),
+     "without slides/steps.html"),
+    # check's verdict, with its heat map cut short and a stray file beside it
+    (CHECK, 1, "", "NOT within the bound\n",
+     lambda f: ((f / "diff.png").write_bytes(b"\x89PNG cut"), (f / "junk").write_bytes(b"")),
+     "unreadable"),
+    (CHECK, 1, "", "NOT within the bound\n", lambda f: (f / "junk").write_bytes(b""),
+     "'junk', not an output"),
+    # a full standard output after some of step's slides, a stray file among them
+    (dataclasses.replace(STEP, moment=None, stdout="full"), 2,
+     "lighting-demo: error: cannot write to standard output: No space left on device\n", "",
+     lambda f: (_slides(f), (f / "junk").write_bytes(b"")), "'junk', not an output"),
+])
+def test_the_judge_sees_half_written_outputs_whatever_the_exit(tmp_path, case, status, stderr,
+                                                               stdout, run, words):
+    problems = _judged(tmp_path, status, stderr, stdout, run=run, case=case,
+                       fired=case.moment is not None)
     assert any(words in problem for problem in problems), problems
