@@ -265,10 +265,12 @@ def build_parser() -> argparse.ArgumentParser:
                                help="submissions graded at once (default 1)")
     lab_grade_all.add_argument("--time-limit", type=float, metavar="S",
                                help="seconds one submission may take (default 120)")
-    for command in (lab_grade, lab_grade_all):
-        command.add_argument("--lab", metavar="LAB", help=(
-            "the lab folder whose lab.toml and scenes grade (the teacher's copy; default: "
-            "each submission's own)"))
+    lab_grade.add_argument("--lab", metavar="LAB", help=(
+        "the lab folder whose lab.toml and scenes grade (the teacher's copy; default: "
+        "DIR's own)"))
+    lab_grade_all.add_argument("--lab", metavar="LAB", required=True, help=(
+        "the teacher's lab folder, whose lab.toml and scenes grade every submission (a "
+        "submission's own lab.toml is the student's to change)"))
     lab_grade.set_defaults(run=_lab_grade)
     lab_grade_all.set_defaults(run=_lab_grade_all)
     for command in (render, check, explain, step):

@@ -404,7 +404,8 @@ def test_ctrl_c_stops_grade_all_at_once_with_its_children(here):
     write_lab(here / "class" / "loop", ("ambient",), scenes=("phong.toml",))
     (here / "class" / "loop" / "lighting.glsl").write_text(BAD[0][1](PACKAGED), encoding="utf-8")
     batch = subprocess.Popen([sys.executable, "-m", "lighting_demo.cli", "lab", "grade-all",
-                              "class", "--csv", "grades.csv", "--time-limit", "100"],
+                              "class", "--lab", "class/loop", "--csv", "grades.csv",
+                              "--time-limit", "100"],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     time.sleep(4)   # the child is in the loop by now (in ambient's 10,000 inputs)
     start = time.monotonic()
@@ -426,11 +427,17 @@ def test_ctrl_c_stops_grade_all_at_once_with_its_children(here):
     (["lab", "grade", "lab", "--html", "r.png"], "--html r.png: the file is HTML; name it *.html"),
     (["lab", "grade", "lab", "--scenes", "missing.toml"], "missing.toml: <file>: no such file"),
     (["lab", "new", "afile"], "lab new afile: exists and is not a folder"),
-    (["lab", "grade-all", "missing", "--csv", "g.csv"], "lab grade-all missing: no such folder"),
-    (["lab", "grade-all", "lab", "--csv", "g.csv", "--jobs", "0"], "--jobs 0: must be at least 1"),
-    (["lab", "grade-all", "lab", "--csv", "g.csv", "--time-limit", "nan"],
+    (["lab", "grade-all", "missing", "--lab", "lab", "--csv", "g.csv"],
+     "lab grade-all missing: no such folder"),
+    (["lab", "grade-all", "lab", "--lab", "lab", "--csv", "g.csv", "--jobs", "0"],
+     "--jobs 0: must be at least 1"),
+    (["lab", "grade-all", "lab", "--lab", "lab", "--csv", "g.csv", "--time-limit", "nan"],
      "--time-limit nan: must be a number of seconds above 0"),
-    (["lab", "grade-all", "lab", "--csv", "g.txt"], "--csv g.txt: the file is CSV; name it *.csv"),
+    (["lab", "grade-all", "lab", "--lab", "lab", "--csv", "g.txt"],
+     "--csv g.txt: the file is CSV; name it *.csv"),
+    # a student's own lab.toml is theirs to change: a class is graded by the teacher's
+    (["lab", "grade-all", "lab", "--csv", "g.csv"],
+     "the following arguments are required: --lab (see lighting-demo lab grade-all --help)"),
 ])
 def test_a_mistake_in_the_command_is_one_line_exit_2(here, capsys, words, says):
     write_lab(here / "lab")
@@ -441,3 +448,30 @@ def test_a_mistake_in_the_command_is_one_line_exit_2(here, capsys, words, says):
     out, err = capsys.readouterr()
     assert (out, err) == ("", f"lighting-demo: error: {says}\n")
     assert sorted(os.listdir(here)) == before
+
+
+@pytest.mark.parametrize("name", ["../elsewhere.toml", "/etc/hostname", "sub/../../x.toml"])
+def test_a_labs_scene_outside_its_folder_is_refused(here, capsys, name):
+    """A lab's scenes are files in its folder (a student's lab.toml naming any file on the
+    grader's machine would have it read)."""
+    write_lab(here / "lab")
+    (here / "lab" / "lab.toml").write_text(
+        f"[exercises]\ndiffuse = 10\n[scenes]\npoints = 5\nfiles = [{name!r}]\n",
+        encoding="utf-8")
+    assert main(["lab", "grade", str(here / "lab")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "scenes.files" in err and "without '..'" in err, err
+
+
+@pytest.mark.parametrize("status, outcome, score", [(2, "refused", None), (1, "crashed", 0.0),
+                                                    (-9, "crashed", 0.0)])
+def test_a_grading_that_ends_without_results_is_named_by_how_it_ended(here, monkeypatch,
+                                                                      status, outcome, score):
+    """Refused: the command or the lab said no (exit 2). Crashed: anything else without a
+    result (an internal error, a MemoryError under the limit, a signal), scored 0."""
+    from lighting_demo.apps import lab_batch
+    end = f"import os; os.kill(os.getpid(), {-status})" if status < 0 else \
+        f"import sys; print('lighting-demo: some line', file=sys.stderr); sys.exit({status})"
+    monkeypatch.setattr(lab_batch, "_CHILD", end + "  # {0}")
+    row = lab_batch.grade_one(here, None, 7.0)
+    assert (row.outcome, row.score, row.max_score) == (outcome, score, 7.0)

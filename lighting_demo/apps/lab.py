@@ -330,6 +330,11 @@ def read_lab(folder, what: str = "lab grade") -> Lab:
     files = scenes.get("files", [])
     if not isinstance(files, list) or not all(isinstance(f, str) and f for f in files):
         raise SceneError(path, "scenes.files", f"must be a list of file names, got {shown(files)}")
+    for name in files:   # the lab's own files, as a mesh's side files are the mesh's
+        inside = (folder / name).resolve().is_relative_to(folder.resolve())
+        if Path(name).is_absolute() or ".." in Path(name).parts or not inside:
+            raise SceneError(path, "scenes.files", f"{shown(name)}: a scene of the lab is a "
+                             f"file in its folder, named from there, without '..'")
     if SUM in exercises and not files:
         raise SceneError(path, f"exercises.{SUM}", "is graded by the scenes, and scenes.files "
                                                    "names none")

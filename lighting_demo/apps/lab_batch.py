@@ -74,23 +74,22 @@ def grade_one(folder: Path, lab_folder: Path | None, max_score: float | None,
             return Row(name, 0.0, max_score, "crashed",
                        f"the grading process died of {why} (the shader compiler crashed, or "
                        f"the submission took more than {memory >> 20} MiB)")
-        if not results.is_file():
+        if not results.is_file() and process.returncode == 2:   # the command or lab refused
             return Row(name, None, max_score, "refused", clipped(last.removeprefix(
                 "lighting-demo: error: "), DETAIL))
+        if not results.is_file():   # an internal error, a MemoryError under the limit
+            return Row(name, 0.0, max_score, "crashed", clipped(
+                f"the grading process ended with status {process.returncode}: {last}", DETAIL))
         data = json.loads(results.read_text(encoding="utf-8"))
     lost = next((t for t in data["tests"] if t["score"] < t["max_score"]), None)
-    detail = "" if lost is None else f"{lost['name']}: {lost['output'].splitlines()[0]}"
+    detail = "" if lost is None else \
+        f"{lost['name']}: {(lost['output'].splitlines() or [''])[0]}"
     return Row(name, data["score"], sum(t["max_score"] for t in data["tests"]), "graded",
                clipped(detail, DETAIL))
 
 
-def _max_score(lab: Lab | None, folder: Path) -> float | None:
-    """The points a submission can earn: by the teacher's lab, else by its own lab.toml (None
-    where that does not load: its grading says why)."""
-    try:
-        lab = read_lab(folder) if lab is None else lab
-    except UserError:
-        return None
+def _max_score(lab: Lab) -> float:
+    """The points a submission can earn, by the teacher's lab."""
     return sum(lab.exercises.values()) + lab.scene_points * len(lab.scenes)
 
 
@@ -105,9 +104,11 @@ def csv_text(rows: list[Row]) -> str:
     return out.getvalue()
 
 
-def grade_all(submissions, *, csv_out, jobs: int = 1, lab_folder=None,
+def grade_all(submissions, *, csv_out, lab_folder, jobs: int = 1,
               time_limit: float = TIME_LIMIT_S, progress: bool = True, say=print) -> bool:
-    """Grade every folder in `submissions` (in name order), `jobs` at a time."""
+    """Grade every folder in `submissions` (in name order), `jobs` at a time, each by the
+    teacher's lab in `lab_folder` (never by a submission's own lab.toml, which the student
+    can change)."""
     from tqdm import tqdm
     submissions = Path(submissions)
     if not submissions.is_dir():
@@ -118,14 +119,14 @@ def grade_all(submissions, *, csv_out, jobs: int = 1, lab_folder=None,
     if not 0 < time_limit < float("inf"):
         raise UserError(f"--time-limit {time_limit:g}: must be a number of seconds above 0")
     csv_path = output_file(csv_out, "--csv", ".csv")
-    lab = None if lab_folder is None else read_lab(lab_folder, "--lab")   # checked first
+    lab = read_lab(lab_folder, "--lab")   # checked first
     folders = sorted(p for p in submissions.iterdir() if p.is_dir())
     if not folders:
         raise UserError(f"lab grade-all {submissions}: holds no folder (one per submission)")
-    lab_path = None if lab_folder is None else Path(lab_folder).absolute()
+    lab_path = Path(lab_folder).absolute()
     running: set[subprocess.Popen] = set()   # the children grading now
     with ThreadPoolExecutor(jobs) as pool:
-        futures = [pool.submit(grade_one, folder.absolute(), lab_path, _max_score(lab, folder),
+        futures = [pool.submit(grade_one, folder.absolute(), lab_path, _max_score(lab),
                                time_limit, MEMORY_LIMIT, running) for folder in folders]
         # progress on a terminal only (disable=None), as figures' is
         bar = tqdm(total=len(futures), desc="lab grade-all", unit="submission",
