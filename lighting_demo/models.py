@@ -256,8 +256,9 @@ class _SideFiles:
         except _NotThere as exc:
             self.missing = self.missing or self._error(name, exc.strerror)
             raise self.missing from None
-        except (OSError, ValueError) as exc:   # ValueError: a NUL byte
-            reason = exc.strerror if isinstance(exc, OSError) else f"not a usable name: {exc}"
+        except (OSError, ValueError, RuntimeError) as exc:   # a NUL byte; a link loop
+            reason = exc.strerror if isinstance(exc, OSError) else \
+                "a link loop" if isinstance(exc, RuntimeError) else f"not a usable name: {exc}"
             self.refused = self.refused or self._error(name, reason)
             raise self.refused from None
         self.read[path] = _stamp(status)

@@ -799,6 +799,7 @@ SIDE_FILE_MISTAKES = [
      "it is a pipe, socket or device, not a file"),
     ("a glTF buffer that is a link to /dev/zero", "glTF buffer", "buf.bin", "/dev/zero",
      "it is a pipe, socket or device, not a file"),
+    ("an OBJ's .mtl that is a link to itself", "OBJ .mtl", "box.mtl", "a loop", "a link loop"),
 ]
 
 
@@ -818,6 +819,8 @@ def test_each_kind_of_bad_side_file_is_one_line_exit_2_without_waiting(folder, w
         (folder / name).write_bytes(b"")
     elif there.startswith("/"):
         (folder / name).symlink_to(there)
+    elif there == "a loop":
+        (folder / name).symlink_to(name)
     scene = folder / "scene.toml"
     scene.write_text(OBJECT.format(mesh=mesh))
     before = snapshot(folder)
