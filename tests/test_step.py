@@ -181,6 +181,8 @@ def test_home_end_full_screen_and_each_steps_link_surviving_a_reload(written, ch
     assert step_shown() == "3", "the link survives a reload"
     page.keyboard.press("End")
     assert step_shown() == str(n) and page.evaluate("location.hash") == f"#step{n}"
+    page.keyboard.press("Control+ArrowLeft")   # the browser's, not the page's
+    assert step_shown() == str(n)
     page.reload()
     assert step_shown() == str(n)
     page.keyboard.press("Home")
@@ -350,7 +352,7 @@ def test_steps_show_themselves_as_slides_and_print_as_lines():
 
 def test_steps_refuse_a_language_they_have_no_captions_in():
     from lighting_demo import UserError
-    with pytest.raises(UserError, match="lang 'fr': allowed zh, en"):
+    with pytest.raises(UserError, match="--lang fr: allowed zh, en"):
         steps(default_scene(), size=(8, 8), lang="fr")
 
 

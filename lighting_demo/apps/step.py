@@ -23,7 +23,7 @@ from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import Image, is_one_of, output_folder, png_bytes, write_files
 from ..scene import Scene
-from .plotting import LANGUAGES, png_bytes_of, pyplot, require_language
+from .plotting import png_bytes_of, pyplot, require_language
 
 # a stage's caption is its name in lecture.TABLE
 TEXT = {  # the page's own words
@@ -117,8 +117,7 @@ def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
           lang: str = "en") -> Steps:
     """The accumulating steps, for the command line and for notebooks alike; `lang` is that of
     their captions where they show themselves."""
-    if lang not in LANGUAGES:
-        raise UserError(f"lang {lang!r}: allowed {', '.join(LANGUAGES)}")
+    require_language(lang)   # zh: a font with Chinese glyphs, or the captions are boxes
     full = Features.from_scene(scene, None, shading, specular, viewer)
     if not full.stages:
         chosen = scene.render.stages
@@ -238,7 +237,7 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
   figure img {{ flex: 1; min-height: 0; width: 100%; object-fit: contain;
                object-position: left top; image-rendering: pixelated; }}
   figcaption {{ order: -1; margin-bottom: 0.3em; }}   /* above its picture, not a screen below */
-  .parameters {{ flex: 1; min-width: 12em; font-size: 0.95em; }}
+  .parameters {{ flex: 1; min-width: 12em; min-height: 0; overflow-y: auto; font-size: 0.95em; }}
   .parameters h3 {{ margin: 0; }}
 </style></head>
 <body>
@@ -265,6 +264,7 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
   document.getElementById("previous").onclick = () => show(current - 1);
   document.getElementById("next").onclick = () => show(current + 1);
   document.addEventListener("keydown", (e) => {{
+    if (e.ctrlKey || e.metaKey || e.altKey) return;   // the browser's own (Ctrl+F, Alt+←)
     if (["ArrowRight", "ArrowDown", "PageDown", " "].includes(e.key)) show(current + 1);
     else if (["ArrowLeft", "ArrowUp", "PageUp"].includes(e.key)) show(current - 1);
     else if (e.key === "Home") show(0);
