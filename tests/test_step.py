@@ -64,7 +64,7 @@ def test_the_page_is_self_contained_with_every_step(written):
         assert caption in page
     assert page.count("本项增加的光强") == 3 and page.count("本项减少的光强") == 2
     assert "I = k_a I_a" in page and "f_radatten(d) = 1 / (a0 + a1 d + a2 d²)" in page
-    assert "<p>default scene</p>" in page, "named so, not by its file deep in the package"
+    assert "<span>default scene</span>" in page, "named so, not by its file deep in the package"
     sheet = Image.open(written / "contact_sheet.png")
     assert sheet.size[1] > sheet.size[0] and len(list(written.glob("step_*.png"))) == n
 
