@@ -154,6 +154,7 @@ def _info(args) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     import importlib.metadata   # here, not at the top: imported only once Ctrl-C is handled
+    from .apps.plotting import LANGUAGES   # (matplotlib itself only when a command draws)
     parser = _Parser(prog=PROG, description=(
         "The lighting-model lecture rendered with OpenGL, one formula per switchable stage."))
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
@@ -196,7 +197,7 @@ def build_parser() -> argparse.ArgumentParser:
         "the stages one at a time in lecture order: an HTML page of slides and a contact sheet"))
     step.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
     step.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder to write")
-    step.add_argument("--lang", choices=("zh", "en"), default="zh",
+    step.add_argument("--lang", choices=LANGUAGES, default="zh",
                       help="captions in the lecture's Chinese terms or in English")
     _choices(step, stages=False)   # step chooses the stages itself, one at a time
     step.set_defaults(run=_step)
@@ -214,7 +215,7 @@ def build_parser() -> argparse.ArgumentParser:
         "figure files of your own (a copy of a shipped one, changed); default: the shipped "
         "twelve"))
     figures.add_argument("-o", "--output", required=True, metavar="DIR", help="the folder to write")
-    figures.add_argument("--lang", choices=("en", "zh"), default="en", help=(
+    figures.add_argument("--lang", choices=LANGUAGES, default="en", help=(
         "titles, captions and labels in English or in the lecture's Chinese terms"))
     figures.add_argument("--check", action="store_true",
                          help="first check every panel against the oracle (slower)")
@@ -242,7 +243,7 @@ def build_parser() -> argparse.ArgumentParser:
     lab_new.add_argument("folder", metavar="DIR", help="a new or empty folder")
     lab_new.add_argument("--exercises", type=_exercises, metavar="NAMES", help=(
         "comma-separated functions of lighting.glsl to stub (default: every lecture formula)"))
-    lab_new.add_argument("--lang", choices=("zh", "en"), default="zh",
+    lab_new.add_argument("--lang", choices=LANGUAGES, default="zh",
                          help="the exercise sheet in the lecture's Chinese or in English")
     lab_new.set_defaults(run=_lab_new)
     lab_grade = lab_commands.add_parser("grade", help=(
