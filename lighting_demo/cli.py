@@ -43,6 +43,19 @@ def _size(text: str) -> tuple[int, int]:
     return width, height
 
 
+def _exposure(text: str) -> float:
+    from .display import MAX_EXPOSURE
+    try:
+        stops = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of stops, e.g. 1 or "
+                                         "-0.5") from None
+    if not -MAX_EXPOSURE <= stops <= MAX_EXPOSURE:   # NaN too
+        raise argparse.ArgumentTypeError(f"{text!r}: must be in [{-MAX_EXPOSURE:g}, "
+                                         f"{MAX_EXPOSURE:g}] stops")
+    return stops
+
+
 def _attach_negative_sizes(argv: list[str]) -> list[str]:
     """`--size -1x5` as `--size=-1x5`: argparse takes a value that starts with '-' and is not
     a plain number for an option ("expected one argument"), where _size says what is wrong."""
@@ -73,7 +86,7 @@ def _render(args) -> None:
     png = "render.png" if args.output is None and args.npy is None else args.output
     render(_scene(args.scene), png=png, npy=args.npy, size=args.size, shading=args.shading,
            specular=args.specular, viewer=args.viewer, stages=args.stages, msaa=args.msaa,
-           explain=args.explain, shaders=args.shaders, say=_say)
+           explain=args.explain, shaders=args.shaders, **_display_of(args), say=_say)
 
 
 def _check(args) -> int:
@@ -95,7 +108,8 @@ def _explain(args) -> None:
 def _step(args) -> None:
     from .apps.step import step
     step(_scene(args.scene), args.output, lang=args.lang, size=args.size, shading=args.shading,
-         specular=args.specular, viewer=args.viewer, shaders=args.shaders, say=_say)
+         specular=args.specular, viewer=args.viewer, shaders=args.shaders,
+         **_display_of(args), say=_say)
 
 
 def _view(args) -> None:
@@ -106,7 +120,8 @@ def _view(args) -> None:
 
 def _figures(args) -> None:
     from .apps.figures import figures
-    figures(args.output, check=args.check, paths=args.files or None, lang=args.lang, say=_say)
+    figures(args.output, check=args.check, paths=args.files or None, lang=args.lang,
+            **_display_of(args), say=_say)
 
 
 def _bench(args) -> None:
@@ -169,9 +184,11 @@ def build_parser() -> argparse.ArgumentParser:
     render = commands.add_parser("render", help="render a scene to PNG and/or .npy")
     render.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
     render.add_argument("-o", "--output", metavar="OUT.png",
-                        help="8-bit PNG, clamped to [0, 1] (default render.png unless --npy)")
+                        help="8-bit PNG, through the display transform (default render.png "
+                             "unless --npy)")
     render.add_argument("--npy", metavar="OUT.npy", help="the float32 (H, W, 3) linear image")
     _choices(render)
+    _display_options(render)
     render.add_argument("--msaa", type=int, default=0, metavar="N", help="N samples per pixel")
     render.add_argument("--explain", action="store_true",
                         help="print the features chosen for the program variant, and why")
@@ -200,6 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     step.add_argument("--lang", choices=LANGUAGES, default="zh",
                       help="captions in the lecture's Chinese terms or in English")
     _choices(step, stages=False)   # step chooses the stages itself, one at a time
+    _display_options(step)
     step.set_defaults(run=_step)
 
     view = commands.add_parser("view", help=(
@@ -219,6 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
         "titles, captions and labels in English or in the lecture's Chinese terms"))
     figures.add_argument("--check", action="store_true",
                          help="first check every panel against the oracle (slower)")
+    _display_options(figures)
     figures.set_defaults(run=_figures)
 
     bench = commands.add_parser("bench", help=(
@@ -295,6 +314,20 @@ def _choices(command, stages: bool = True) -> None:
     if stages:
         command.add_argument("--stages", type=_stages, metavar="LIST",
                              help="comma-separated: ambient,diffuse,specular,radial,angular,... ('' for none)")
+
+
+def _display_options(command) -> None:
+    """How the commands that show a render encode it (display.py); .npy stays linear."""
+    from .display import ENCODINGS
+    command.add_argument("--display", choices=ENCODINGS, help=(
+        "override [render] display: linear (the values as they are) or srgb (encoded for "
+        "the screen)"))
+    command.add_argument("--exposure", type=_exposure, metavar="EV", help=(
+        "override [render] exposure: intensities × 2^EV before the encoding"))
+
+
+def _display_of(args) -> dict:
+    return {"encoding": args.display, "exposure": args.exposure}
 
 
 def _one_line(text: str) -> str:

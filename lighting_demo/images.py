@@ -1,4 +1,5 @@
-"""Writing renders: PNG (clamped to [0, 1], 8 bits, no gamma) and .npy (the float32 array).
+"""Writing renders: PNG (8 bits, through the display transform: display.py) and .npy (the
+float32 array, linear whatever the display).
 
 Every file is written beside its destination under a temporary name and renamed into place,
 so an interrupted run leaves the previous file whole. A stopped run removes its temporary
@@ -15,19 +16,25 @@ from pathlib import Path
 
 import numpy as np
 import PIL.Image
+import PIL.PngImagePlugin
 
+from .display import LINEAR, Display
 from .errors import UserError
 from .interrupts import deferred
 
 
 class Image:
-    """A float32 (H, W, 3) render that shows itself in a notebook (as its 8-bit PNG)."""
+    """A float32 (H, W, 3) render that shows itself in a notebook (as its 8-bit PNG, through
+    `display`)."""
 
-    def __init__(self, array: np.ndarray):
+    def __init__(self, array: np.ndarray, display: Display = LINEAR):
         self.array = np.asarray(array, dtype=np.float32)
+        self.display = display
 
-    def _repr_png_(self) -> bytes:
-        return png_bytes(self.array)
+    def png(self) -> bytes:
+        return png_bytes(self.array, self.display)
+
+    _repr_png_ = png   # how a notebook shows it
 
     def __repr__(self) -> str:   # a line, not the array
         height, width = self.array.shape[:2]
@@ -43,15 +50,31 @@ class Image:
         return self.array.shape
 
 
-def to_8bit(image: np.ndarray) -> np.ndarray:
-    """Linear intensities → 8-bit values: clamp to [0, 1], scale by 255, round to nearest.
-    NaN, which no scene within the loader's limits gives, is written as 0."""
-    return np.rint(np.clip(np.nan_to_num(image, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
+def to_8bit(image: np.ndarray, display: Display = LINEAR) -> np.ndarray:
+    """Linear intensities → 8-bit values: the display's values in [0, 1], scaled by 255 and
+    rounded to nearest. NaN, which no scene within the loader's limits gives, is 0."""
+    return np.rint(display.encode(image) * 255.0).astype(np.uint8)
 
 
-def png_bytes(image: np.ndarray) -> bytes:
+# The sRGB chunk (rendering intent 0, perceptual) with the gAMA and cHRM that the PNG
+# specification (11.3.3.5) asks an sRGB encoder to write for decoders that lack sRGB. A linear
+# PNG gets no colour chunk: a viewer takes an untagged PNG as sRGB and shows its values as
+# they are, the point of "linear"; gAMA 1.0 would have it brighten them (Chromium does).
+_SRGB_CHUNKS = ((b"sRGB", bytes([0])), (b"gAMA", (45455).to_bytes(4, "big")),
+                (b"cHRM", b"".join(v.to_bytes(4, "big") for v in (
+                    31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000))))
+
+
+def png_bytes(image: np.ndarray, display: Display = LINEAR) -> bytes:
+    """The 8-bit PNG; its tEXt chunk "Display" names the transform ("display: linear"), and
+    an sRGB-encoded one carries the sRGB chunk."""
+    info = PIL.PngImagePlugin.PngInfo()
+    info.add_text("Display", display.label())
+    for name, data in _SRGB_CHUNKS if display.encoding == "srgb" else ():
+        info.add(name, data)
     buffer = io.BytesIO()
-    PIL.Image.fromarray(to_8bit(image), mode="RGB").save(buffer, format="PNG")
+    PIL.Image.fromarray(to_8bit(image, display), mode="RGB").save(buffer, format="PNG",
+                                                                   pnginfo=info)
     return buffer.getvalue()
 
 

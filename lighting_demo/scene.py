@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
+from .display import ENCODINGS, MAX_EXPOSURE
 from .errors import SceneError, UserError, clipped, shown
 from .lecture import STAGES
 from .models import FLOAT32_MAX, bundled_models, object_mesh
@@ -41,6 +42,8 @@ class RenderSettings:
     background: Vec3 = (0.0, 0.0, 0.0)
     environment: str = "procedural"   # what refraction sees: procedural | scene (a cube map)
     stages: tuple[str, ...] | None = None  # None: every stage the scene calls for
+    display: str = "linear"   # how PNGs, slides, figures and the window show it (display.py)
+    exposure: float = 0.0     # stops, before the display's encoding
 
 
 @dataclass(frozen=True)
@@ -158,9 +161,10 @@ class Scene:
         """In a notebook: the scene rendered as `render` draws it, PREVIEW pixels a side at
         most (its aspect kept)."""
         from .gl.renderer import Renderer
+        from .display import Display
         from .images import png_bytes
         with Renderer(*preview_size(self.render.width, self.render.height)) as renderer:
-            return png_bytes(renderer.render(self))
+            return png_bytes(renderer.render(self), Display.of(self.render))
 
     @property
     def files(self) -> tuple[Path, ...]:
@@ -408,6 +412,8 @@ _RENDER = {
     "background": _rgb(NON_NEGATIVE),
     "environment": _choice(ENVIRONMENTS),
     "stages": _stages,
+    "display": _choice(ENCODINGS),
+    "exposure": _number(_Range(-MAX_EXPOSURE, MAX_EXPOSURE), " stops"),
 }
 
 _CAMERA = {

@@ -876,7 +876,7 @@ def test_a_texture_that_is_not_an_image_loads_without_a_word(folder):
     result = cli_in_a_process("render", str(scene), "-o", str(folder / "new.png"),
                               "--size", "8x8")
     assert result.returncode == 0 and result.stderr == "", result.stderr
-    assert result.stdout == f"wrote {folder / 'new.png'} (8x8, phong shading)\n"
+    assert result.stdout == f"wrote {folder / 'new.png'} (8x8, phong shading, display: linear)\n"
 
 
 @pytest.mark.parametrize("command, output", [

@@ -75,7 +75,7 @@ def test_a_newline_in_an_output_name_stays_one_line_of_output(tmp_path, capsys):
     out = tmp_path / "a\nb.png"
     assert main(["render", "-o", str(out), "--size", "16x16"]) == 0
     assert out.exists()
-    assert capsys.readouterr().out == f"wrote {tmp_path}/a\\nb.png (16x16, phong shading)\n"
+    assert capsys.readouterr().out == f"wrote {tmp_path}/a\\nb.png (16x16, phong shading, display: linear)\n"
 
 
 def test_no_stages_on_the_command_line_is_an_empty_list(tmp_path):

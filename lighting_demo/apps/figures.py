@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..display import LINEAR, Display
 from ..errors import CheckFailed, SceneError, UserError, clipped, shown
 from ..features import Features, decide, idle_stages
 from ..gl.renderer import Renderer
@@ -78,6 +79,7 @@ class Figure:
     panels: list[Panel]
     scene: Scene   # the file's own, before any panel's `set`
     lang: str = "en"   # of its title, caption and labels
+    display: Display = LINEAR   # how its renders are shown, said in its caption
 
     @property
     def file_name(self) -> str:
@@ -147,10 +149,11 @@ def _renders_nothing(entry: dict, kind: str, source: str, where: str) -> None:
                          f"its own: it takes only label, label_zh and {kind}")
 
 
-def load_figure(path: Path, number: int, lang: str = "en") -> Figure:
+def load_figure(path: Path, number: int, lang: str = "en", encoding=None,
+                exposure=None) -> Figure:
     """A figure file: its scene, and its [figure] table, every field checked (a teacher's own
     copy is validated like a scene: one SceneError naming the file and the field); its texts
-    in `lang`."""
+    in `lang`; its display its scene's, or `encoding` and `exposure` where given."""
     raw = read_toml(path)
     source = str(path)
     spec = raw.pop("figure", None)
@@ -232,7 +235,7 @@ def load_figure(path: Path, number: int, lang: str = "en") -> Figure:
     _check_drawable(source, {"figure.title": title, "figure.formula": formula,
                              **{f"figure.panel[{i}].label": p.label for i, p in enumerate(panels)}})
     return Figure(number, name, path, title, _in(lang, spec, "caption", ""), formula, columns,
-                  (width, height), panels, own, lang)
+                  (width, height), panels, own, lang, Display.of(own.render, encoding, exposure))
 
 
 def _check_drawable(source: str, texts: dict[str, str]) -> None:
@@ -300,10 +303,11 @@ def figure_png(figure: Figure) -> bytes:
                                 vmax=max(float(magnitude.max()), 1e-6), interpolation="nearest")
             fig.colorbar(shown, ax=axis, fraction=0.046, pad=0.04)
         else:
-            axis.imshow(np.clip(panel.image, 0, 1), interpolation="nearest")
+            axis.imshow(figure.display.encode(panel.image), interpolation="nearest")
         axis.set_title(panel.label, fontsize=8)
     fig.suptitle(f"{figure.number}. {figure.title}\n{figure.formula}", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.03, 1, 1))   # room for the display's line at the bottom
+    fig.text(0.99, 0.005, figure.display.label(figure.lang), ha="right", va="bottom", fontsize=7)
     return png_bytes_of(fig)
 
 
@@ -369,8 +373,8 @@ def index_markdown(figures: list[Figure], lang: str = "en") -> str:
     for f in figures:
         title = _text(f.title)
         lines += [f"## {f.number}. {title}", "", f"![{title}]({urllib.parse.quote(f.file_name)})", "",
-                  _text(f.caption), ""] + ([f"{words['formula']}: {_code(f.formula)}", ""]
-                                           if f.formula else []) + [
+                  _text(f.caption), "", _text(f.display.label(lang)), ""]
+        lines += ([f"{words['formula']}: {_code(f.formula)}", ""] if f.formula else []) + [
                   f"{words['scene']}: {_code(f.source.name)}", "",
                   f"| {words['panel']} | {words['parameters']} |", "|---|---|"]
         lines += [f"| {_cell(p.label)} | {_cell(_parameters(p))} |" for p in f.panels]
@@ -386,7 +390,8 @@ def index_html(figures: list[Figure], lang: str = "en") -> str:
                        for p in f.panels)
         parts.append(f"""<section id="figure{f.number}"><h2>{f.number}. {html.escape(f.title)}</h2>
 <img src="{html.escape(urllib.parse.quote(f.file_name))}" alt="{html.escape(f.title)}">
-<p>{html.escape(f.caption)}</p><p class="formula">{html.escape(f.formula)}</p>
+<p>{html.escape(f.caption)}</p><p class="display">{html.escape(f.display.label(lang))}</p>
+<p class="formula">{html.escape(f.formula)}</p>
 <p>{words['scene']}: <code>{html.escape(f.source.name)}</code></p>
 <table><tr><th>{words['panel']}</th><th>{words['parameters']}</th></tr>{rows}</table></section>""")
     return f"""<!DOCTYPE html>
@@ -400,9 +405,10 @@ def index_html(figures: list[Figure], lang: str = "en") -> str:
 
 
 def figures(folder, *, check: bool = False, only=None, paths=None, lang: str = "en",
-            say=print, progress: bool = True) -> list[Figure]:
+            encoding=None, exposure=None, say=print, progress: bool = True) -> list[Figure]:
     """Render every shipped figure (or those numbered in `only`, or the figure files `paths`)
-    into `folder`, titled in `lang`."""
+    into `folder`, titled in `lang`, shown by each file's display or by `encoding` and
+    `exposure` where given."""
     from tqdm import tqdm
 
     from .plotting import require_language
@@ -414,8 +420,8 @@ def figures(folder, *, check: bool = False, only=None, paths=None, lang: str = "
     if twice:   # each figure's PNG is named after its file
         raise UserError(f"two figure files are named {twice}.toml; each writes {twice}.png, "
                         "so give them different names")
-    all_figures = [load_figure(p, k, lang) for k, p in enumerate(paths, start=1)
-                   if only is None or k in only]
+    all_figures = [load_figure(p, k, lang, encoding, exposure)
+                   for k, p in enumerate(paths, start=1) if only is None or k in only]
     if check:   # the oracle checks the supersampled panels: refused before any work
         from ..oracle.render import MAX_PIXELS
         for figure in all_figures:

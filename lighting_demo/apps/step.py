@@ -18,10 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import lecture
+from ..display import Display
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import Image, is_one_of, output_folder, png_bytes, write_files
+from ..images import Image, is_one_of, output_folder, write_files
 from ..scene import Scene
 from .plotting import png_bytes_of, pyplot, require_language
 
@@ -41,7 +42,7 @@ TEXT = {  # the page's own words
 class Step:
     stage: str                 # the stage this step adds
     stages: tuple[str, ...]    # every stage on in this step
-    image: Image               # the render (float32, unclamped)
+    image: Image               # the render (float32, unclamped) and the display it is shown by
     difference: np.ndarray     # (H, W, 3) this render minus the step before's (step 1: minus
                                # the render with no stage, the objects black)
     formula: str
@@ -114,9 +115,10 @@ class Steps(list):
 
 def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
           backend=None, shaders=None, renderer: Renderer | None = None,
-          lang: str = "en") -> Steps:
+          lang: str = "en", encoding=None, exposure=None) -> Steps:
     """The accumulating steps, for the command line and for notebooks alike; `lang` is that of
-    their captions where they show themselves."""
+    their captions where they show themselves, `encoding` and `exposure` override the
+    scene's display (display.py)."""
     require_language(lang)   # zh: a font with Chinese glyphs, or the captions are boxes
     full = Features.from_scene(scene, None, shading, specular, viewer)
     if not full.stages:
@@ -125,6 +127,7 @@ def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
             f"render.stages = {list(chosen)} chooses none that the scene calls for"
             if chosen is not None else "the scene calls for none (nothing is lit)"))
     width, height = size or (scene.render.width, scene.render.height)
+    display = Display.of(scene.render, encoding, exposure)
     own = renderer is None
     renderer = renderer or Renderer(width, height, backend=backend, shaders=shaders)
     try:
@@ -137,8 +140,8 @@ def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
             features = Features.from_scene(scene, on, shading, specular, viewer)
             image = renderer.render_features(scene, features)
             difference = image - previous
-            out.append(Step(stage, on, Image(image), difference, formula(stage, features),
-                            parameters(stage, scene, features), lang))
+            out.append(Step(stage, on, Image(image, display), difference,
+                            formula(stage, features), parameters(stage, scene, features), lang))
             previous = image
         return out
     finally:
@@ -176,8 +179,9 @@ def contact_sheet_figure(all_steps: list[Step], lang: str):
     n = len(all_steps)
     figure, axes = pyplot().subplots(n, 2, figsize=(7.5, 3.4 * n), squeeze=False)
     for row, step in enumerate(all_steps):
-        axes[row, 0].imshow(np.clip(step.image.array, 0, 1))
-        axes[row, 0].set_title(f"{row + 1}. {step.caption(lang)}\n{step.formula}", fontsize=8)
+        axes[row, 0].imshow(step.image.display.encode(step.image.array))
+        axes[row, 0].set_title(f"{row + 1}. {step.caption(lang)}\n{step.formula}\n"
+                               f"{step.image.display.label(lang)}", fontsize=8)
         shown = _show_difference(axes[row, 1], step)
         axes[row, 1].set_title(step.change(lang), fontsize=8)
         figure.colorbar(shown, ax=axes[row, 1], fraction=0.046, pad=0.04)
@@ -198,8 +202,10 @@ def slide_html(step: Step, heading: str) -> str:
   <p class="formula">{html.escape(step.formula)}</p>
   <div class="content">
     <div class="images">
-      <figure><img src="{data_uri(png_bytes(step.image.array))}" alt="{html.escape(step.stage)}">
-        <figcaption>{words['sum']}: {html.escape(' + '.join(step.stages))}</figcaption></figure>
+      <figure><img src="{data_uri(step.image.png())}" alt="{html.escape(step.stage)}">
+        <figcaption>{words['sum']}: {html.escape(' + '.join(step.stages))}
+          <span class="display">({html.escape(step.image.display.label(step.lang))})</span>
+        </figcaption></figure>
       <figure><img src="{data_uri(difference_png(step, step.lang))}" alt="difference">
         <figcaption>{html.escape(step.change(step.lang))}</figcaption></figure>
     </div>
@@ -283,14 +289,14 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
 
 
 def step(scene: Scene, folder, *, lang: str = "zh", size=None, shading=None, specular=None,
-         viewer=None, shaders=None, say=print) -> list[Step]:
+         viewer=None, shaders=None, encoding=None, exposure=None, say=print) -> list[Step]:
     """Write DIR/steps.html, DIR/contact_sheet.png and DIR/step_K.png (each render)."""
     require_language(lang)   # before any work
     folder = output_folder(folder)
     all_steps = steps(scene, shading=shading, specular=specular, viewer=viewer, size=size,
-                      shaders=shaders, lang=lang)
+                      shaders=shaders, lang=lang, encoding=encoding, exposure=exposure)
     # everything encoded before anything is written: a failure leaves the folder as it was
-    outputs = {f"step_{k}_{s.stage}.png": png_bytes(s.image.array)
+    outputs = {f"step_{k}_{s.stage}.png": s.image.png()
                for k, s in enumerate(all_steps, start=1)}
     outputs["contact_sheet.png"] = contact_sheet_png(all_steps, lang)
     outputs["steps.html"] = page_html(all_steps, scene, lang).encode("utf-8")

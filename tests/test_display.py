@@ -1,0 +1,141 @@
+"""The display transform (display.py): linear or sRGB after an exposure, in every PNG, slide and
+figure that shows a render, and never in the .npy or in what `check` compares."""
+from __future__ import annotations
+
+import io
+import os
+import subprocess
+import sys
+
+import numpy as np
+import PIL.Image
+import pytest
+
+from lighting_demo.display import Display
+from lighting_demo.images import png_bytes, to_8bit
+
+from scenes import SPHERE
+
+
+def run(*args, backend):
+    return subprocess.run([sys.executable, "-m", "lighting_demo.cli", *args], text=True,
+                          capture_output=True, env={**os.environ, "LIGHTING_DEMO_BACKEND": backend})
+
+
+# IEC 61966-2-1's own values (its curve is given to four decimals there): 18 % grey is 46.1 %,
+# a half is 73.5 %; the two pieces meet at 0.0031308 (0.04045 encoded); 0 and 1 stay.
+@pytest.mark.parametrize("linear, encoded", [(0.0, 0.0), (0.0031308, 0.04045), (0.18, 0.4614),
+                                             (0.5, 0.7354), (1.0, 1.0)])
+def test_srgb_encodes_as_the_standard_says(linear, encoded):
+    value = Display("srgb").encode(np.full((1, 1, 3), linear, dtype=np.float32))
+    assert value == pytest.approx(encoded, abs=1e-4)   # the standard's four decimals
+
+
+def test_the_dark_ambient_step_is_brighter_in_srgb():
+    ambient = np.full((1, 1, 3), 0.02, dtype=np.float32)   # I_a k_a of the default scene's floor
+    assert to_8bit(ambient)[0, 0, 0] == 5 and to_8bit(ambient, Display("srgb"))[0, 0, 0] == 39
+
+
+def test_linear_at_exposure_zero_writes_the_8bit_values_it_always_wrote():
+    """clip(I) · 255 rounded in the render's own float32: at each half-way value k + ½ the
+    float32 and float64 products round apart, so any other arithmetic shows here."""
+    halves = (np.arange(255, dtype=np.float32) + np.float32(0.5)) / np.float32(255)
+    values = np.concatenate([np.nextafter(halves, 0), halves, np.nextafter(halves, 1),
+                             [-1.0, 0.0, 1.0, 2.0, 3e38, np.nan]]).astype(np.float32)
+    image = np.repeat(values[:, None, None], 3, axis=2)
+    old = np.rint(np.clip(np.nan_to_num(image, nan=0.0), 0.0, 1.0) * 255.0).astype(np.uint8)
+    assert np.array_equal(to_8bit(image), old)
+
+
+@pytest.mark.parametrize("stops", [1.0, -2.0, 0.5])
+def test_exposure_scales_the_intensities_by_two_to_its_stops(stops):
+    image = np.linspace(0.0, 1.0, 300, dtype=np.float32).reshape(10, 10, 3)
+    shown = Display("linear", stops).encode(image)
+    assert shown == pytest.approx(np.clip(image.astype(np.float64) * 2.0 ** stops, 0, 1),
+                                  rel=2**-23)   # one float32 rounding of the product
+
+
+def test_a_png_names_its_display_and_an_srgb_one_carries_the_srgb_chunk():
+    image = np.full((2, 2, 3), 0.25, dtype=np.float32)
+    linear = PIL.Image.open(io.BytesIO(png_bytes(image)))
+    srgb = PIL.Image.open(io.BytesIO(png_bytes(image, Display("srgb", 1.0))))
+    assert linear.info["Display"] == "display: linear"
+    assert "srgb" not in linear.info and "gamma" not in linear.info   # shown as it is
+    assert srgb.info["Display"] == "display: sRGB, exposure +1 EV"
+    assert srgb.info["srgb"] == 0 and srgb.info["gamma"] == pytest.approx(0.45455)
+
+
+def test_render_encodes_the_png_and_leaves_the_npy_linear(tmp_path, backend):
+    outputs = {}
+    for display in ("linear", "srgb"):
+        png, npy = tmp_path / f"{display}.png", tmp_path / f"{display}.npy"
+        result = run("render", "-o", str(png), "--npy", str(npy), "--size", "48x32",
+                     "--display", display, "--exposure", "1", backend=backend)
+        assert result.returncode == 0, result.stderr
+        label = "sRGB" if display == "srgb" else "linear"
+        assert f"display: {label}, exposure +1 EV)" in result.stdout
+        outputs[display] = np.load(npy), np.asarray(PIL.Image.open(png))
+    (linear_npy, linear_png), (srgb_npy, srgb_png) = outputs["linear"], outputs["srgb"]
+    assert np.array_equal(linear_npy, srgb_npy)   # the .npy is the render, whatever the display
+    assert np.array_equal(linear_png, to_8bit(linear_npy, Display("linear", 1.0)))
+    assert np.array_equal(srgb_png, to_8bit(srgb_npy, Display("srgb", 1.0)))
+    assert (srgb_png >= linear_png).all() and (srgb_png > linear_png).any()
+
+
+def test_the_scenes_display_is_used_and_the_options_override_it(tmp_path, scene_from, backend):
+    scene = scene_from(SPHERE + '\n[render]\nwidth = 24\nheight = 24\ndisplay = "srgb"\n'
+                                'exposure = -1.5\n')
+    assert Display.of(scene.render) == Display("srgb", -1.5)
+    assert Display.of(scene.render, "linear") == Display("linear", -1.5)
+    assert Display.of(scene.render, exposure=0.0) == Display("srgb", 0.0)
+    png = tmp_path / "out.png"
+    result = run("render", str(tmp_path / "scene.toml"), "-o", str(png), backend=backend)
+    assert result.returncode == 0, result.stderr
+    assert PIL.Image.open(png).info["Display"] == "display: sRGB, exposure -1.5 EV"
+
+
+@pytest.mark.parametrize("line, field, says", [
+    ('display = "gamma"', "render.display", "must be one of linear, srgb"),
+    ("exposure = 17", "render.exposure", "in [-16, 16] stops"),
+    ('exposure = "1"', "render.exposure", "a number in [-16, 16]"),
+])
+def test_a_wrong_display_in_a_scene_names_its_field(tmp_path, line, field, says, capsys):
+    from lighting_demo.cli import main
+    path = tmp_path / "scene.toml"
+    path.write_text(SPHERE + f"\n[render]\n{line}\n", encoding="utf-8")
+    assert main(["render", str(path), "-o", str(tmp_path / "out.png")]) == 2
+    error = capsys.readouterr().err
+    assert error.startswith(f"lighting-demo: error: {path}: {field}: ") and says in error
+    assert not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.parametrize("value, says", [("17", "must be in [-16, 16] stops"),
+                                         ("nan", "must be in [-16, 16] stops"),
+                                         ("bright", "is not a number of stops")])
+def test_a_wrong_exposure_option_is_one_line(tmp_path, value, says, capsys):
+    from lighting_demo.cli import main
+    assert main(["render", "-o", str(tmp_path / "out.png"), f"--exposure={value}"]) == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1 and says in error and "lighting-demo: error:" in error
+    assert not (tmp_path / "out.png").exists()
+
+
+def test_each_slide_shows_its_render_through_the_display_and_says_which(renderer_of):
+    from lighting_demo import default_scene
+    from lighting_demo.apps.step import page_html, steps
+    scene = default_scene()
+    shown = steps(scene, renderer=renderer_of(32, 32), encoding="srgb", exposure=0.5, lang="zh")
+    for step in shown:
+        assert step.image.display == Display("srgb", 0.5)
+        png = PIL.Image.open(io.BytesIO(step.image.png()))
+        assert np.array_equal(np.asarray(png), to_8bit(step.image.array, Display("srgb", 0.5)))
+    page = page_html(shown, scene, "zh")
+    assert page.count("(显示：sRGB 编码，曝光 +0.5 EV)") == len(shown)
+
+
+def test_each_figure_says_its_display_in_its_caption(tmp_path):
+    from lighting_demo.apps.figures import figures
+    figures(tmp_path, only={4}, encoding="srgb", say=lambda line: None, progress=False)
+    assert "display: sRGB" in (tmp_path / "index.md").read_text(encoding="utf-8")
+    assert '<p class="display">display: sRGB</p>' in (tmp_path / "index.html").read_text(
+        encoding="utf-8")
