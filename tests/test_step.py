@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from lighting_demo import Features, Renderer, default_scene
+from lighting_demo import Features, Renderer, default_scene, lecture
 from lighting_demo.apps.step import steps
 from lighting_demo.cli import main
 
@@ -59,6 +59,7 @@ def test_the_page_is_self_contained_with_every_step(written):
     n = len(Features.from_scene(default_scene()).stages)
     assert page.count('class="slide"') == n
     assert page.count("data:image/png;base64,") == 2 * n   # each render and its difference
+    assert page.count("data:image/svg+xml;base64,") == n    # each typeset formula
     assert not re.search(r'(src|href)="(https?:)?//', page), "nothing is fetched"
     for caption in ("环境光", "漫反射", "镜面反射", "辐射强度衰减", "角强度衰减"):
         assert caption in page
@@ -148,8 +149,9 @@ FITS = """() => {
     return {scrolls: page.scrollHeight > innerHeight || page.scrollWidth > innerWidth,
             outside: Array.from(slide.querySelectorAll("h2, .formula, img, figcaption, li"))
                           .filter(e => !inside(e)).map(e => e.textContent || e.tagName),
-            image: Math.min(...Array.from(slide.querySelectorAll("img"))
-                                  .map(i => i.getBoundingClientRect().height))};
+            image: Math.min(...Array.from(slide.querySelectorAll("figure img"))
+                                  .map(i => i.getBoundingClientRect().height)),
+            formula: slide.querySelector(".formula img").naturalWidth};
 }"""
 
 
@@ -167,6 +169,7 @@ def test_every_slide_fits_a_projectors_screen_without_scrolling(written, chromiu
         fits = page.evaluate(FITS)
         assert not fits["scrolls"] and fits["outside"] == [], (k, fits)
         assert fits["image"] >= 0.4 * height, (k, fits)
+        assert fits["formula"] > 0, ("the typeset formula is decoded and shown", k, fits)
         page.keyboard.press("ArrowRight")
 
 
@@ -337,11 +340,11 @@ def test_steps_show_themselves_as_slides_and_print_as_lines():
     result = steps(default_scene(), size=(SIZE, SIZE // 2), lang="zh")
     n = len(result)
     page = result._repr_html_()
-    assert page.count("<img") == 2 * n, "each render and its difference, embedded"
+    assert page.count("<img") == 3 * n, "each render, its difference and formula, embedded"
     for k, step in enumerate(result, start=1):
         assert f"{TEXT['zh']['step'].format(k=k, n=n)}: {step.caption('zh')}" in page
         assert html.escape(step.formula) in page
-        assert step._repr_html_().count("<img") == 2
+        assert step._repr_html_().count("<img") == 3
     printed = [repr(result), repr(result[0]), repr(result[0].image), repr(default_scene())]
     assert all("\n" not in line and "array" not in line for line in printed), printed
     assert repr(result[2]).startswith("Step('specular': I = k_s I_l (V·R)^n_s")
@@ -371,3 +374,41 @@ def test_a_scene_shows_itself_as_its_render(backend, monkeypatch):
     shown = np.asarray(Image.open(io.BytesIO(scene._repr_png_())))
     with Renderer(256, 256, backend=backend) as renderer:
         assert np.array_equal(shown, to_8bit(renderer.render(scene)))
+
+
+# --- the formulas, typeset ---------------------------------------------------------------------
+
+def _symbols(text: str) -> str:
+    """A formula's symbols in order, whether in plain text or in mathtext: what typesetting
+    changes (spaces, braces, sub- and superscript marks, thin spaces, $) is left out, and a
+    TeX command is its character."""
+    for command, char in ((r"\mathrm", ""), (r"\cdot", "·"), (r"\eta", "η"),
+                          (r"\theta", "θ"), (r"\geq", "≥"), (r"\|", "‖"), (r"\cos", "cos"),
+                          (r"\sin", "sin"), (r"\,", ""), ("−", "-"), ("²", "2")):
+        text = text.replace(command, char)
+    return re.sub(r"[\s{}_^$]", "", text)
+
+
+@pytest.mark.parametrize("stage", [s for s in lecture.STAGES if s != "specular"])
+def test_each_slides_typeset_formula_has_the_plain_ones_symbols(stage):
+    row = lecture.TABLE[stage]
+    assert _symbols(row.tex) == _symbols(row.formula)
+
+
+@pytest.mark.parametrize("model", ["phong", "blinn"])
+@pytest.mark.parametrize("viewer", ["local", "infinite"])
+def test_the_typeset_specular_formula_has_the_plain_ones_symbols(model, viewer):
+    assert _symbols(lecture.specular_formula(model, viewer, tex=True)) == \
+        _symbols(lecture.specular_formula(model, viewer))
+
+
+def test_a_typeset_formula_is_drawn_in_paths_the_same_each_time():
+    """Glyphs as paths: the page needs no font and fetches nothing; no date, no random id."""
+    from lighting_demo.apps.plotting import formula_svg
+    tex = lecture.TABLE["refraction"].tex
+    first = formula_svg(tex)
+    formula_svg.cache_clear()
+    assert formula_svg(tex) == first
+    svg = first.decode("utf-8")
+    assert "<path" in svg and "<text" not in svg and "<image" not in svg
+    assert not re.search(r'(href|src)="(https?:)?//', svg)

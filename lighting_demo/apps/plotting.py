@@ -92,3 +92,18 @@ def png_bytes_of(figure, dpi: int = 100) -> bytes:
     figure.savefig(buffer, format="png", dpi=dpi, metadata={"Software": None})
     pyplot().close(figure)
     return buffer.getvalue()
+
+
+@lru_cache(maxsize=64)
+def formula_svg(tex: str, color: str = "#eeeeee") -> bytes:
+    """A formula in mathtext ($…$ typeset, text between as it is) as an SVG picture: its
+    glyphs are paths, so a page showing it needs no font and fetches nothing. The same text
+    gives the same bytes (no date; a glyph's id is its font's name and code point)."""
+    plt = pyplot()
+    figure = plt.figure()
+    figure.text(0, 0, tex, fontsize=20, color=color)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="svg", bbox_inches="tight", pad_inches=0.02,
+                   transparent=True, metadata={"Date": None, "Creator": None})
+    plt.close(figure)
+    return buffer.getvalue()

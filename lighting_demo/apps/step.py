@@ -24,7 +24,7 @@ from ..features import Features
 from ..gl.renderer import Renderer
 from ..images import Image, is_one_of, output_folder, write_files
 from ..scene import Scene
-from .plotting import png_bytes_of, pyplot, require_language
+from .plotting import formula_svg, png_bytes_of, pyplot, require_language
 
 # a stage's caption is its name in lecture.TABLE
 TEXT = {  # the page's own words
@@ -48,6 +48,7 @@ class Step:
     formula: str
     parameters: list[str]
     lang: str = "en"           # of its captions where it shows itself (a notebook)
+    tex: str = ""              # the formula in mathtext, typeset on its slide
 
     def __repr__(self) -> str:   # a line, not the arrays
         height, width, _ = self.image.shape
@@ -73,10 +74,12 @@ class Step:
         return TEXT[lang][kind]
 
 
-def formula(stage: str, features: Features) -> str:
+def formula(stage: str, features: Features, tex: bool = False) -> str:
+    """The stage's formula in plain text, or in mathtext where `tex`."""
     if stage == "specular":
-        return lecture.specular_formula(features.specular, features.viewer)
-    return lecture.TABLE[stage].formula
+        return lecture.specular_formula(features.specular, features.viewer, tex)
+    row = lecture.TABLE[stage]
+    return row.tex if tex else row.formula
 
 
 def parameters(stage: str, scene: Scene, features: Features) -> list[str]:
@@ -141,7 +144,8 @@ def steps(scene: Scene, *, shading=None, specular=None, viewer=None, size=None,
             image = renderer.render_features(scene, features)
             difference = image - previous
             out.append(Step(stage, on, Image(image, display), difference,
-                            formula(stage, features), parameters(stage, scene, features), lang))
+                            formula(stage, features), parameters(stage, scene, features), lang,
+                            formula(stage, features, tex=True)))
             previous = image
         return out
     finally:
@@ -180,7 +184,7 @@ def contact_sheet_figure(all_steps: list[Step], lang: str):
     figure, axes = pyplot().subplots(n, 2, figsize=(7.5, 3.4 * n), squeeze=False)
     for row, step in enumerate(all_steps):
         axes[row, 0].imshow(step.image.display.encode(step.image.array))
-        axes[row, 0].set_title(f"{row + 1}. {step.caption(lang)}\n{step.formula}\n"
+        axes[row, 0].set_title(f"{row + 1}. {step.caption(lang)}\n{step.tex}\n"
                                f"{step.image.display.label(lang)}", fontsize=8)
         shown = _show_difference(axes[row, 1], step)
         axes[row, 1].set_title(step.change(lang), fontsize=8)
@@ -195,11 +199,13 @@ def slide_html(step: Step, heading: str) -> str:
     """A step's slide under `heading`, in step.lang: its render beside its difference in false
     colour, the formula and the parameters; the images embedded."""
     words = TEXT[step.lang]
-    data_uri = lambda png: "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+    data_uri = lambda data, kind="png": (f"data:image/{kind};base64,"
+                                         + base64.b64encode(data).decode("ascii"))
     rows = "".join(f"<li>{html.escape(p)}</li>" for p in step.parameters)
     return f"""
   <h2>{html.escape(heading)}</h2>
-  <p class="formula">{html.escape(step.formula)}</p>
+  <p class="formula"><img src="{data_uri(formula_svg(step.tex), 'svg+xml')}"
+    alt="{html.escape(step.formula)}"></p>
   <div class="content">
     <div class="images">
       <figure><img src="{data_uri(step.image.png())}" alt="{html.escape(step.stage)}">
@@ -236,7 +242,8 @@ def page_html(all_steps: list[Step], scene: Scene, lang: str) -> str:
   .slide {{ flex: 1; min-height: 0; display: flex; flex-direction: column; }}
   .slide[hidden] {{ display: none; }}
   .slide h2 {{ font-size: 1.5em; margin: 0.3em 0 0; }}
-  .formula {{ font-size: 1.6em; font-family: serif; margin: 0.2em 0 0.4em; }}
+  .formula {{ margin: 0.2em 0 0.4em; }}
+  .formula img {{ height: 2.4em; }}   /* typeset at 20 pt: scaled with the page's font */
   .content {{ flex: 1; min-height: 0; display: flex; gap: 2em; }}
   .images {{ flex: 3; min-width: 0; display: flex; gap: 1.5em; }}
   figure {{ margin: 0; flex: 1; min-width: 0; display: flex; flex-direction: column; }}
