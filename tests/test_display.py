@@ -139,3 +139,42 @@ def test_each_figure_says_its_display_in_its_caption(tmp_path):
     assert "display: sRGB" in (tmp_path / "index.md").read_text(encoding="utf-8")
     assert '<p class="display">display: sRGB</p>' in (tmp_path / "index.html").read_text(
         encoding="utf-8")
+
+
+@pytest.mark.parametrize("display", [Display("linear", 0.5), Display("srgb"),
+                                     Display("srgb", -8.0)])   # -8: both pieces of the curve
+def test_the_windows_display_pass_shows_what_display_py_computes(renderer_of, display):
+    """shaders/display.frag against display.py, both from the same float32 render: I · 2^EV
+    rounds alike on both sides (float32(2^EV) times a float32, correctly rounded, as GLSL
+    requires), so only the sRGB curve differs: pow(x, 1/2.4) by pow_relative_error (GLSL's
+    exp2(y log2 x), with 1/2.4 rounded to float32: u·|z| more), 12.92 x and 1.055 p − 0.055
+    by their constants' and results' roundings (4 u relative, 2 u absolute), and where the
+    two sides pick different pieces of the curve at 0.0031308 (float32's threshold is 10⁻¹⁰
+    off), by the gap between the pieces there, 2.9·10⁻⁸."""
+    from lighting_demo import Features, default_scene
+    from lighting_demo.float32 import U, pow_relative_error
+    renderer = renderer_of(48, 32)
+    scene = default_scene()
+    features = Features.from_scene(scene)
+    linear = renderer.render_features(scene, features)
+    with renderer.ctx:
+        target = renderer.ctx.framebuffer([renderer.ctx.texture((48, 32), 4, dtype="f4")])
+    renderer.draw(scene, features, target, display)
+    with renderer.ctx:
+        shown = np.frombuffer(target.read(components=3, dtype="f4"), np.float32)
+        target.color_attachments[0].release()
+        target.release()
+    shown = shown.reshape(32, 48, 3)[::-1]
+    expected = display.encode(linear)
+    x = np.clip(linear * np.float32(2.0 ** display.exposure), 0, 1).astype(np.float64)
+    if display.encoding == "srgb":
+        power = x ** (1 / 2.4)
+        z = np.abs(np.log2(np.where(x > 0, x, 1.0)) / 2.4)
+        bound = 1.055 * power * (pow_relative_error(x, 1 / 2.4) + U * z + 4 * U) + 2 * U \
+            + 2.9e-8
+    else:
+        bound = np.zeros_like(x)   # clamp(I · s): the same float32 operations, exact alike
+    assert (np.abs(shown - expected) <= bound).all(), np.abs(shown - expected).max()
+    assert (x == 0).any() and (x > 0.0031308).any()   # the background, and lit pixels
+    if display.exposure == -8.0:                       # some on the curve's linear piece
+        assert ((x > 0) & (x <= 0.0031308)).any()

@@ -13,11 +13,13 @@ from dataclasses import replace
 import moderngl
 import numpy as np
 
+from ..display import LINEAR, Display
 from ..errors import UserError
 from ..features import UBER_MAX_LIGHTS, Features
 from ..models import MeshData, mesh_key, object_mesh
 from ..scene import ENVIRONMENT_MAP_SIZE, MAX_OBJECTS, MAX_SAMPLES, Scene, readback_problem
 from .context import GLContext, create_context
+from .display_pass import DisplayPass
 from .programs import ProgramCache, ShaderFiles, build
 from .transparency import DepthPeeling
 from .transforms import gl_matrix, look_at, model_matrix, normal_matrix, perspective
@@ -54,6 +56,7 @@ class Renderer:
         self._vertex_arrays: dict[tuple[object, tuple], moderngl.VertexArray] = {}
         self._baselines: dict[tuple[str, int], moderngl.Program] = {}   # render_baseline's
         self._peeling: DepthPeeling | None = None   # made by the first transparent render
+        self._display_pass: DisplayPass | None = None   # and by the first draw through one
         self._cube_target: moderngl.Framebuffer | None = None   # and by the first cube map
         self._readback: np.ndarray | None = None   # and by the first read
         size = (width, height)
@@ -80,10 +83,19 @@ class Renderer:
             self._render_features(scene, features, self._target)
             return self._read()
 
-    def draw(self, scene: Scene, features: Features, target: moderngl.Framebuffer) -> None:
-        """Render into `target` (a window's screen) without reading anything back."""
+    def draw(self, scene: Scene, features: Features, target: moderngl.Framebuffer,
+             display: Display = LINEAR) -> None:
+        """Render into `target` (a window's screen) without reading anything back, shown
+        through `display` (linear at exposure 0: drawn into `target` itself)."""
         with self._current():
-            self._render_features(scene, features, target)
+            if display == LINEAR:
+                self._render_features(scene, features, target)
+                return
+            if self._display_pass is None:
+                self._display_pass = DisplayPass(self.ctx, (self.width, self.height),
+                                                 self.shaders)
+            self._render_features(scene, features, self._display_pass.framebuffer)
+            self._display_pass.show(target, display)
 
     def finish(self) -> None:
         """Wait until every command given so far has run. The context is current only inside
@@ -298,7 +310,7 @@ class Renderer:
         return self.ctx
 
     def release(self) -> None:
-        self._peeling = None
+        self._peeling = self._display_pass = None
         if self.gl.ctx is not None:
             self.gl.release()  # the context's objects go with it
 
