@@ -33,8 +33,11 @@ PROGRAMS = {
     # the transparency stage's full-screen passes (gl/renderer.py)
     "composite": ("screen.vert", None, "composite.frag"),
     "present": ("screen.vert", None, "present.frag"),
-    # the live window's display transform (gl/display_pass.py)
+    # the live window's display transform (gl/display_pass.py), text and light markers
+    # (gl/overlay.py)
     "display": ("screen.vert", None, "display.frag"),
+    "overlay": ("screen.vert", None, "overlay.frag"),
+    "marker": ("marker.vert", None, "marker.frag"),
 }
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 # Source N's lines are numbered from N·LINE_BASE + 1, so that the line alone names the file:
