@@ -13,7 +13,7 @@ import os
 import math
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
@@ -166,6 +166,13 @@ class Scene:
         with Renderer(*preview_size(self.render.width, self.render.height)) as renderer:
             return png_bytes(renderer.render(self), Display.of(self.render))
 
+    def save(self, path) -> Path:
+        """Write this scene as a scene file that load_scene reads back to an equal scene
+        (and so `render` to the same image); written atomically, as the images are."""
+        from .images import write_atomically
+        folder = Path(path).resolve().parent
+        return write_atomically(path, scene_text(self, folder).encode())
+
     @property
     def files(self) -> tuple[Path, ...]:
         """The files this scene is read from: its own (when it has one), its meshes' and the
@@ -221,6 +228,7 @@ ANY = _Range()                          # any finite number (only for _triple's 
 NON_NEGATIVE = _Range(0.0)              # >= 0
 POSITIVE = _Range(0.0, lo_open=True)    # > 0
 UNIT = _Range(0.0, 1.0)                 # in [0, 1]
+UNIT_ROUNDING = 1e-15   # |v| - 1 of a normalised float64 v is at most an ulp of 1 (2.2e-16)
 
 
 def did_you_mean(word: str, options) -> str:
@@ -304,7 +312,10 @@ def _triple(shape: str = "[x, y, z]", allowed: _Range = ANY, *, scalar: bool = F
         length = math.hypot(*v)
         if nonzero and length == 0.0:
             raise _Invalid(field, f"must not be the zero vector, got {shown(value)}")
-        return tuple(x / length for x in v) if normalise else v
+        # a vector unit to within rounding (as one this normalised is) is kept as it is, so
+        # that a saved scene reads back equal
+        return tuple(x / length for x in v) if normalise and abs(length - 1) > UNIT_ROUNDING \
+            else v
     return read
 
 
@@ -787,6 +798,63 @@ def read_toml(path: Path) -> dict:
     except ValueError as e:   # after TOMLDecodeError (one too): an integer of > 4300 digits
         raise SceneError(path, "<toml>", f"invalid TOML: {e}") from None
     return data
+
+
+def scene_table(scene: Scene, folder: Path) -> dict[str, Any]:
+    """The scene as the file's tables, every key written (none left to a default) but those a
+    light of its type cannot have (_LIGHT_RULES); meshes as bundled names or paths from
+    `folder`, where the file goes."""
+    render = {key: value for key, value in asdict(scene.render).items() if value is not None}
+    lights = []
+    for light in scene.lights:
+        needs, forbids = _LIGHT_RULES[light.type]
+        lights.append({key: value for key, value in asdict(light).items()
+                       if value is not None and key not in forbids})
+    materials = {name: {key: value for key, value in asdict(m).items() if key != "name"}
+                 for name, m in scene.materials.items()}
+    bundled = bundled_models()
+    objects = []
+    for obj in scene.objects:
+        table = {key: value for key, value in asdict(obj).items() if key != "mesh_path"}
+        if bundled.get(obj.mesh) != obj.mesh_path:   # a file: found from where this one is
+            table["mesh"] = os.path.relpath(obj.mesh_path, folder) \
+                if obj.mesh_path.is_relative_to(folder) else str(obj.mesh_path)
+        objects.append(table)
+    return {"ambient": list(scene.ambient), "render": render, "camera": asdict(scene.camera),
+            "light": lights, "material": materials, "object": objects}
+
+
+def scene_text(scene: Scene, folder: Path) -> str:
+    """The scene file's TOML, each vector on one line as in the bundled scenes (a writer such
+    as tomli-w puts each number of an array on a line of its own)."""
+    top = scene_table(scene, folder)
+    lines = [f"ambient = {_toml(top['ambient'])}"]
+
+    def table(header: str, keys: dict) -> None:
+        lines.extend(["", header] + [f"{key} = {_toml(value)}" for key, value in keys.items()])
+
+    table("[render]", top["render"])
+    table("[camera]", top["camera"])
+    for light in top["light"]:
+        table("[[light]]", light)
+    for name, material in top["material"].items():
+        table(f"[{_join('material', name)}]", material)
+    for obj in top["object"]:
+        table("[[object]]", obj)
+    return "\n".join(lines) + "\n"
+
+
+def _toml(value) -> str:
+    """A value of a scene as TOML: a float as its shortest repr, which reads back exactly."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):   # NumPy's too, whose repr would name its type
+        return repr(float(value))
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)   # a TOML basic string
+    return "[" + ", ".join(_toml(item) for item in value) + "]"
 
 
 def default_scene() -> Scene:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 import textwrap
 from pathlib import Path
 
@@ -374,3 +375,66 @@ def test_parse_scene_takes_a_dict(tmp_path):
     assert scene.source == "inline"
     with pytest.raises(SceneError, match=r"^inline: camera\.near: "):
         parse_scene({"camera": {"near": -1}}, "inline", tmp_path)
+
+
+def test_a_saved_scene_reads_back_equal(write, mesh_file, tmp_path):
+    """Every field, each kind of light, a mesh file of its own (from another folder) and a
+    material name that TOML must quote: the file written reads back to an equal scene."""
+    scene = load_scene(write(f"""
+        ambient = [0.1, 0.2, 0.3]
+        [render]
+        width = 96
+        height = 64
+        stages = ["ambient", "specular"]
+        environment = "scene"
+        [camera]
+        eye = [0.3, 1.7, 4.1]
+        up = [0.1, 1.0, 0.2]
+        [[light]]
+        type = "point"
+        position = [1, 2, 3]
+        attenuation = [1, 0.1, 0.01]
+        [[light]]
+        type = "directional"
+        direction = [-1, -2, -1]
+        intensity = [0.2, 0.3, 0.4]
+        [[light]]
+        type = "spot"
+        position = [1.4, 1.2, 1.5]
+        direction = [0.1, -2.2, 0.0]
+        cutoff = 25.0
+        exponent = 8.0
+        [material."glass, clear"]
+        kt = 0.9
+        eta = 1.33
+        ns = 1e-05
+        [[object]]
+        mesh = "{mesh_file.name}"
+        material = "glass, clear"
+        rotate = [10, 20, 30]
+        scale = [1, 2, 3]
+        smooth = false
+        fit = true
+        [[object]]
+        mesh = "torus"
+        material = "glass, clear"
+        """))
+    (tmp_path / "elsewhere").mkdir()
+    saved = scene.save(tmp_path / "elsewhere" / "saved.toml")
+    again = load_scene(saved)
+    assert again.source == str(saved)
+    # an object's `mesh` is the name as written (here the path from the new folder): the
+    # file it resolves to, mesh_path, is compared
+    unnamed = lambda s: replace(s, source="", objects=tuple(replace(o, mesh="")
+                                                            for o in s.objects))
+    assert unnamed(again) == unnamed(scene)
+    assert 'mesh = "torus"' in saved.read_text()   # a bundled model by its name
+
+
+def test_a_saved_scene_keeps_its_directions_bit_for_bit(tmp_path):
+    """The loader normalises a direction; a unit one (as it stored it) it keeps as it is, so
+    that saving and reading back changes no bit (dividing by |v| again would move an ulp)."""
+    scene = default_scene()
+    again = load_scene(scene.save(tmp_path / "saved.toml"))
+    assert [light.direction for light in again.lights] == \
+        [light.direction for light in scene.lights]
