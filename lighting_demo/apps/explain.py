@@ -106,9 +106,19 @@ def explain(scene: Scene, column: int, row: int, *, size=None, shading=None, spe
                         f"row in [0, {height - 1}] (row 0 is the top)")
     features = Features.from_scene(scene, stages, shading, specular, viewer)
     with Renderer(width, height, backend=backend, shaders=shaders) as renderer:
-        gpu = renderer.render_features(scene, features)
-        depth = renderer.read_depth()
-        bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]
+        lines = explain_pixel(renderer, scene, features, column, row)
+    for line in lines:
+        say(line)
+
+
+def explain_pixel(renderer: Renderer, scene: Scene, features: Features, column: int,
+                  row: int) -> list[str]:
+    """The explanation of pixel (column, row) of renderer's render of the scene (the widget
+    explains a click with its own renderer)."""
+    width, height = renderer.width, renderer.height
+    gpu = renderer.render_features(scene, features)
+    depth = renderer.read_depth()
+    bits = renderer.ctx.info["GL_SUBPIXEL_BITS"]
     # the oracle for the pixel and its neighbours only, which say whether it is on an edge:
     # every value there is the whole image's (render's window), at any size in a moment
     left, top = max(0, column - WINDOW_MARGIN), max(0, row - WINDOW_MARGIN)
@@ -117,6 +127,5 @@ def explain(scene: Scene, column: int, row: int, *, size=None, shading=None, spe
     expected = oracle.render(scene, features, width, height, bits, window=window)
     gpu, depth = gpu[top:bottom, left:right], depth[top:bottom, left:right]
     comparison = compare_with_oracle(gpu, depth, expected)
-    for line in explain_lines(scene, features, expected, gpu, comparison, column, row,
-                              (width, height), (left, top)):
-        say(line)
+    return explain_lines(scene, features, expected, gpu, comparison, column, row,
+                         (width, height), (left, top))
