@@ -461,6 +461,13 @@ _LIGHT_RULES = {
     "spot": (("position", "direction"), {}),
 }
 
+
+
+def light_keys(kind: str) -> tuple[str, ...]:
+    """The keys a light of this type has in a file (its type among them)."""
+    return tuple(key for key in _LIGHT if key not in _LIGHT_RULES[kind][1])
+
+
 _MATERIAL = {
     "ka": _rgb(UNIT),
     "kd": _rgb(UNIT),
@@ -805,11 +812,8 @@ def scene_table(scene: Scene, folder: Path) -> dict[str, Any]:
     light of its type cannot have (_LIGHT_RULES); meshes as bundled names or paths from
     `folder`, where the file goes."""
     render = {key: value for key, value in asdict(scene.render).items() if value is not None}
-    lights = []
-    for light in scene.lights:
-        needs, forbids = _LIGHT_RULES[light.type]
-        lights.append({key: value for key, value in asdict(light).items()
-                       if value is not None and key not in forbids})
+    lights = [{key: value for key, value in asdict(light).items()
+               if key in light_keys(light.type)} for light in scene.lights]
     materials = {name: {key: value for key, value in asdict(m).items() if key != "name"}
                  for name, m in scene.materials.items()}
     bundled = bundled_models()
