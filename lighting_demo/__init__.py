@@ -7,6 +7,7 @@
     lighting_demo.Image(image)                      # shows itself in a notebook
     for step in lighting_demo.steps(scene):         # the stages one at a time
         step.image, step.formula, step.parameters
+    lighting_demo.Widget(scene)                     # live in a notebook, with its controls
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from .errors import ContextError, SceneError, UserError
 # line can take charge of Ctrl-C before trimesh's imports (which swallow it) run.
 _LAZY = {"Features": ".features", "Renderer": ".gl.renderer", "Image": ".images",
          "STAGES": ".lecture", "Scene": ".scene", "default_scene": ".scene",
-         "load_scene": ".scene"}
+         "load_scene": ".scene", "Widget": ".widget"}
 
 
 def __getattr__(name: str):
@@ -43,4 +44,4 @@ def from_pyrender(scene, width: int = 512, height: int = 512):
 
 
 __all__ = ["ContextError", "Features", "Image", "Renderer", "STAGES", "Scene", "SceneError",
-           "UserError", "default_scene", "from_pyrender", "load_scene", "steps"]
+           "UserError", "Widget", "default_scene", "from_pyrender", "load_scene", "steps"]

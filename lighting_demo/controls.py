@@ -135,7 +135,10 @@ class Controls:
         return True
 
     def toggle(self, stage: str) -> None:
-        self.stages ^= {stage}
+        self.set_stage(stage, stage not in self.stages)
+
+    def set_stage(self, stage: str, on: bool) -> None:
+        self.stages = self.stages | {stage} if on else self.stages - {stage}
 
     def move_light(self, step: np.ndarray) -> None:
         light = self.scene.lights[self.selected] if self.scene.lights else None
