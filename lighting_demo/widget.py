@@ -14,11 +14,15 @@ Needs the `notebook` extra: pip install 'lighting_demo[notebook]'.
 from __future__ import annotations
 
 import html
-import time
 
-import ipywidgets
-import jupyter_rfb
 import numpy as np
+
+try:
+    import ipywidgets
+    import jupyter_rfb
+except ImportError as missing:   # a plain install: the notebook extra is not there
+    raise ImportError(f"lighting_demo.Widget needs the notebook extra ({missing.name} is not "
+                      f"installed): pip install 'lighting_demo[notebook]'") from missing
 
 from . import lecture
 from .apps.explain import explain_pixel
@@ -50,7 +54,6 @@ class Widget(jupyter_rfb.RemoteFrameBuffer):
         self.renderer = Renderer(width, height, backend=backend)
         self.controls = Controls.of(scene, shading=shading, specular=specular, viewer=viewer,
                                     stages=stages)
-        self.frame_time = 0.0
         self.shown_size = (width, height)   # the picture's size on the page, in CSS pixels
         self._pressed = None   # where the button went down, while it is down
         self._last = None      # where the pointer was at the last drag event
@@ -79,10 +82,8 @@ class Widget(jupyter_rfb.RemoteFrameBuffer):
         return self.controls.scene_file(self.renderer.width, self.renderer.height)
 
     def get_frame(self) -> np.ndarray:
-        start = time.perf_counter()
-        image = self.renderer.render_features(self.controls.scene, self.controls.features)
-        self.frame_time = time.perf_counter() - start
-        return to_8bit(image)
+        return to_8bit(self.renderer.render_features(self.controls.scene,
+                                                     self.controls.features))
 
     def explain(self, column: int, row: int) -> list[str]:
         """`lighting-demo explain`'s lines for pixel (column, row) of the picture shown."""

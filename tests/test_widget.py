@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import html
 import math
+import subprocess
+import sys
 
 import numpy as np
 import PIL.Image
@@ -141,3 +143,13 @@ def test_the_saved_scene_renders_to_the_picture_shown(widget, tmp_path):
     assert main(["render", str(saved), "-o", str(tmp_path / "out.png")]) == 0
     shown = np.asarray(PIL.Image.open(tmp_path / "out.png").convert("RGB"))
     assert np.array_equal(shown, widget.get_frame())
+
+
+def test_without_the_notebook_extra_the_widget_says_what_to_install():
+    hidden = ("import sys; sys.modules['jupyter_rfb'] = None\n"   # as if not installed
+              "import lighting_demo\nlighting_demo.Widget")
+    result = subprocess.run([sys.executable, "-c", hidden], capture_output=True, text=True)
+    assert result.returncode == 1
+    assert result.stderr.splitlines()[-1] == (
+        "ImportError: lighting_demo.Widget needs the notebook extra (jupyter_rfb is not "
+        "installed): pip install 'lighting_demo[notebook]'")
