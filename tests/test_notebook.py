@@ -85,11 +85,16 @@ def jupyterlab(jupyter_home):
     browser of its own: (the notebook's URL, a function reading the server's log). A server
     that does not answer within a minute fails the test with its log."""
     port, token = free_port(), os.urandom(16).hex()
+    # no toast asking whether to fetch Jupyter's news, over what the test clicks
+    settings = Path(os.environ["JUPYTER_CONFIG_DIR"], "lab", "user-settings", "@jupyterlab",
+                    "apputils-extension")
+    settings.mkdir(parents=True)
+    (settings / "notification.jupyterlab-settings").write_text('{"fetchNews": "false"}')
     log = (jupyter_home / "jupyterlab.log").open("w+", encoding="utf-8")
     server = subprocess.Popen(
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--ip=127.0.0.1",
          f"--port={port}", "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
-         f"--ServerApp.root_dir={jupyter_home}", "--LabApp.news_url=",
+         f"--ServerApp.root_dir={jupyter_home}",
          "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
          "--LabApp.extension_manager=readonly",   # asks no package index
          "--allow-root"],   # CI runs as root
