@@ -153,3 +153,13 @@ def test_without_the_notebook_extra_the_widget_says_what_to_install():
     assert result.stderr.splitlines()[-1] == (
         "ImportError: lighting_demo.Widget needs the notebook extra (jupyter_rfb is not "
         "installed): pip install 'lighting_demo[notebook]'")
+
+
+def test_every_key_of_view_is_one_the_shared_controls_know():
+    """view translates pyglet's keys to the names the widget gets from the page; each must be
+    one that controls.py acts on, or the window and the notebook would differ."""
+    from lighting_demo.apps.view import KEY_NAMES
+    from lighting_demo.controls import Controls
+    for name in sorted(set(KEY_NAMES.values())):
+        assert Controls.of(default_scene()).key(name), f"{name!r} does nothing"
+    assert not Controls.of(default_scene()).key("x")
