@@ -115,7 +115,7 @@ def _step(args) -> None:
 def _view(args) -> None:
     from .apps.view import view
     view(_scene(args.scene), size=args.size, shading=args.shading, specular=args.specular,
-         viewer=args.viewer, stages=args.stages)
+         viewer=args.viewer, stages=args.stages, **_display_of(args), say=_say)
 
 
 def _figures(args) -> None:
@@ -225,6 +225,7 @@ def build_parser() -> argparse.ArgumentParser:
         "viewer; the mouse orbits"))
     view.add_argument("scene", nargs="?", help="a scene file (TOML); default: the built-in scene")
     _choices(view)
+    _display_options(view)
     view.set_defaults(run=_view)
 
     figures = commands.add_parser("figures", help=(

@@ -7,7 +7,11 @@ notebook's Widget, which only translate their own events into these calls.
     I               local ↔ infinite viewer (V = (0, 0, 1))
     Tab             select the next light;  arrows, PageUp/PageDown: move it in x, z and y
     +  −            n_s of every material × 1.5, ÷ 1.5
-    drag            orbit the camera about its target, 0.5° per pixel;  wheel: nearer, farther
+    D               the display: linear ↔ sRGB;  [  ]: exposure − ½, + ½ stop
+    R               the camera back where it started
+    drag            orbit the camera about its target, 0.5° per pixel, the way the hand
+                    moves (right: the eye goes right; up: it rises), never below the lowest
+                    object's bottom (the floor);  wheel: nearer, farther
 
 Keys are named as a browser's KeyboardEvent.key names them ("1", "f", "Tab", "ArrowLeft").
 The scene is immutable: each change makes a new one (dataclasses.replace).
@@ -15,10 +19,12 @@ The scene is immutable: each change makes a new one (dataclasses.replace).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
 from . import lecture
+from .display import MAX_EXPOSURE, Display
 from .features import Features
 from .scene import SHADINGS, SPECULAR_MODELS, VIEWERS, Scene
 
@@ -28,6 +34,7 @@ MOVES = {"ArrowLeft": (-1, 0, 0), "ArrowRight": (1, 0, 0), "ArrowUp": (0, 0, -1)
 NS_FACTOR = 1.5
 NS_KEYS = {"+": NS_FACTOR, "=": NS_FACTOR, "-": 1 / NS_FACTOR}
 DEGREES_PER_PIXEL = 0.5   # of a drag, about the target
+EXPOSURE_STEP = 0.5       # stops, per [ or ]
 ZOOM_PER_STEP = 0.9       # the eye's distance to the target, per wheel step nearer
 COLOURS = ("ka", "kd", "ks", "kt", "intensity")   # RGB triples: a control sets their strength
 
@@ -65,17 +72,19 @@ class Controls:
     shading: str
     specular: str
     viewer: str
+    display: Display = Display()
     selected: int = 0   # the light that Tab selected and the arrows move
     start: Scene = field(default=None, repr=False)   # as given: the colours' hues come from it
 
     @classmethod
     def of(cls, scene: Scene, *, shading=None, specular=None, viewer=None,
-           stages=None) -> "Controls":
+           stages=None, encoding=None, exposure=None) -> "Controls":
         settings = scene.render
         called_for = Features.from_scene(scene).stages
         return cls(scene, set(stages if stages is not None else called_for),
                    shading or settings.shading, specular or settings.specular,
-                   viewer or settings.viewer, start=scene)
+                   viewer or settings.viewer, Display.of(settings, encoding, exposure),
+                   start=scene)
 
     def __post_init__(self):
         self.start = self.start or self.scene
@@ -108,7 +117,8 @@ class Controls:
         stages = tuple(s for s in lecture.STAGES if s in self.stages)
         return replace(self.scene, render=replace(
             self.scene.render, width=width, height=height, shading=self.shading,
-            specular=self.specular, viewer=self.viewer, stages=stages))
+            specular=self.specular, viewer=self.viewer, stages=stages,
+            display=self.display.encoding, exposure=self.display.exposure))
 
     # -- keys -------------------------------------------------------------------------------
 
@@ -127,6 +137,15 @@ class Controls:
             self.selected = (self.selected + 1) % len(self.scene.lights)
         elif name in MOVES:
             self.move_light(LIGHT_STEP * np.array(MOVES[name], dtype=np.float64))
+        elif name == "d":
+            self.display = replace(self.display, encoding="linear"
+                                   if self.display.encoding == "srgb" else "srgb")
+        elif name in ("[", "]"):
+            stops = self.display.exposure + (EXPOSURE_STEP if name == "]" else -EXPOSURE_STEP)
+            self.display = replace(self.display,
+                                   exposure=float(np.clip(stops, -MAX_EXPOSURE, MAX_EXPOSURE)))
+        elif name == "r":
+            self.scene = replace(self.scene, camera=self.start.camera)
         elif name in NS_KEYS:
             self.scene = replace(self.scene, materials={
                 key: replace(m, ns=m.ns * NS_KEYS[name]) for key, m in self.scene.materials.items()})
@@ -148,17 +167,34 @@ class Controls:
     # -- the mouse --------------------------------------------------------------------------
 
     def orbit(self, dx: float, dy: float) -> None:
-        """Turn the eye about the target: dx pixels to the right, dy up."""
+        """Move the eye about the target the way the hand moves: dx pixels to the right, dy
+        up. It stops at the floor: its height stays above the lowest object's bottom (by a
+        hundredth of its distance), unless it started lower."""
         camera = self.scene.camera
         target, eye = np.asarray(camera.target), np.asarray(camera.eye)
         offset = eye - target
         radius = np.linalg.norm(offset)
-        azimuth = np.arctan2(offset[0], offset[2]) - np.radians(DEGREES_PER_PIXEL * dx)
-        elevation = np.clip(np.arcsin(offset[1] / radius) - np.radians(DEGREES_PER_PIXEL * dy),
-                            -1.5, 1.5)
+        azimuth = np.arctan2(offset[0], offset[2]) + np.radians(DEGREES_PER_PIXEL * dx)
+        elevation = np.arcsin(np.clip(offset[1] / radius, -1.0, 1.0))
+        floor = np.arcsin(np.clip((self.floor - target[1]) / radius + 0.01, -1.0, 1.0))
+        elevation = np.clip(elevation + np.radians(DEGREES_PER_PIXEL * dy),
+                            min(max(floor, -1.5), elevation), 1.5)   # ±1.5: not over a pole
         eye = target + radius * np.array([np.cos(elevation) * np.sin(azimuth), np.sin(elevation),
                                           np.cos(elevation) * np.cos(azimuth)])
         self.scene = replace(self.scene, camera=replace(camera, eye=tuple(eye)))
+
+    @cached_property
+    def floor(self) -> float:
+        """The lowest height of any object (its world bounding box's bottom); the objects
+        never move here."""
+        from .gl.transforms import model_matrix
+        from .models import object_mesh
+        lowest = np.inf
+        for obj in self.scene.objects:
+            model = model_matrix(obj.translate, obj.rotate, obj.scale)
+            lowest = min(lowest, (object_mesh(obj).box_corners @ model[:3, :3].T
+                                  + model[:3, 3])[:, 1].min())
+        return float(lowest) if np.isfinite(lowest) else -np.inf
 
     def zoom(self, steps: float) -> None:
         """Move the eye `steps` wheel steps nearer the target (negative: farther)."""

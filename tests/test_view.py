@@ -29,6 +29,8 @@ DRIVER = textwrap.dedent("""
     from lighting_demo.apps.view import Viewer
     out = sys.argv[1]
     viewer = Viewer(default_scene(), 160, 120)
+    viewer.window.dispatch_event("on_key_press", key.H, 0)   # the overlay off: renders alone
+    viewer.window.dispatch_pending_events()
     shots = []
     for symbol in (None, key._2, key._2, key.G, key._3):   # diffuse off, on; Gouraud; no specular
         if symbol is not None:
@@ -91,3 +93,117 @@ def test_keys_toggle_stages_and_the_window_shows_the_predicted_render(display, t
             expected = to_8bit(renderer.render(scene, shading=shading, stages=stages))
             assert np.abs(shot.astype(int) - expected).max() <= 1
     assert np.abs(shots[0].astype(int) - shots[1]).max() > 50, "diffuse off changes the picture"
+
+
+PROJECTOR = textwrap.dedent("""
+    import os, sys
+    import numpy as np
+    from pyglet.window import key
+    from lighting_demo import default_scene
+    from lighting_demo.apps.view import Viewer
+    out = sys.argv[1]
+    os.chdir(os.path.dirname(out))
+    viewer = Viewer(default_scene(), 320, 240)
+    press = lambda symbol: (viewer.window.dispatch_event("on_key_press", symbol, 0),
+                            viewer.window.dispatch_pending_events())
+    shots = {}
+    for name, symbol in (("overlay", None), ("bare", key.H), ("srgb", key.D),
+                         ("brighter", key.BRACKETRIGHT)):
+        if symbol is not None:
+            press(symbol)
+        viewer.draw()
+        shots[name] = viewer.pixels()
+        print(viewer.window.caption, flush=True)
+    press(key.S)
+    press(key.F11)
+    for _ in range(50):   # the server resizes the window when it can
+        viewer.window.dispatch_events()
+        if viewer.window.get_framebuffer_size() != (320, 240):
+            break
+    viewer.draw()
+    shots["full"] = viewer.pixels()
+    print(viewer.renderer.width, viewer.renderer.height, flush=True)
+    np.savez(out, **shots)
+    viewer.close()
+""")
+
+
+@pytest.mark.display
+def test_the_overlay_the_display_keys_saving_and_full_screen(display, tmp_path):
+    """The overlay writes the state into the frame's corner and marks the lights; H takes it
+    away, leaving the render; D and ] show it through sRGB and +½ stop; S writes what is
+    shown as `render` would; F11 renders at the screen's size (Xvfb's 1280×800)."""
+    from lighting_demo.display import Display
+    out = tmp_path / "shots.npz"
+    result = subprocess.run([sys.executable, "-c", PROJECTOR, str(out)], capture_output=True,
+                            text=True, timeout=120, env={**os.environ, "DISPLAY": display})
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[-1] == "1280 800", lines
+    saved = tmp_path / "view-1.png"
+    assert f"wrote view-1.png (320x240, phong shading, display: sRGB, exposure +0.5 EV)" in \
+        result.stdout
+    shots = np.load(out)
+    scene = default_scene()
+    with Renderer(320, 240) as renderer:
+        linear = renderer.render(scene)
+    for name, display_ in (("bare", Display()), ("srgb", Display("srgb")),
+                           ("brighter", Display("srgb", 0.5))):
+        assert np.abs(shots[name].astype(int) - to_8bit(linear, display_)).max() <= 1, name
+    from PIL import Image
+    assert np.array_equal(np.asarray(Image.open(saved)), to_8bit(linear, Display("srgb", 0.5)))
+    white = lambda shot: (shot > 200).all(axis=2)
+    text = white(shots["overlay"]) & ~white(shots["bare"])
+    assert text[:100, :200].mean() > 0.05, "the overlay's white text in the top left corner"
+    below = (shots["overlay"] != shots["bare"]).any(axis=2)[150:]   # under the text's box
+    assert 0 < below.mean() < 0.03, "the spotlight's marker and cone: lines, not areas"
+    assert shots["full"].shape == (800, 1280, 3)
+    with Renderer(1280, 800) as renderer:
+        full = to_8bit(renderer.render(scene), Display("srgb", 0.5))
+    bare_part = ~(shots["full"] != full).any(axis=2)
+    assert bare_part.mean() > 0.9, "the full screen render, crisp at its own size"
+
+
+# --- the shared controls, as view drives them ---------------------------------------------------
+
+def test_a_drag_moves_the_eye_the_way_the_hand_moves():
+    from lighting_demo.controls import Controls
+    from lighting_demo.oracle.raster import view_matrix
+    controls = Controls.of(default_scene())
+    camera = controls.scene.camera
+    side, up = view_matrix(camera)[0, :3], view_matrix(camera)[1, :3]
+    eye = np.asarray(camera.eye)
+    controls.orbit(20, 0)
+    assert (np.asarray(controls.scene.camera.eye) - eye) @ side > 0, "right: the eye goes right"
+    controls.key("r")
+    assert controls.scene.camera == camera, "R: back where it started"
+    controls.orbit(0, 20)
+    assert (np.asarray(controls.scene.camera.eye) - eye) @ up > 0, "up: the eye rises"
+
+
+def test_the_eye_stops_at_the_floor_however_far_it_is_dragged_down():
+    from lighting_demo.controls import Controls
+    controls = Controls.of(default_scene())
+    floor = controls.floor
+    assert floor == pytest.approx(-1.0), "default.toml's floor plane, at y = -1"
+    for _ in range(50):
+        controls.orbit(3, -40)
+        camera = controls.scene.camera
+        radius = np.linalg.norm(np.subtract(camera.eye, camera.target))
+        assert camera.eye[1] >= floor + 0.01 * radius - 1e-9
+    assert camera.eye[1] < floor + 0.02 * radius, "it went down to the floor"
+
+
+def test_the_display_keys_and_the_saved_scene_keep_the_display():
+    from lighting_demo.controls import Controls
+    from lighting_demo.display import Display
+    controls = Controls.of(default_scene(), exposure=1.0)
+    assert controls.display == Display("linear", 1.0)
+    for name in ("d", "]", "]", "["):
+        controls.key(name)
+    assert controls.display == Display("srgb", 1.5)
+    for _ in range(40):
+        controls.key("]")
+    assert controls.display.exposure == 16.0, "at most the scene files' limit"
+    saved = controls.scene_file(64, 48).render
+    assert (saved.display, saved.exposure) == ("srgb", 16.0)

@@ -14,7 +14,8 @@ class DisplayPass:
         self.ctx = ctx
         self.image = ctx.texture(size, 4, dtype="f4")
         self.image.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.framebuffer = ctx.framebuffer([self.image], ctx.depth_renderbuffer(size))
+        self._depth = ctx.depth_renderbuffer(size)
+        self.framebuffer = ctx.framebuffer([self.image], self._depth)
         self.program = build(ctx, "display", {}, shaders)
         self._screen = ctx.vertex_array(self.program, [])
 
@@ -28,3 +29,7 @@ class DisplayPass:
         self.program["u_srgb"] = display.encoding == "srgb"
         self._screen.render(moderngl.TRIANGLES, vertices=3)
         self.ctx.enable(moderngl.DEPTH_TEST)
+
+    def release(self) -> None:
+        for thing in (self._screen, self.program, self.framebuffer, self.image, self._depth):
+            thing.release()

@@ -65,9 +65,9 @@ class Overlay:
             self._texture = self.ctx.texture(image.shape[1::-1], 4, image[::-1].tobytes())
             self._lines = lines
         width, height = self._texture.size
-        x, y = MARGIN, max(target.height - MARGIN - height, 0)
+        viewport = target.viewport   # a window's screen: its size now, not when it was made
+        x, y = MARGIN, max(viewport[3] - MARGIN - height, 0)
         target.use()
-        viewport = target.viewport
         target.viewport = (x, y, width, height)
         self.ctx.disable(moderngl.DEPTH_TEST)
         self.ctx.enable(moderngl.BLEND)
@@ -95,8 +95,8 @@ class Overlay:
             self._marked = scene.lights
         camera = scene.camera
         view = look_at(camera.eye, camera.target, camera.up)
-        projection = perspective(camera.fov_y, target.width / target.height, camera.near,
-                                 camera.far)
+        _, _, width, height = target.viewport
+        projection = perspective(camera.fov_y, width / height, camera.near, camera.far)
         program = self.marker_program
         program["u_projection"].write(gl_matrix(projection))
         program["u_modelview"].write(gl_matrix(view))

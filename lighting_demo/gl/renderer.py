@@ -59,12 +59,40 @@ class Renderer:
         self._display_pass: DisplayPass | None = None   # and by the first draw through one
         self._cube_target: moderngl.Framebuffer | None = None   # and by the first cube map
         self._readback: np.ndarray | None = None   # and by the first read
-        size = (width, height)
+        self._make_targets()
+
+    def _make_targets(self) -> None:
+        """The framebuffers of this size: the one drawn into, and the one read."""
+        ctx, size, msaa = self.ctx, (self.width, self.height), self.msaa
         self._resolved = ctx.framebuffer(ctx.renderbuffer(size, 4, dtype="f4"),
                                          ctx.depth_renderbuffer(size))
         self._target = self._resolved if not msaa else ctx.framebuffer(
             ctx.renderbuffer(size, 4, samples=msaa, dtype="f4"),
             ctx.depth_renderbuffer(size, samples=msaa))
+
+    def resize(self, width: int, height: int) -> None:
+        """Render at a new size from now on (a window gone full screen): what depends on
+        the size is made again, the compiled programs and the meshes are kept."""
+        problem = _size_problem(self.ctx, width, height, self.msaa)
+        if problem:
+            raise UserError(problem)
+        with self._current():
+            old = {id(f): f for f in (self._target, self._resolved)}.values()
+            sized = (self._peeling, self._display_pass)
+            self._peeling = self._display_pass = self._readback = None
+            self.width, self.height = width, height
+            self._make_targets()
+            # bound before the old are released: moderngl binds again the framebuffer it
+            # last bound after making one, and a released one is GL_INVALID_OPERATION
+            self._target.use()
+            for framebuffer in old:
+                for attachment in (*framebuffer.color_attachments,
+                                   framebuffer.depth_attachment):
+                    attachment.release()
+                framebuffer.release()
+            for made in sized:
+                if made is not None:
+                    made.release()
 
     @property
     def backend(self) -> str:

@@ -99,3 +99,12 @@ class DepthPeeling:
         program["u_image"], program["u_behind"] = 0, 1
         self._screens[program].render(moderngl.TRIANGLES, vertices=3)
         self.ctx.depth_func = "<"
+
+    def release(self) -> None:
+        """Every GL object it made: a renderer of another size makes its own."""
+        framebuffers = (self.opaque, self.peel, *self.composited)
+        attachments = {id(a): a for f in framebuffers
+                       for a in (*f.color_attachments, f.depth_attachment) if a is not None}
+        for thing in (*self._screens.values(), *self._screens, self.query, *framebuffers,
+                      *attachments.values()):
+            thing.release()
