@@ -294,3 +294,25 @@ def test_no_culling_from_inside_a_closed_mesh_or_where_the_near_plane_cuts_it():
     # 0.15 from the box, nearer than the wide near plane's corners (0.17), but the whole box
     # lies beyond the near plane: the oracle counts on this one being culled
     assert hidden((0.0, 0.0, 1.15), fov_y=90.0)
+
+
+def test_a_resized_renderer_renders_as_a_new_one_of_that_size(backend):
+    """Renderer.resize (a window gone full screen) makes again what depends on the size, the
+    transparency stage's layers too, and keeps the rest: bit for bit a new renderer's image."""
+    from importlib.resources import files
+
+    from lighting_demo import Renderer, default_scene
+    from lighting_demo.scene import load_scene
+    glass = load_scene(files("lighting_demo.figures") / "12_transparency_refraction.toml")
+    scenes = (default_scene(), glass)
+    with Renderer(40, 30, backend=backend) as renderer:
+        for scene in scenes:
+            renderer.render(scene, stages=("ambient", "diffuse", "transparency"))
+        renderer.resize(64, 48)
+        resized = [renderer.render(scene, stages=("ambient", "diffuse", "transparency"))
+                   for scene in scenes]
+        assert renderer.ctx.error == "GL_NO_ERROR"
+    with Renderer(64, 48, backend=backend) as renderer:
+        for scene, image in zip(scenes, resized):
+            assert np.array_equal(image, renderer.render(
+                scene, stages=("ambient", "diffuse", "transparency")))

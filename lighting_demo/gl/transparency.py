@@ -101,10 +101,11 @@ class DepthPeeling:
         self.ctx.depth_func = "<"
 
     def release(self) -> None:
-        """Every GL object it made: a renderer of another size makes its own."""
+        """The GL objects it made, for a renderer of another size to make its own (but the
+        occlusion query: moderngl's Query has no release; it goes with the context)."""
         framebuffers = (self.opaque, self.peel, *self.composited)
         attachments = {id(a): a for f in framebuffers
                        for a in (*f.color_attachments, f.depth_attachment) if a is not None}
-        for thing in (*self._screens.values(), *self._screens, self.query, *framebuffers,
+        for thing in (*self._screens.values(), *self._screens, *framebuffers,
                       *attachments.values()):
             thing.release()
