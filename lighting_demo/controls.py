@@ -138,12 +138,10 @@ class Controls:
         elif name in MOVES:
             self.move_light(LIGHT_STEP * np.array(MOVES[name], dtype=np.float64))
         elif name == "d":
-            self.display = replace(self.display, encoding="linear"
-                                   if self.display.encoding == "srgb" else "srgb")
+            self.set_display(encoding="linear" if self.display.encoding == "srgb" else "srgb")
         elif name in ("[", "]"):
-            stops = self.display.exposure + (EXPOSURE_STEP if name == "]" else -EXPOSURE_STEP)
-            self.display = replace(self.display,
-                                   exposure=float(np.clip(stops, -MAX_EXPOSURE, MAX_EXPOSURE)))
+            self.set_display(exposure=self.display.exposure
+                             + (EXPOSURE_STEP if name == "]" else -EXPOSURE_STEP))
         elif name == "r":
             self.scene = replace(self.scene, camera=self.start.camera)
         elif name in NS_KEYS:
@@ -152,6 +150,13 @@ class Controls:
         else:
             return False
         return True
+
+    def set_display(self, encoding: str | None = None, exposure: float | None = None) -> None:
+        """The display's encoding and exposure (None: as it is), the exposure held to the
+        scene files' range."""
+        exposure = self.display.exposure if exposure is None else exposure
+        self.display = Display(encoding or self.display.encoding,
+                               float(np.clip(exposure, -MAX_EXPOSURE, MAX_EXPOSURE)))
 
     def toggle(self, stage: str) -> None:
         self.set_stage(stage, stage not in self.stages)

@@ -26,7 +26,8 @@ except ImportError as missing:   # a plain install: the notebook extra is not th
 
 from . import lecture
 from .apps.explain import explain_pixel
-from .controls import COLOURS, Controls, strength
+from .controls import COLOURS, EXPOSURE_STEP, Controls, strength
+from .display import ENCODINGS, MAX_EXPOSURE
 from .gl.renderer import Renderer
 from .images import to_8bit
 from .scene import SHADINGS, VIEWERS, Scene, light_keys
@@ -48,12 +49,13 @@ class Widget(jupyter_rfb.RemoteFrameBuffer):
     """The scene, live, with its controls (`widget.panel`, what a notebook shows)."""
 
     def __init__(self, scene: Scene, width: int | None = None, height: int | None = None, *,
-                 shading=None, specular=None, viewer=None, stages=None, backend=None):
+                 shading=None, specular=None, viewer=None, stages=None, encoding=None,
+                 exposure=None, backend=None):
         width, height = width or scene.render.width, height or scene.render.height
         super().__init__(css_width=f"{width}px", css_height=f"{height}px", resizable=False)
         self.renderer = Renderer(width, height, backend=backend)
         self.controls = Controls.of(scene, shading=shading, specular=specular, viewer=viewer,
-                                    stages=stages)
+                                    stages=stages, encoding=encoding, exposure=exposure)
         self.shown_size = (width, height)   # the picture's size on the page, in CSS pixels
         self._pressed = None   # where the button went down, while it is down
         self._last = None      # where the pointer was at the last drag event
@@ -64,7 +66,7 @@ class Widget(jupyter_rfb.RemoteFrameBuffer):
         choices = ipywidgets.VBox([self._stage_toggles(), self._choice("shading", SHADINGS),
                                    self._choice("specular", (("Phong V·R", "phong"),
                                                              ("Blinn N·H", "blinn"))),
-                                   self._choice("viewer", VIEWERS)])
+                                   self._choice("viewer", VIEWERS), self._display()])
         parameters = ipywidgets.Tab([self._material_controls(), self._light_controls()],
                                     titles=("materials", "lights"))
         self.panel = ipywidgets.VBox([
@@ -83,7 +85,8 @@ class Widget(jupyter_rfb.RemoteFrameBuffer):
 
     def get_frame(self) -> np.ndarray:
         return to_8bit(self.renderer.render_features(self.controls.scene,
-                                                     self.controls.features))
+                                                     self.controls.features),
+                       self.controls.display)
 
     def explain(self, column: int, row: int) -> list[str]:
         """`lighting-demo explain`'s lines for pixel (column, row) of the picture shown."""
@@ -136,7 +139,8 @@ class Widget(jupyter_rfb.RemoteFrameBuffer):
         controls = self.controls
         self.formula.value = (f"<b>{html.escape(controls.formula)}</b><br>"
                               f"{controls.shading} shading, {controls.specular} specular, "
-                              f"{controls.viewer} viewer; {html.escape(controls.light_label)}")
+                              f"{controls.viewer} viewer; {html.escape(controls.light_label)}; "
+                              f"{html.escape(controls.display.label())}")
         self.request_draw()
 
     # -- the controls -----------------------------------------------------------------------
@@ -164,6 +168,20 @@ class Widget(jupyter_rfb.RemoteFrameBuffer):
         return self._input(ipywidgets.ToggleButtons(options=options, description=choice),
                            lambda: getattr(self.controls, choice),
                            lambda value: self.controls.choose(choice, value))
+
+    def _display(self) -> ipywidgets.HBox:
+        """The display transform (display.py): linear or sRGB, and the exposure."""
+        encoding = self._input(
+            ipywidgets.ToggleButtons(options=ENCODINGS, description="display"),
+            lambda: self.controls.display.encoding,
+            lambda value: self.controls.set_display(encoding=value))
+        exposure = self._input(
+            ipywidgets.FloatSlider(value=self.controls.display.exposure, min=-MAX_EXPOSURE,
+                                   max=MAX_EXPOSURE, step=EXPOSURE_STEP, description="exposure",
+                                   readout_format="+.1f"),
+            lambda: self.controls.display.exposure,
+            lambda value: self.controls.set_display(exposure=value))
+        return ipywidgets.HBox([encoding, exposure])
 
     def _material_controls(self) -> ipywidgets.Accordion:
         boxes = []

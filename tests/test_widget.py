@@ -20,6 +20,7 @@ from lighting_demo import Widget, default_scene, load_scene
 from lighting_demo.apps.explain import explain
 from lighting_demo.cli import main
 from lighting_demo.controls import DEGREES_PER_PIXEL, ZOOM_PER_STEP, sum_formula
+from lighting_demo.display import Display
 from lighting_demo.images import to_8bit
 
 WIDTH, HEIGHT = 96, 72
@@ -99,18 +100,19 @@ def elevation(offset) -> float:
 
 
 def test_dragging_orbits_the_camera_and_the_wheel_zooms(widget):
-    """As in view (whose pyglet y is up): a drag to the right turns the eye by −0.5° a pixel
-    about the vertical, a drag up (the page's y falls) lowers it 0.5° a pixel."""
+    """As in view (whose pyglet y is up), the eye moves the way the hand does: a drag to the
+    right turns it 0.5° a pixel to the right about the vertical, a drag up (the page's y
+    falls) raises it 0.5° a pixel."""
     camera = widget.controls.scene.camera
     offset = np.subtract(camera.eye, camera.target)
     drag(widget, (10, 10), (30, 10))
     moved = np.subtract(widget.controls.scene.camera.eye, camera.target)
-    turned = math.degrees(math.atan2(offset[0], offset[2]) - math.atan2(moved[0], moved[2]))
+    turned = math.degrees(math.atan2(moved[0], moved[2]) - math.atan2(offset[0], offset[2]))
     assert turned == pytest.approx(20 * DEGREES_PER_PIXEL)   # 20 pixels to the right
     assert moved[1] == pytest.approx(offset[1])
     drag(widget, (30, 30), (30, 20))
     raised = np.subtract(widget.controls.scene.camera.eye, camera.target)
-    assert elevation(raised) == pytest.approx(elevation(moved) - 10 * DEGREES_PER_PIXEL)
+    assert elevation(raised) == pytest.approx(elevation(moved) + 10 * DEGREES_PER_PIXEL)
     widget.handle_event({"type": "wheel", "x": 0, "y": 0, "dx": 0, "dy": -100,
                          "buttons": (), "modifiers": ()})
     nearer = np.subtract(widget.controls.scene.camera.eye, camera.target)
@@ -163,3 +165,22 @@ def test_every_key_of_view_is_one_the_shared_controls_know():
     for name in sorted(set(KEY_NAMES.values())):
         assert Controls.of(default_scene()).key(name), f"{name!r} does nothing"
     assert not Controls.of(default_scene()).key("x")
+
+
+def test_the_display_control_and_keys_show_the_frame_through_it(backend, renderer_of):
+    """The display transform of `render`: the frame is to_8bit through the widget's display,
+    and the saved scene keeps it."""
+    widget = Widget(default_scene(), WIDTH, HEIGHT, backend=backend, encoding="srgb")
+    try:
+        linear = renderer_of(WIDTH, HEIGHT).render(default_scene())
+        assert np.array_equal(widget.get_frame(), to_8bit(linear, Display("srgb")))
+        control(widget, "exposure").value = 1.0
+        assert np.array_equal(widget.get_frame(), to_8bit(linear, Display("srgb", 1.0)))
+        widget.handle_event({"type": "key_down", "key": "d", "modifiers": ()})
+        assert control(widget, "display").value == "linear"
+        assert np.array_equal(widget.get_frame(), to_8bit(linear, Display("linear", 1.0)))
+        assert "display: linear, exposure +1 EV" in widget.formula.value
+        saved = widget.scene.render
+        assert (saved.display, saved.exposure) == ("linear", 1.0)
+    finally:
+        widget.close()
