@@ -25,18 +25,24 @@ IMAGES = ROOT / "docs" / "images"
 FIGURE = ROOT / "lighting_demo" / "figures" / "11_gouraud_vs_phong.toml"
 STEP_SIZE = "160x160"   # the tour's size for step and check: small, and check still passes
 
-# The window of `lighting-demo view` as it opens, then after `G` (Gouraud) and `3` (no
-# specular): the window's pixels and its title, printed one per line.
+# The window of `lighting-demo view` as it opens, at 960×540 with its overlay; then small,
+# the overlay off (H), as it opens and after `G` (Gouraud) and `3` (no specular): the
+# window's pixels and its title, printed one per line.
 VIEW_DRIVER = textwrap.dedent("""
     import sys
     import numpy as np
     from pyglet.window import key
     from lighting_demo import default_scene
     from lighting_demo.apps.view import Viewer
-    viewer = Viewer(default_scene(), 320, 180)
+    viewer = Viewer(default_scene(), 960, 540)
     viewer.draw()   # the first frame compiles the variant; its time is not a frame's
+    viewer.draw()
+    np.save(sys.argv[2], viewer.pixels())
+    viewer.close()
+    viewer = Viewer(default_scene(), 320, 180)
+    viewer.draw()
     shots = []
-    for symbol in (None, key.G, key._3):
+    for symbol in (key.H, key.G, key._3):
         if symbol is not None:
             viewer.window.dispatch_event("on_key_press", symbol, 0)
             viewer.window.dispatch_pending_events()
@@ -122,16 +128,17 @@ def window(shot, caption: str) -> Image.Image:
 
 def view_windows(folder: Path) -> None:
     import numpy as np
-    shots = folder / "view.npy"
-    print("$ lighting-demo view   # then G, then 3", flush=True)
-    result = subprocess.run([sys.executable, "-c", VIEW_DRIVER, str(shots)], text=True,
-                            capture_output=True, timeout=120)
+    shots, overlay = folder / "view.npy", folder / "view_overlay.npy"
+    print("$ lighting-demo view   # then H, G, 3", flush=True)
+    result = subprocess.run([sys.executable, "-c", VIEW_DRIVER, str(shots), str(overlay)],
+                            text=True, capture_output=True, timeout=120)
     if result.returncode != 0:
         sys.exit(f"the view window did not open (run this under xvfb-run -a):\n{result.stderr}")
     captions = result.stdout.splitlines()
     windows = [window(shot, caption) for shot, caption in zip(np.load(shots), captions)]
-    save(labelled_row(windows, ["as it opens", "G: Gouraud", "3: specular off"], gap=8),
+    save(labelled_row(windows, ["H: no overlay", "G: Gouraud", "3: specular off"], gap=8),
          "view.png")
+    save(Image.fromarray(np.load(overlay)), "view_overlay.png")
 
 
 def main_pictures() -> None:
