@@ -419,6 +419,35 @@ def test_ctrl_c_stops_grade_all_at_once_with_its_children(here):
     assert child.returncode == 1, child.stdout   # no process grading it is left
 
 
+@pytest.mark.slow
+def test_a_child_being_started_when_ctrl_c_comes_is_killed_too(here, monkeypatch):
+    """SIGINT while a worker is inside Popen (slowed here to a second): the child it starts
+    is killed at once, not left to run its endless loop to the time limit."""
+    import signal
+    import subprocess
+    import threading
+    import time
+    from lighting_demo.apps import lab_batch
+    (here / "class").mkdir()
+    write_lab(here / "class" / "loop", ("ambient",), scenes=("phong.toml",))
+    (here / "class" / "loop" / "lighting.glsl").write_text(BAD[0][1](PACKAGED), encoding="utf-8")
+    started, real = [], subprocess.Popen
+
+    def slow(*args, **options):
+        time.sleep(1.0)
+        started.append(real(*args, **options))
+        return started[-1]
+    monkeypatch.setattr(subprocess, "Popen", slow)
+    threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+    begun = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        lab_batch.grade_all("class", csv_out="grades.csv", lab_folder="class/loop",
+                            time_limit=30, progress=False)
+    assert time.monotonic() - begun < 10, "the batch ends long before the child's limit"
+    assert len(started) == 1 and started[0].wait(timeout=5) == -signal.SIGKILL
+    assert not (here / "grades.csv").exists()
+
+
 @pytest.mark.parametrize("words, says", [
     (["lab", "grade", "missing"], "lab grade missing: no such folder"),
     (["lab", "grade", "afile"], "lab grade afile: is not a folder"),

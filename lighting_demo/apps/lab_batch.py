@@ -14,6 +14,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,20 +42,54 @@ class Row:
     detail: str       # the first point lost, or what stopped the grading
 
 
+class Children:
+    """The grading processes running now, so that a stopped batch ends every one: a child is
+    started and recorded under one lock, and none is started once stop() has begun (else a
+    worker thread between the two would leave its child to run to its time limit)."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._running: set[subprocess.Popen] = set()
+        self._stopped = False
+
+    def start(self, command: list[str], **options) -> subprocess.Popen:
+        with self._lock:
+            if self._stopped:
+                raise Stopping()
+            process = subprocess.Popen(command, start_new_session=True, **options)
+            self._running.add(process)
+            return process
+
+    def done(self, process: subprocess.Popen) -> None:
+        with self._lock:
+            self._running.discard(process)
+
+    def stop(self) -> None:
+        """Kill every child (its whole group: llvmpipe's threads), and start none again."""
+        with self._lock:
+            self._stopped = True
+            for process in self._running:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(process.pid, signal.SIGKILL)
+
+
+class Stopping(Exception):
+    """The batch is stopping: a submission not yet started is not graded."""
+
+
 def grade_one(folder: Path, lab_folder: Path | None, max_score: float | None,
               time_limit: float = TIME_LIMIT_S, memory: int = MEMORY_LIMIT,
-              running: set | None = None) -> Row:
-    """One submission graded in a child process (kept in `running` while it runs, so that
+              children: Children | None = None) -> Row:
+    """One submission graded in a child process (one of `children` while it runs, so that
     the batch, stopped, can end it)."""
     name = folder.name
-    running = set() if running is None else running
+    children = Children() if children is None else children
     with tempfile.TemporaryDirectory(prefix="lighting-demo-lab.") as scratch:
         results = Path(scratch) / "results.json"
         command = [sys.executable, "-c", _CHILD.format(memory), "lab", "grade", str(folder),
                    "--json", str(results)] + (["--lab", str(lab_folder)] if lab_folder else [])
-        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                   start_new_session=True, cwd=scratch)
-        running.add(process)
+        process = children.start(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                 cwd=scratch)
         try:
             _, err = process.communicate(timeout=time_limit)
         except subprocess.TimeoutExpired:
@@ -63,7 +98,7 @@ def grade_one(folder: Path, lab_folder: Path | None, max_score: float | None,
             return Row(name, 0.0, max_score, "timed out",
                        f"stopped after {time_limit:g} s (a loop that never ends?)")
         finally:
-            running.discard(process)
+            children.done(process)
             if process.poll() is None:   # this thread stopped: no child left behind
                 with contextlib.suppress(ProcessLookupError):
                     os.killpg(process.pid, signal.SIGKILL)
@@ -124,10 +159,10 @@ def grade_all(submissions, *, csv_out, lab_folder, jobs: int = 1,
     if not folders:
         raise UserError(f"lab grade-all {submissions}: holds no folder (one per submission)")
     lab_path = Path(lab_folder).absolute()
-    running: set[subprocess.Popen] = set()   # the children grading now
+    children = Children()   # the processes grading now
     with ThreadPoolExecutor(jobs) as pool:
         futures = [pool.submit(grade_one, folder.absolute(), lab_path, _max_score(lab),
-                               time_limit, MEMORY_LIMIT, running) for folder in folders]
+                               time_limit, MEMORY_LIMIT, children) for folder in folders]
         # progress on a terminal only (disable=None), as figures' is
         bar = tqdm(total=len(futures), desc="lab grade-all", unit="submission",
                    disable=None if progress else True)
@@ -139,9 +174,7 @@ def grade_all(submissions, *, csv_out, lab_folder, jobs: int = 1,
         except BaseException:   # Ctrl-C, SIGTERM: the children end now, not at their limit
             for future in futures:
                 future.cancel()
-            for process in list(running):
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(process.pid, signal.SIGKILL)
+            children.stop()
             raise
         finally:
             bar.close()
