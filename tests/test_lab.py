@@ -348,6 +348,21 @@ def test_a_teachers_lab_grades_by_its_own_lab_toml_and_hidden_scenes(here, capsy
     assert [(t["name"], t["max_score"]) for t in data["tests"]][-1] == ("scene hidden.toml", 5.0)
 
 
+def test_hidden_scenes_of_one_file_name_are_told_apart_by_their_folders(here, capsys):
+    write_lab(here / "lab", ("diffuse",))
+    for folder in ("a", "b"):
+        (here / "hidden" / folder).mkdir(parents=True)
+        (here / "hidden" / folder / "phong.toml").write_text(lab.lab_scenes()["phong.toml"],
+                                                            encoding="utf-8")
+    capsys.readouterr()
+    main(["lab", "grade", "lab", "--scenes", "hidden/a/phong.toml", "hidden/b/phong.toml",
+          "--json", "r.json"])
+    names = [t["name"] for t in json.loads((here / "r.json").read_text())["tests"]]
+    assert names[-2:] == ["scene a/phong.toml", "scene b/phong.toml"]
+    assert lab.scene_names(["x/phong.toml", "y/other.toml"]) == ["scene phong.toml",
+                                                                  "scene other.toml"]
+
+
 # Submissions that must not stop a class's grading: (folder, how lighting.glsl is made, the
 # CSV's outcome, what its detail says)
 BAD = [

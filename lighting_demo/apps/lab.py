@@ -399,8 +399,21 @@ def grade_function(harness: Harness, name: str, source: str) -> tuple[bool, str]
                    f"bound). The formula: {formula_comment(name)}")
 
 
-def grade_scene(path: Path, scene, shaders: ShaderFiles, backend) -> Result:
-    name = f"scene {path.name}"
+def scene_names(paths) -> list[str]:
+    """Each scene's test name: its file's name, with as many of its folders before it as
+    tell it from another scene of the same name (hidden/a/phong.toml, hidden/b/phong.toml)."""
+    paths = [Path(p).absolute() for p in paths]
+    names = []
+    for path in paths:
+        k = 1
+        while k < len(path.parts) and any(
+                other != path and other.parts[-k:] == path.parts[-k:] for other in paths):
+            k += 1
+        names.append("scene " + "/".join(path.parts[-k:]))
+    return names
+
+
+def grade_scene(name: str, scene, shaders: ShaderFiles, backend) -> Result:
     try:
         with Renderer(scene.render.width, scene.render.height, backend=backend,
                       shaders=shaders) as renderer:
@@ -448,8 +461,8 @@ def grade_submission(lab: Lab, scenes, backend=None) -> list[Result]:
         finally:
             harness.release()
     rendered = []
-    for path, scene in scenes:
-        rendered.append(grade_scene(path, scene, shaders, backend))
+    for name, (_, scene) in zip(scene_names(p for p, _ in scenes), scenes):
+        rendered.append(grade_scene(name, scene, shaders, backend))
         rendered[-1].max_score = lab.scene_points
     for result in results:
         if result.name == SUM:
@@ -462,7 +475,8 @@ def grade_submission(lab: Lab, scenes, backend=None) -> list[Result]:
 
 def _all_failed(results, lab, scenes, why: str) -> list[Result]:
     return [Result(r.name, r.max_score, False, why) for r in results] + [
-        Result(f"scene {path.name}", lab.scene_points, False, why) for path, _ in scenes]
+        Result(name, lab.scene_points, False, why)
+        for name in scene_names(path for path, _ in scenes)]
 
 
 def gradescope(results: list[Result]) -> dict:
