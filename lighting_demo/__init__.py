@@ -18,7 +18,7 @@ from .errors import ContextError, SceneError, UserError
 # Imported when first used (PEP 562): `import lighting_demo` stays light, so the command
 # line can take charge of Ctrl-C before trimesh's imports (which swallow it) run.
 _LAZY = {"Features": ".features", "Renderer": ".gl.renderer", "Image": ".images",
-         "STAGES": ".lecture", "Scene": ".scene", "default_scene": ".scene",
+         "Images": ".images", "STAGES": ".lecture", "Scene": ".scene", "default_scene": ".scene",
          "load_scene": ".scene", "Widget": ".widget"}
 
 
@@ -43,5 +43,5 @@ def from_pyrender(scene, width: int = 512, height: int = 512):
     return convert(scene, width, height)
 
 
-__all__ = ["ContextError", "Features", "Image", "Renderer", "STAGES", "Scene", "SceneError",
-           "UserError", "Widget", "default_scene", "from_pyrender", "load_scene", "steps"]
+__all__ = ["ContextError", "Features", "Image", "Images", "Renderer", "STAGES", "Scene",
+           "SceneError", "UserError", "Widget", "default_scene", "from_pyrender", "load_scene", "steps"]

@@ -50,6 +50,29 @@ class Image:
         return self.array.shape
 
 
+class Images(list):
+    """Renders that a notebook shows side by side, wrapping into a grid, each under its
+    caption: `Images([a, b], ["ambient", "+ diffuse"])`; arrays become Image."""
+
+    def __init__(self, images=(), captions=None):
+        super().__init__(i if isinstance(i, Image) else Image(i) for i in images)
+        self.captions = list(captions) if captions is not None else [""] * len(self)
+
+    def _repr_html_(self) -> str:
+        import base64
+        import html
+        cells = "".join(
+            '<figure style="margin: 0"><img src="data:image/png;base64,'
+            f'{base64.b64encode(image.png()).decode("ascii")}">'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+            for image, caption in zip(self, self.captions))
+        return f'<div style="display: flex; flex-wrap: wrap; gap: 8px">{cells}</div>'
+
+    def __repr__(self) -> str:   # a line, not the arrays
+        sizes = sorted({f"{i.shape[1]}x{i.shape[0]}" for i in self})
+        return f"Images({len(self)}: {', '.join(sizes) or 'none'})"
+
+
 def to_8bit(image: np.ndarray, display: Display = LINEAR) -> np.ndarray:
     """Linear intensities → 8-bit values: the display's values in [0, 1], scaled by 255 and
     rounded to nearest. NaN, which no scene within the loader's limits gives, is 0."""

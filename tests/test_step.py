@@ -5,6 +5,7 @@ arrow-key press the screenshot changes and the next step is the one shown.
 """
 from __future__ import annotations
 
+import base64
 import html
 import io
 import re
@@ -334,6 +335,20 @@ def test_chinese_captions_without_a_chinese_font_are_a_clear_error(tmp_path, cap
 
 
 # --- in a notebook: each object shows itself, and none prints an array ------------------------
+
+def test_the_steps_renders_show_side_by_side_each_under_its_caption():
+    from lighting_demo import Images
+    result = steps(default_scene(), size=(SIZE, SIZE // 2), lang="zh", encoding="srgb")
+    row = result.images   # each through the steps' display
+    page = row._repr_html_()
+    assert page.count("<img") == len(result) and "flex-wrap: wrap" in page
+    for step in result:
+        assert f"<figcaption>{step.caption('zh')}</figcaption>" in page
+        assert base64.b64encode(step.image.png()).decode("ascii") in page
+    assert repr(row) == f"Images({len(result)}: {SIZE}x{SIZE // 2})"
+    arrays = Images([np.zeros((2, 3, 3)), np.ones((4, 5, 3))])
+    assert repr(arrays) == "Images(2: 3x2, 5x4)" and arrays._repr_html_().count("<img") == 2
+
 
 def test_steps_show_themselves_as_slides_and_print_as_lines():
     from lighting_demo.apps.step import TEXT

@@ -22,7 +22,7 @@ from ..display import Display
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import Image, is_one_of, output_folder, write_files
+from ..images import Image, Images, is_one_of, output_folder, write_files
 from ..scene import Scene
 from .plotting import formula_svg, png_bytes_of, pyplot, require_language
 
@@ -109,6 +109,12 @@ def parameters(stage: str, scene: Scene, features: Features) -> list[str]:
 
 class Steps(list):
     """The steps, a list that a notebook shows as the slides one below the other."""
+
+    @property
+    def images(self) -> Images:
+        """The renders alone, side by side, each under its stage's caption."""
+        return Images([step.image for step in self],
+                      [step.caption(step.lang) for step in self])
 
     def _repr_html_(self) -> str:
         return "".join(slide_html(step, f"{TEXT[step.lang]['step'].format(k=k, n=len(self))}: "
