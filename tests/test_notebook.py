@@ -67,10 +67,12 @@ def test_the_classroom_notebook_runs_from_top_to_bottom(jupyter_home):
     assert "image/png" in outputs(code[0]), "the scene shows a render"
     assert outputs(code[1])["text/html"].count("<h2>step ") == \
         len(outputs(code[2])["stdout"].splitlines()) == 5, "five steps, shown and printed"
-    shown = [o for o in code[3].outputs if o.output_type == "execute_result"]   # the cell's value
+    row = outputs(code[3])["text/html"]
+    assert row.count("<img") == 5 and "<figcaption>Ambient light</figcaption>" in row
+    shown = [o for o in code[4].outputs if o.output_type == "execute_result"]   # the cell's value
     assert "application/vnd.jupyter.widget-view+json" in shown[0].data, "the widget, live"
-    assert outputs(code[4])["stdout"].startswith("pixel (320, 240) of 640x480, phong shading")
-    assert "image/png" in outputs(code[5]) and (jupyter_home / "edited.toml").is_file()
+    assert outputs(code[5])["stdout"].startswith("pixel (320, 240) of 640x480, phong shading")
+    assert "image/png" in outputs(code[6]) and (jupyter_home / "edited.toml").is_file()
 
 
 def free_port() -> int:
