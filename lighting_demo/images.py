@@ -213,6 +213,7 @@ def remove_stale_temporaries(path: Path) -> None:
     """Remove the temporary files of `path` that runs since killed left beside it (SIGKILL,
     a power cut: nothing of theirs could clean up)."""
     name = re.compile(re.escape(_temporary_prefix(path)) + r"([1-9][0-9]*)\.[a-z0-9_]{8}\.tmp")
+    stale = []   # a folder that cannot be read has none to remove
     with contextlib.suppress(OSError), os.scandir(path.parent) as entries:
         stale = [entry.path for entry in entries
                  if (match := name.fullmatch(entry.name)) and not _running(int(match[1]))]

@@ -168,10 +168,11 @@ class Scene:
 
     def save(self, path) -> Path:
         """Write this scene as a scene file that load_scene reads back to an equal scene
-        (and so `render` to the same image); written atomically, as the images are."""
-        from .images import write_atomically
-        folder = Path(path).resolve().parent
-        return write_atomically(path, scene_text(self, folder).encode())
+        (and so `render` to the same image); checked and written atomically, as the images
+        are (a UserError for a folder that is not there, or one of the scene's own files)."""
+        from .images import output_file, write_atomically
+        path = output_file(path, "save", ".toml", self.files)
+        return write_atomically(path, scene_text(self, path.parent).encode())
 
     @property
     def files(self) -> tuple[Path, ...]:
@@ -841,8 +842,9 @@ def scene_text(scene: Scene, folder: Path) -> str:
     table("[camera]", top["camera"])
     for light in top["light"]:
         table("[[light]]", light)
-    for name, material in top["material"].items():
-        table(f"[{_join('material', name)}]", material)
+    for name, material in top["material"].items():   # whole: _join clips a long name
+        key = name if re.fullmatch(r"[A-Za-z0-9_-]+", name) else _toml(name)
+        table(f"[material.{key}]", material)
     for obj in top["object"]:
         table("[[object]]", obj)
     return "\n".join(lines) + "\n"
@@ -856,8 +858,8 @@ def _toml(value) -> str:
         return str(value)
     if isinstance(value, float):   # NumPy's too, whose repr would name its type
         return repr(float(value))
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)   # a TOML basic string
+    if isinstance(value, str):   # a TOML basic string, which may not hold DEL as it is
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
     return "[" + ", ".join(_toml(item) for item in value) + "]"
 
 

@@ -10,7 +10,7 @@ import pytest
 import trimesh
 
 from lighting_demo import scene as scene_module
-from lighting_demo.errors import SceneError
+from lighting_demo.errors import SceneError, UserError
 from lighting_demo.scene import (LIGHT_TYPES, STAGES, Camera, Material, RenderSettings, Scene,
                                  bundled_models, default_scene, load_scene, parse_scene,
                                  resolve_mesh)
@@ -429,6 +429,31 @@ def test_a_saved_scene_reads_back_equal(write, mesh_file, tmp_path):
                                                             for o in s.objects))
     assert unnamed(again) == unnamed(scene)
     assert 'mesh = "torus"' in saved.read_text()   # a bundled model by its name
+
+
+@pytest.mark.parametrize("name", ["r\x7fp", "m" * 120, "tab\tquote\"back\\slash 材质"])
+def test_a_saved_scene_keeps_a_material_name_toml_must_escape(tmp_path, name):
+    """DEL, which a TOML string may not hold as it is; a name longer than error messages
+    show (they clip it); tabs, quotes, backslashes and Chinese."""
+    scene = default_scene()
+    first = next(iter(scene.materials))
+    materials = {name if key == first else key: replace(m, name=name) if key == first else m
+                 for key, m in scene.materials.items()}
+    objects = tuple(replace(o, material=name) if o.material == first else o
+                    for o in scene.objects)
+    scene = replace(scene, materials=materials, objects=objects)
+    again = load_scene(scene.save(tmp_path / "saved.toml"))
+    assert list(again.materials) == list(scene.materials)
+    assert again.materials[name] == scene.materials[name]
+
+
+def test_saving_a_scene_into_a_missing_folder_or_over_its_own_file_is_a_clear_error(tmp_path):
+    with pytest.raises(UserError, match="the folder .* does not exist"):
+        default_scene().save(tmp_path / "missing" / "saved.toml")
+    with pytest.raises(UserError, match="name it \\*.toml"):
+        default_scene().save(tmp_path / "saved.png")
+    with pytest.raises(UserError, match="is an input of this run"):
+        default_scene().save(default_scene().source)   # the package's own default.toml
 
 
 def test_a_saved_scene_keeps_its_directions_bit_for_bit(tmp_path):
