@@ -278,6 +278,11 @@ def test_two_figure_files_of_one_name_are_refused(tmp_path, capsys):
     ('set = { "light.x.cutoff" = 0.5 }', 'figure.panel[0].set.light.x.cutoff', "names nothing"),
     ('set = { "ambient.x.y" = 0.5 }', "figure.panel[0].set.ambient.x.y", "names nothing"),
     ('set = { "figure.title" = 5 }', "figure.panel[0].set.figure.title", "not the figure's"),
+    # the display is the figure's, named once in its caption: a panel's own would contradict it
+    ('set = { "render.exposure" = 3.0 }', "figure.panel[0].set.render.exposure",
+     "the display is the whole figure's"),
+    ('set = { "render" = { display = "srgb" } }', "figure.panel[0].set.render",
+     "the display is the whole figure's"),
     # a misspelt material would be a new one, used by nothing: the panel silently unchanged
     ('set = { "material.flor.kd" = 0.1 }', "figure.panel[0].set.material.flor.kd",
      "there is no material.flor; did you mean 'floor'?"),

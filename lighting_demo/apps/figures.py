@@ -106,6 +106,11 @@ def _apply(data: dict, path: str, value, source: str, where: str) -> None:
     field = f"{where}.set.{clipped(path)}"
     if path.split(".")[0].split("[")[0] == "figure":
         raise SceneError(source, field, "a panel sets the scene's fields, not the figure's")
+    shown = {"display", "exposure"}   # one display for the figure, which its caption names
+    if path in {f"render.{key}" for key in shown} or \
+            path == "render" and isinstance(value, dict) and shown & set(value):
+        raise SceneError(source, field, "the display is the whole figure's, named in its "
+                         "caption: set render.display and render.exposure in the file itself")
     node = data
     parts = path.split(".")
     for k, part in enumerate(parts):
