@@ -11,7 +11,7 @@ notebook's Widget, which only translate their own events into these calls.
     R               the camera back where it started
     drag            orbit the camera about its target, 0.5° per pixel, the way the hand
                     moves (right: the eye goes right; up: it rises), never below the lowest
-                    object's bottom (the floor);  wheel: nearer, farther
+                    object's bottom (the floor);  wheel: nearer, farther, never below it either
 
 Keys are named as a browser's KeyboardEvent.key names them ("1", "f", "Tab", "ArrowLeft").
 The scene is immutable: each change makes a new one (dataclasses.replace).
@@ -202,11 +202,15 @@ class Controls:
         return float(lowest) if np.isfinite(lowest) else -np.inf
 
     def zoom(self, steps: float) -> None:
-        """Move the eye `steps` wheel steps nearer the target (negative: farther)."""
+        """Move the eye `steps` wheel steps nearer the target (negative: farther). Farther
+        along a line that goes down, it stops where an orbit would, at the floor."""
         camera = self.scene.camera
         target = np.asarray(camera.target)
-        eye = target + (np.asarray(camera.eye) - target) * ZOOM_PER_STEP ** steps
-        self.scene = replace(self.scene, camera=replace(camera, eye=tuple(eye)))
+        offset = (np.asarray(camera.eye) - target) * ZOOM_PER_STEP ** steps
+        lowest = self.floor + 0.01 * np.linalg.norm(offset)
+        if target[1] + offset[1] < min(lowest, camera.eye[1]):
+            return   # below the floor, and lower than it was
+        self.scene = replace(self.scene, camera=replace(camera, eye=tuple(target + offset)))
 
     # -- the controls (a notebook's sliders) ------------------------------------------------
 

@@ -192,6 +192,11 @@ def test_the_eye_stops_at_the_floor_however_far_it_is_dragged_down():
         radius = np.linalg.norm(np.subtract(camera.eye, camera.target))
         assert camera.eye[1] >= floor + 0.01 * radius - 1e-9
     assert camera.eye[1] < floor + 0.02 * radius, "it went down to the floor"
+    for _ in range(30):   # farther, along the line down from the target past the eye
+        controls.zoom(-1)
+        camera = controls.scene.camera
+        radius = np.linalg.norm(np.subtract(camera.eye, camera.target))
+        assert camera.eye[1] >= floor + 0.01 * radius - 1e-9
 
 
 def test_the_display_keys_and_the_saved_scene_keep_the_display():
