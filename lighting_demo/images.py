@@ -88,16 +88,18 @@ _SRGB_CHUNKS = ((b"sRGB", bytes([0])), (b"gAMA", (45455).to_bytes(4, "big")),
                     31270, 32900, 64000, 33000, 30000, 60000, 15000, 6000))))
 
 
-def png_bytes(image: np.ndarray, display: Display = LINEAR) -> bytes:
-    """The 8-bit PNG; its tEXt chunk "Display" names the transform ("display: linear"), and
-    an sRGB-encoded one carries the sRGB chunk."""
+def png_bytes(image: np.ndarray, display: Display | None = LINEAR) -> bytes:
+    """The 8-bit PNG of a render; its tEXt chunk "Display" names the transform ("display:
+    linear"), and an sRGB-encoded one carries the sRGB chunk. display=None: an image that
+    is no render (a false-colour map, already the colours to show), with no such chunk."""
     info = PIL.PngImagePlugin.PngInfo()
-    info.add_text("Display", display.label())
-    for name, data in _SRGB_CHUNKS if display.encoding == "srgb" else ():
+    if display is not None:
+        info.add_text("Display", display.label())
+    for name, data in _SRGB_CHUNKS if display and display.encoding == "srgb" else ():
         info.add(name, data)
     buffer = io.BytesIO()
-    PIL.Image.fromarray(to_8bit(image, display), mode="RGB").save(buffer, format="PNG",
-                                                                   pnginfo=info)
+    PIL.Image.fromarray(to_8bit(image, display or LINEAR), mode="RGB").save(
+        buffer, format="PNG", pnginfo=info)
     return buffer.getvalue()
 
 

@@ -198,7 +198,7 @@ def check(scene: Scene, *, size=None, shading=None, specular=None, viewer=None, 
         say(f"  {line}")
     if diff is not None:
         shown = report.first_failure or report.comparisons[-1]
-        write_atomically(diff, png_bytes(heat_map(shown)))
+        write_atomically(diff, png_bytes(heat_map(shown), display=None))   # false colour
         say(f"wrote {diff} (error/bound of {shown.label})")
     say("within the bound" if report.passed else "NOT within the bound")
     return report.passed
