@@ -6,8 +6,8 @@
                 as fixed-function OpenGL did); srgb: the sRGB transfer function (IEC 61966-2-1),
                 12.92 x for x ≤ 0.0031308, else 1.055 x^(1/2.4) − 0.055
 
-A linear ambient step of I = 0.02 is the 8-bit value 5, nearly black on a projector; sRGB
-shows it as 39. Only what is shown changes: `.npy` outputs, `check` and the oracle stay in
+The default scene's floor under ambient alone, I = k_a I_a = 0.075, is the 8-bit value 19
+in linear, nearly black on a projector; sRGB shows it as 77. Only what is shown changes: `.npy` outputs, `check` and the oracle stay in
 linear intensities. This module is the transform's home on the CPU; shaders/display.frag is
 its twin for the live window.
 """
@@ -34,7 +34,7 @@ class Display:
     def encode(self, image) -> np.ndarray:
         """The shown values in [0, 1], (H, W, 3) like `image`. Linear at exposure 0 is the
         clamped image itself in its own float32 (a Python float keeps it float32, and 1.0 is
-        exact), so the 8-bit files of linear renders are what they always were."""
+        exact), so the 8-bit values of linear renders are what they always were."""
         with np.errstate(over="ignore"):   # a value beyond float32 shown as white, as it is
             shown = np.clip(np.nan_to_num(image, nan=0.0) * 2.0 ** self.exposure, 0.0, 1.0)
         if self.encoding == "srgb":

@@ -116,7 +116,8 @@ class Widget(jupyter_rfb.RemoteFrameBuffer):
                 self._explain_click(x, y)
             self._pressed = self._last = None
         elif kind == "wheel":
-            self.controls.zoom(-event["dy"] / WHEEL_STEP)   # the wheel turned towards you: nearer
+            # the page's dy is positive turned toward you: farther, as in view
+            self.controls.zoom(-event["dy"] / WHEEL_STEP)
             self._changed()
         elif kind == "key_down" and self.controls.key(event["key"]):
             self._changed()

@@ -32,8 +32,8 @@ def test_srgb_encodes_as_the_standard_says(linear, encoded):
 
 
 def test_the_dark_ambient_step_is_brighter_in_srgb():
-    ambient = np.full((1, 1, 3), 0.02, dtype=np.float32)   # I_a k_a of the default scene's floor
-    assert to_8bit(ambient)[0, 0, 0] == 5 and to_8bit(ambient, Display("srgb"))[0, 0, 0] == 39
+    ambient = np.full((1, 1, 3), 0.15 * 0.5, dtype=np.float32)   # the default floor's k_a I_a
+    assert to_8bit(ambient)[0, 0, 0] == 19 and to_8bit(ambient, Display("srgb"))[0, 0, 0] == 77
 
 
 def test_linear_at_exposure_zero_writes_the_8bit_values_it_always_wrote():
@@ -63,6 +63,8 @@ def test_a_png_names_its_display_and_an_srgb_one_carries_the_srgb_chunk():
     assert "srgb" not in linear.info and "gamma" not in linear.info   # shown as it is
     assert srgb.info["Display"] == "display: sRGB, exposure +1 EV"
     assert srgb.info["srgb"] == 0 and srgb.info["gamma"] == pytest.approx(0.45455)
+    heat = PIL.Image.open(io.BytesIO(png_bytes(image, display=None)))   # a false-colour map
+    assert not {"Display", "srgb", "gamma"} & set(heat.info)
 
 
 def test_render_encodes_the_png_and_leaves_the_npy_linear(tmp_path, backend):
@@ -134,11 +136,69 @@ def test_each_slide_shows_its_render_through_the_display_and_says_which(renderer
 
 
 def test_each_figure_says_its_display_in_its_caption(tmp_path):
-    from lighting_demo.apps.figures import figures
-    figures(tmp_path, only={4}, encoding="srgb", say=lambda line: None, progress=False)
-    assert "display: sRGB" in (tmp_path / "index.md").read_text(encoding="utf-8")
-    assert '<p class="display">display: sRGB</p>' in (tmp_path / "index.html").read_text(
-        encoding="utf-8")
+    from lighting_demo.apps.figures import shipped
+    from lighting_demo.cli import main
+    assert main(["figures", str(shipped()[3]), "-o", str(tmp_path), "--display", "srgb",
+                 "--exposure", "1"]) == 0
+    assert "display: sRGB, exposure +1 EV" in (tmp_path / "index.md").read_text(encoding="utf-8")
+    assert '<p class="display">display: sRGB, exposure +1 EV</p>' in \
+        (tmp_path / "index.html").read_text(encoding="utf-8")
+
+
+@pytest.fixture
+def shown(monkeypatch):
+    """What matplotlib is asked to show: every array given to imshow, in order."""
+    import matplotlib.axes
+    arrays, imshow = [], matplotlib.axes.Axes.imshow
+
+    def record(axes, data, *args, **options):
+        arrays.append(np.asarray(data))
+        return imshow(axes, data, *args, **options)
+    monkeypatch.setattr(matplotlib.axes.Axes, "imshow", record)
+    return arrays
+
+
+def test_a_figures_render_panels_are_drawn_through_its_display(shown):
+    from lighting_demo import Renderer
+    from lighting_demo.apps.figures import (SUPERSAMPLE, figure_png, load_figure,
+                                            render_panels, shipped)
+    figure = load_figure(shipped()[3], 4, encoding="srgb", exposure=1.0)   # ambient's k_a row
+    with Renderer(*(side * SUPERSAMPLE for side in figure.size)) as renderer:
+        render_panels(figure, renderer)
+    figure_png(figure)
+    panels = [p for p in figure.panels if p.scene is not None]
+    assert len(shown) == len(panels) > 1
+    for array, panel in zip(shown, panels):
+        assert np.array_equal(array, Display("srgb", 1.0).encode(panel.image))
+
+
+def test_the_contact_sheets_renders_are_drawn_through_the_display(shown, renderer_of):
+    from lighting_demo import default_scene
+    from lighting_demo.apps.step import contact_sheet_figure, steps
+    result = steps(default_scene(), renderer=renderer_of(24, 24), encoding="srgb")
+    contact_sheet_figure(result, "en")
+    renders = shown[0::2]   # each row: the render, then its difference
+    assert len(renders) == len(result)
+    for array, step in zip(renders, result):
+        assert np.array_equal(array, Display("srgb").encode(step.image.array))
+
+
+def test_step_and_view_take_the_display_options(tmp_path, monkeypatch, backend):
+    from lighting_demo import Renderer, default_scene
+    from lighting_demo.apps import view
+    from lighting_demo.cli import main
+    monkeypatch.setenv("LIGHTING_DEMO_BACKEND", backend)   # step renders where the test does
+    assert main(["step", "-o", str(tmp_path), "--size", "24x24", "--lang", "en",
+                 "--display", "srgb", "--exposure", "1"]) == 0
+    with Renderer(24, 24, backend=backend) as renderer:
+        ambient = renderer.render(default_scene(), stages=("ambient",))
+    slide = np.asarray(PIL.Image.open(tmp_path / "step_1_ambient.png"))
+    assert np.array_equal(slide, to_8bit(ambient, Display("srgb", 1.0)))
+    assert "(display: sRGB, exposure +1 EV)" in (tmp_path / "steps.html").read_text("utf-8")
+    opened = {}
+    monkeypatch.setattr(view, "view", lambda scene, **options: opened.update(options))
+    assert main(["view", "--display", "srgb", "--exposure", "-1.5"]) == 0
+    assert (opened["encoding"], opened["exposure"]) == ("srgb", -1.5)
 
 
 @pytest.mark.parametrize("display", [Display("linear", 0.5), Display("srgb"),
