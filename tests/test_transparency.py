@@ -109,6 +109,70 @@ def test_a_transparent_material_switches_the_stages_on(scene_from):
     assert not without.transparency and not without.refraction   # refraction needs transparency
 
 
+# -- only where needed: the peel and composite passes' rectangle -----------------------------
+
+OFF_CENTRE = {
+    "a sphere": """
+        [[object]]
+        mesh = "sphere"
+        material = "glass"
+        translate = [0.5, -0.2, -1.0]
+        scale = 0.4
+    """,
+    "a turned cube and a torus, one partly out of the window": """
+        [[object]]
+        mesh = "cube"
+        material = "glass"
+        translate = [-0.2, 0.35, -1.5]
+        rotate = [20.0, 30.0, 10.0]
+        scale = 0.3
+        [[object]]
+        mesh = "torus"
+        material = "glass"
+        translate = [1.1, -0.3, -1.2]
+        rotate = [60.0, 0.0, 20.0]
+        scale = 0.5
+    """,
+    "a pane reaching past the near plane": """
+        [[object]]
+        mesh = "plane"
+        material = "glass"
+        rotate = [0.0, 0.0, 10.0]
+        translate = [0.0, -0.3, 0.0]
+        scale = 4.0
+    """,
+}
+
+
+@pytest.mark.parametrize("placement", OFF_CENTRE)
+def test_the_peel_passes_cover_every_transparent_fragment_and_little_more(renderer_of,
+                                                                           scene_from,
+                                                                           placement):
+    """The peel and composite passes are scissored to a rectangle (x, y, width, height, GL's
+    window coordinates) that must hold every pixel a transparent object covers, found here by
+    drawing the objects opaque without a wall (no scissor on that path), and reach at most 3
+    pixels past them: 1 for snapping and pixel centres, floor and ceiling, and the float32
+    slack, a small fraction of a pixel at this scale. A pane reaching past the near plane
+    has no bounded projection: the whole window."""
+    width, height = 96, 64   # not square: x and y, width and height are not interchangeable
+    scene = scene_from(scene_text(GLASS + OFF_CENTRE[placement], size=width).replace(
+        f"height = {width}", f"height = {height}"))
+    renderer = renderer_of(width, height)
+    renderer.render(scene, stages=TRANSPARENCY)
+    x, y, w, h = renderer._peeling.rectangle
+    alone = type(scene)(**{**vars(scene), "objects": scene.objects[1:]})   # without the wall
+    covered = np.any(renderer.render(alone, stages=("ambient",)) > 0, axis=-1)[::-1]  # GL rows
+    rows, columns = np.nonzero(covered)
+    assert rows.size > 0
+    inside = (x <= columns) & (columns < x + w) & (y <= rows) & (rows < y + h)
+    assert inside.all(), f"{np.count_nonzero(~inside)} covered pixels outside {(x, y, w, h)}"
+    if placement == "a pane reaching past the near plane":
+        assert (x, y, w, h) == (0, 0, width, height)
+        return
+    assert x >= columns.min() - 3 and x + w <= columns.max() + 1 + 3
+    assert y >= rows.min() - 3 and y + h <= rows.max() + 1 + 3
+
+
 # -- transparency ----------------------------------------------------------------------------
 
 @pytest.mark.parametrize("shading", SHADINGS)

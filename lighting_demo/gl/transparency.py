@@ -8,6 +8,10 @@
     ... until a peel pass draws no fragment (an occlusion query says so)
     present         the image and the nearest depth into the render target
 
+The peel and composite passes are scissored to the window rectangle that holds every
+transparent fragment (covering_rectangle); outside it the image is the opaque one, which
+present takes from the opaque pass.
+
 Every layer behind a pixel is blended in depth order whatever order the objects are listed
 in, including a closed mesh's back faces behind its front faces. Two transparent surfaces at
 exactly the same depth: only the one drawn first is kept (the depth test's tie), documented
@@ -18,10 +22,14 @@ from __future__ import annotations
 from contextlib import contextmanager
 
 import moderngl
+import numpy as np
 
+from ..models import object_mesh
 from .programs import ShaderFiles, build
+from .transforms import model_matrix, perspective
 
 MAX_LAYERS = 64   # a bound on the passes; real scenes stop when a pass draws nothing
+EPS32 = float(np.finfo(np.float32).eps)
 
 
 class DepthPeeling:
@@ -46,13 +54,20 @@ class DepthPeeling:
         self.current = 0            # which of images/behind holds the image so far
         self.behind_now = self.depth
         self.layers = 0
+        self.rectangle = (0, 0, *size)   # (x, y, width, height) of the peel and composite passes
 
-    def begin_opaque(self, background) -> None:
+    def begin_opaque(self, scene, transparent, view: np.ndarray) -> None:
+        """Start a frame of `scene` whose `transparent` objects are peeled after its opaque
+        ones are drawn."""
         self.opaque.use()
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
-        self.opaque.clear(*background, 1.0, depth=1.0)
+        self.opaque.clear(*scene.render.background, 1.0, depth=1.0)
         self.current, self.behind_now, self.layers = 0, self.depth, 0
+        self.rectangle = rectangle = covering_rectangle(scene, transparent, view,
+                                                        self.depth.size)
+        for framebuffer in (self.peel, *self.composited):
+            framebuffer.scissor = rectangle
 
     def begin_layer(self, program: moderngl.Program) -> bool:
         """Set up the next peel pass; False when the last pass drew nothing."""
@@ -60,7 +75,7 @@ class DepthPeeling:
             self.ctx.depth_func = "<"
             return False
         self.peel.use()
-        self.peel.clear(0.0, 0.0, 0.0, 0.0, depth=0.0)
+        self.peel.clear(0.0, 0.0, 0.0, 0.0, depth=0.0, viewport=self.rectangle)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = ">"                 # the farthest fragment not yet peeled
         self.behind_now.use(location=0)
@@ -79,12 +94,8 @@ class DepthPeeling:
         program, target = self.composite_program, 1 - self.current
         self.composited[target].use()
         self.ctx.disable(moderngl.DEPTH_TEST)
-        for unit, (name, texture) in enumerate((("u_image", self.images[self.current]),
-                                                ("u_behind", self.behind_now),
-                                                ("u_layer_colour", self.layer_colour),
-                                                ("u_layer", self.layer))):
-            texture.use(location=unit)
-            program[name] = unit
+        _use_textures(program, u_image=self.images[self.current], u_behind=self.behind_now,
+                      u_layer_colour=self.layer_colour, u_layer=self.layer)
         self._screens[program].render(moderngl.TRIANGLES, vertices=3)
         self.current, self.behind_now = target, self.behind[target]
         self.layers += 1
@@ -94,9 +105,10 @@ class DepthPeeling:
         target.use()
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "1"                 # always: gl_FragDepth is the nearest surface
-        self.images[self.current].use(location=0)
-        self.behind_now.use(location=1)
-        program["u_image"], program["u_behind"] = 0, 1
+        _use_textures(program, u_image=self.images[self.current], u_behind=self.behind_now,
+                      u_opaque_image=self.images[0], u_opaque_depth=self.depth)
+        x, y, width, height = self.rectangle
+        program["u_rectangle"] = (x, y, x + width, y + height)
         self._screens[program].render(moderngl.TRIANGLES, vertices=3)
         self.ctx.depth_func = "<"
 
@@ -109,3 +121,43 @@ class DepthPeeling:
         for thing in (*self._screens.values(), *self._screens, *framebuffers,
                       *attachments.values()):
             thing.release()
+
+
+def _use_textures(program: moderngl.Program, **samplers: moderngl.Texture) -> None:
+    """Bind each texture to a unit of its own and point its sampler uniform at it."""
+    for unit, (name, texture) in enumerate(samplers.items()):
+        texture.use(location=unit)
+        program[name] = unit
+
+
+def covering_rectangle(scene, objects, view: np.ndarray, size: tuple[int, int]) \
+        -> tuple[int, int, int, int]:
+    """A window rectangle (x, y, width, height) holding every fragment of `objects`: their
+    vertices projected, widened by the most the GPU's float32 transform could move each one
+    and by a pixel for snapping and pixel centres; the whole window where a vertex may lie
+    before the near plane (a triangle cut there reaches out of its vertices' projection)."""
+    camera = scene.camera
+    projection = perspective(camera.fov_y, size[0] / size[1], camera.near, camera.far)
+    focal = np.diag(projection)[:2]
+    low, high = np.full(2, np.inf), np.full(2, -np.inf)
+    for obj in objects:
+        modelview = view @ model_matrix(obj.translate, obj.rotate, obj.scale)
+        # coordinates in rows (3, N): NumPy reduces a contiguous row many times faster
+        positions = object_mesh(obj).positions.T.astype(np.float64, order="C")
+        eye = modelview[:3, :3] @ positions + modelview[:3, 3:]
+        # the most the GPU's float32 arithmetic may move an eye coordinate: a few ulps of
+        # the largest terms summed
+        rounding = 4 * EPS32 * (np.abs(modelview[:3, :3]) @ np.abs(positions).max(axis=1)
+                                + np.abs(modelview[:3, 3])).sum()
+        w = -eye[2]
+        nearest = w.min() - rounding
+        if nearest < camera.near:
+            return (0, 0, *size)
+        ndc = eye[:2] / w * focal[:, None]
+        reach = np.abs(ndc).max(axis=1)
+        slack = (rounding * (focal + reach) / nearest + EPS32 * (1 + reach)) * size
+        low = np.minimum(low, (ndc.min(axis=1) + 1.0) / 2.0 * size - slack)
+        high = np.maximum(high, (ndc.max(axis=1) + 1.0) / 2.0 * size + slack)
+    start = np.clip(np.floor(low) - 1, 0, size).astype(int)
+    end = np.clip(np.ceil(high) + 1, 0, size).astype(int)
+    return (int(start[0]), int(start[1]), *(int(n) for n in np.maximum(end - start, 0)))
