@@ -46,6 +46,8 @@ class MeshData:
     normals: np.ndarray    # (V, 3) float32, unit vertex normals
     faces: np.ndarray      # (F, 3) uint32, counter-clockwise seen from outside
     closed: bool = False   # watertight with outward winding: from outside, back faces are hidden
+    convex: bool = False   # closed, and trimesh's is_convex (one body, every edge convex): a
+                           # line crosses it at most twice, so it is at most two layers deep
     side_files: tuple[Path, ...] = ()   # the other files it was read from (_SideFiles)
 
     @functools.cached_property
@@ -206,7 +208,8 @@ def _read_cached(cached: Path, own: tuple) -> MeshData | None:
                 if str(arrays["made_from"]) != _made_from(own + _stamps(*side_files)):
                     return None   # an older version of the file or of one of its side files
                 return MeshData(arrays["positions"], arrays["normals"], arrays["faces"],
-                                closed=bool(arrays["closed"]), side_files=side_files)
+                                closed=bool(arrays["closed"]), convex=bool(arrays["convex"]),
+                                side_files=side_files)
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):   # EOF: empty
         return None
 
@@ -220,7 +223,7 @@ def _write_cached(cached: Path, mesh: MeshData, made_from: str) -> None:
     try:
         with os.fdopen(handle, "wb") as file:
             np.savez(file, positions=mesh.positions, normals=mesh.normals, faces=mesh.faces,
-                     closed=mesh.closed, made_from=np.array(made_from),
+                     closed=mesh.closed, convex=mesh.convex, made_from=np.array(made_from),
                      side_files=np.array([str(f) for f in mesh.side_files], dtype=str))
         os.replace(temporary, cached)   # whole or not at all, for a process beside this one
     except BaseException as exc:   # a full disk (the next process parses it again), a folder
@@ -399,9 +402,11 @@ def _parse_with(side_files: _SideFiles, path: Path, smooth: bool, fit: bool) -> 
         normals[broken], length[broken] = own[broken], 1.0
     rescale = (length > 0) & (np.abs(length - 1.0) > 1e-6)
     normals = np.divide(normals, length, out=normals.copy(), where=rescale)
+    welded = _welded(mesh)
+    closed = _closed(welded)
     return MeshData(positions.astype(np.float32), normals.astype(np.float32),
-                    np.asarray(mesh.faces, dtype=np.uint32), closed=_closed(mesh),
-                    side_files=tuple(side_files.read))
+                    np.asarray(mesh.faces, dtype=np.uint32), closed=closed,
+                    convex=closed and welded.is_convex, side_files=tuple(side_files.read))
 
 
 # a 0 as a face corner's v, vt or vn, anywhere on an `f` line
@@ -423,14 +428,20 @@ def _require_obj_numbering(data: bytes, path: Path) -> None:
                          "numbers vertices (texture coordinates, normals) from 1")
 
 
-def _closed(mesh) -> bool:
-    """Watertight (vertices welded by position, so split normals do not open seams), its
-    winding consistent, and every connected part facing outward (a positive volume each: a
-    box turned inside out beside a right one shows its inside, which culling would remove;
-    a cavity, inside out within its shell, is taken as open too, which costs only speed)."""
+def _welded(mesh):
+    """The mesh with its vertices welded by position, so that split normals open no seams."""
     import trimesh
     welded = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     welded.merge_vertices(digits_vertex=_weld_digits(welded.vertices))
+    return welded
+
+
+def _closed(welded) -> bool:
+    """Watertight (`welded`: by position), its winding consistent, and every connected part
+    facing outward (a positive volume each: a box turned inside out beside a right one shows
+    its inside, which culling would remove; a cavity, inside out within its shell, is taken
+    as open too, which costs only speed)."""
+    import trimesh
     if not (welded.is_watertight and welded.is_winding_consistent):
         return False
     part = trimesh.graph.connected_component_labels(welded.face_adjacency,

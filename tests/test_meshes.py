@@ -145,3 +145,21 @@ def test_a_part_turned_inside_out_is_not_culled_away(renderer_of, scene_from, tm
     inside = renderer.render(scene, shading=shading)
     assert not np.array_equal(inside, renderer.render(scene, shading=shading, stages=())), \
         "something is drawn"
+
+
+def test_convex_meshes_are_known_for_the_transparency_stages_bound(tmp_path):
+    """A convex mesh is at most two layers deep (the depth peeling stops there): closed, one
+    body, no edge folded inward. Two boxes side by side in one file are four layers deep
+    along a line through both; a torus folds inward; a plane is open. A cube's faces split at
+    its edges (faceted normals) are welded before the test."""
+    from lighting_demo.models import BUNDLED, bundled_path
+    convex = {name: load_mesh(bundled_path(name)).convex for name in BUNDLED}
+    assert convex == {"sphere": True, "sphere_lowpoly": True, "cube": True, "cylinder": True,
+                      "torus": False, "plane": False, "plane_fine": False}
+    assert load_mesh(bundled_path("cube"), smooth=False).convex
+    far = trimesh.creation.box((1.0, 1.0, 1.0))
+    far.apply_translation((3.0, 0.0, 0.0))
+    trimesh.util.concatenate([trimesh.creation.box((1.0, 1.0, 1.0)), far]).export(
+        tmp_path / "two_boxes.obj")
+    two = load_mesh(tmp_path / "two_boxes.obj")
+    assert two.closed and not two.convex

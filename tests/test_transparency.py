@@ -173,6 +173,34 @@ def test_the_peel_passes_cover_every_transparent_fragment_and_little_more(render
     assert y >= rows.min() - 3 and y + h <= rows.max() + 1 + 3
 
 
+EYES = [(0.0, 0.0, 1.6), (1.2, 0.9, 0.7), (-0.3, -1.4, 0.5), (0.4, 0.2, 3.5)]
+
+
+def test_a_convex_glass_takes_two_peel_passes_and_the_same_image(renderer_of, scene_from,
+                                                                 monkeypatch):
+    """A convex mesh is at most two layers deep, so its back and front are peeled in two
+    passes, without a third that would find nothing (a torus is not: its passes go on until
+    one draws nothing). Seen from around it, near and far, the image is bit for bit the one
+    the passes give when they go on until one draws nothing."""
+    from lighting_demo.gl import transparency
+    renderer = renderer_of(SIZE, SIZE)
+    sphere = scene_from(scene_text(CLOSE_GLASS_SPHERE))
+    torus = scene_from(scene_text(CLOSE_GLASS_SPHERE.replace('"sphere"', '"torus"')), "t.toml")
+    renderer.render(torus, stages=TRANSPARENCY)
+    assert renderer._peeling.most_layers == transparency.MAX_LAYERS
+    assert renderer._peeling.layers >= 3
+    bounded = []
+    for eye in EYES:
+        scene = replace(sphere, camera=replace(sphere.camera, eye=eye))
+        bounded.append(renderer.render(scene, stages=TRANSPARENCY))
+        assert renderer._peeling.layers == 2
+    monkeypatch.setattr(transparency, "layer_bound", lambda objects: transparency.MAX_LAYERS)
+    for eye, image in zip(EYES, bounded):
+        scene = replace(sphere, camera=replace(sphere.camera, eye=eye))
+        assert np.array_equal(renderer.render(scene, stages=TRANSPARENCY), image), eye
+        assert renderer._peeling.layers == 3
+
+
 # -- transparency ----------------------------------------------------------------------------
 
 @pytest.mark.parametrize("shading", SHADINGS)

@@ -5,7 +5,8 @@
                     only fragments in front of `behind` (peel.glsl): the farthest layer left
     composite k     image_k = (1 − k_t) I_refl + k_t image_{k−1} where that layer has a
                     fragment (composite.frag); `behind` becomes the layer's depth
-    ... until a peel pass draws no fragment (an occlusion query says so)
+    ... until a peel pass draws no fragment (an occlusion query says so), or as many
+                    layers are peeled as the objects can have (layer_bound)
     present         the image and the nearest depth into the render target
 
 The peel and composite passes are scissored to the window rectangle that holds every
@@ -54,6 +55,7 @@ class DepthPeeling:
         self.current = 0            # which of images/behind holds the image so far
         self.behind_now = self.depth
         self.layers = 0
+        self.most_layers = MAX_LAYERS
         self.rectangle = (0, 0, *size)   # (x, y, width, height) of the peel and composite passes
 
     def begin_opaque(self, scene, transparent, view: np.ndarray) -> None:
@@ -64,14 +66,16 @@ class DepthPeeling:
         self.ctx.depth_func = "<"
         self.opaque.clear(*scene.render.background, 1.0, depth=1.0)
         self.current, self.behind_now, self.layers = 0, self.depth, 0
+        self.most_layers = layer_bound(transparent)
         self.rectangle = rectangle = covering_rectangle(scene, transparent, view,
                                                         self.depth.size)
         for framebuffer in (self.peel, *self.composited):
             framebuffer.scissor = rectangle
 
     def begin_layer(self, program: moderngl.Program) -> bool:
-        """Set up the next peel pass; False when the last pass drew nothing."""
-        if self.layers and self.query.samples == 0 or self.layers >= MAX_LAYERS:
+        """Set up the next peel pass; False when every layer has been peeled (the bound
+        reached, or the last pass drew nothing)."""
+        if self.layers >= self.most_layers or self.layers and self.query.samples == 0:
             self.ctx.depth_func = "<"
             return False
         self.peel.use()
@@ -121,6 +125,13 @@ class DepthPeeling:
         for thing in (*self._screens.values(), *self._screens, *framebuffers,
                       *attachments.values()):
             thing.release()
+
+
+def layer_bound(objects) -> int:
+    """The most layers the objects can put behind a pixel (at most MAX_LAYERS): two for a
+    convex mesh (its front and its back), any number for another. Peeling stops there
+    without the pass that would find nothing left."""
+    return min(MAX_LAYERS, sum(2 if object_mesh(obj).convex else MAX_LAYERS for obj in objects))
 
 
 def _use_textures(program: moderngl.Program, **samplers: moderngl.Texture) -> None:
