@@ -173,6 +173,25 @@ def test_the_peel_passes_cover_every_transparent_fragment_and_little_more(render
     assert y >= rows.min() - 3 and y + h <= rows.max() + 1 + 3
 
 
+def test_outside_the_rectangle_the_picture_is_the_opaque_objects_alone(renderer_of, scene_from):
+    """Outside the peel passes' rectangle the transparent objects put nothing: there the
+    target holds the opaque objects drawn straight into it, colour and depth bit for bit
+    those of the same scene without them (not a copy through a float texture and
+    gl_FragDepth, which moved some depths by one 24-bit step)."""
+    width, height = 200, 150
+    scene = scene_from(scene_text(GLASS + OFF_CENTRE["a sphere"], size=width).replace(
+        f"height = {width}", f"height = {height}"))
+    renderer = renderer_of(width, height)
+    image, depth = renderer.render(scene, stages=TRANSPARENCY), renderer.read_depth()
+    x, y, w, h = renderer._peeling.rectangle
+    outside = np.ones((height, width), dtype=bool)
+    outside[height - y - h:height - y, x:x + w] = False   # GL's rows from the bottom
+    assert 0 < np.count_nonzero(outside) < width * height
+    wall_only = type(scene)(**{**vars(scene), "objects": scene.objects[:1]})
+    assert np.array_equal(image[outside], renderer.render(wall_only)[outside])
+    assert np.array_equal(depth[outside], renderer.read_depth()[outside])
+
+
 EYES = [(0.0, 0.0, 1.6), (1.2, 0.9, 0.7), (-0.3, -1.4, 0.5), (0.4, 0.2, 3.5)]
 
 

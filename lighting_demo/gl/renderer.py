@@ -171,9 +171,9 @@ class Renderer:
         if self._peeling is None:
             self._peeling = DepthPeeling(self.ctx, (self.width, self.height), self.shaders)
         peeling = self._peeling
-        peeling.begin_opaque(scene, clear, view)
-        self._draw_objects(scene, self._lit_program(scene, opaque_features, view),
-                           opaque_features, view, opaque, per_object=_set_material)
+        for _ in peeling.opaque_passes(scene, clear, view, target):
+            self._draw_objects(scene, self._lit_program(scene, opaque_features, view),
+                               opaque_features, view, opaque, per_object=_set_material)
         while peeling.begin_layer(program):
             with peeling.counting():
                 self._draw_objects(scene, program, features, view, clear,

@@ -1,6 +1,7 @@
 """The transparency stage on the GPU: depth peeling from the back, exact for any scene.
 
-    opaque pass     the opaque objects (k_t = 0) → image₀, and their depth
+    opaque pass     the opaque objects (k_t = 0) → image₀, and their depth (and, first,
+                    into the render target itself: its picture outside the rectangle below)
     peel pass k     the transparent objects, depth test GREATER on a cleared buffer, keeping
                     only fragments in front of `behind` (peel.glsl): the farthest layer left
     composite k     image_k = (1 − k_t) I_refl + k_t image_{k−1} where that layer has a
@@ -9,9 +10,9 @@
                     layers are peeled as the objects can have (layer_bound)
     present         the image and the nearest depth into the render target
 
-The peel and composite passes are scissored to the window rectangle that holds every
-transparent fragment (covering_rectangle); outside it the image is the opaque one, which
-present takes from the opaque pass.
+Every pass but the first is scissored to the window rectangle that holds every transparent
+fragment (covering_rectangle): outside it the picture is the opaque objects alone, drawn
+straight into the target, so that no pass covers the whole window in float.
 
 Every layer behind a pixel is blended in depth order whatever order the objects are listed
 in, including a closed mesh's back faces behind its front faces. Two transparent surfaces at
@@ -58,19 +59,25 @@ class DepthPeeling:
         self.most_layers = MAX_LAYERS
         self.rectangle = (0, 0, *size)   # (x, y, width, height) of the peel and composite passes
 
-    def begin_opaque(self, scene, transparent, view: np.ndarray) -> None:
-        """Start a frame of `scene` whose `transparent` objects are peeled after its opaque
-        ones are drawn."""
-        self.opaque.use()
-        self.ctx.enable(moderngl.DEPTH_TEST)
-        self.ctx.depth_func = "<"
-        self.opaque.clear(*scene.render.background, 1.0, depth=1.0)
-        self.current, self.behind_now, self.layers = 0, self.depth, 0
-        self.most_layers = layer_bound(transparent)
+    def opaque_passes(self, scene, transparent, view: np.ndarray, target):
+        """Start a frame of `scene`, whose `transparent` objects are peeled after its opaque
+        ones are drawn: a generator that sets up each pass of the opaque objects in turn,
+        into `target` where the transparent ones leave some of it, then into image₀."""
         self.rectangle = rectangle = covering_rectangle(scene, transparent, view,
                                                         self.depth.size)
-        for framebuffer in (self.peel, *self.composited):
+        self.ctx.enable(moderngl.DEPTH_TEST)
+        self.ctx.depth_func = "<"
+        if rectangle != (0, 0, *self.depth.size):
+            target.use()
+            target.clear(*scene.render.background, 1.0, depth=1.0)
+            yield target
+        self.current, self.behind_now, self.layers = 0, self.depth, 0
+        self.most_layers = layer_bound(transparent)
+        for framebuffer in (self.opaque, self.peel, *self.composited):
             framebuffer.scissor = rectangle
+        self.opaque.use()
+        self.opaque.clear(*scene.render.background, 1.0, depth=1.0, viewport=rectangle)
+        yield self.opaque
 
     def begin_layer(self, program: moderngl.Program) -> bool:
         """Set up the next peel pass; False when every layer has been peeled (the bound
@@ -105,16 +112,16 @@ class DepthPeeling:
         self.layers += 1
 
     def present(self, target: moderngl.Framebuffer) -> None:
-        program = self.present_program
+        """The image inside the rectangle into `target`, whose scissor is left as it was."""
+        program, scissor = self.present_program, target.scissor
+        target.scissor = self.rectangle
         target.use()
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "1"                 # always: gl_FragDepth is the nearest surface
-        _use_textures(program, u_image=self.images[self.current], u_behind=self.behind_now,
-                      u_opaque_image=self.images[0], u_opaque_depth=self.depth)
-        x, y, width, height = self.rectangle
-        program["u_rectangle"] = (x, y, x + width, y + height)
+        _use_textures(program, u_image=self.images[self.current], u_behind=self.behind_now)
         self._screens[program].render(moderngl.TRIANGLES, vertices=3)
         self.ctx.depth_func = "<"
+        target.scissor = scissor
 
     def release(self) -> None:
         """The GL objects it made, for a renderer of another size to make its own (but the
