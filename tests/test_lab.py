@@ -453,11 +453,16 @@ def test_a_child_being_started_when_ctrl_c_comes_is_killed_too(here, monkeypatch
         started.append(real(*args, **options))
         return started[-1]
     monkeypatch.setattr(subprocess, "Popen", slow)
+    # Python's own SIGINT handler, whatever an earlier test in this process left
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
     begun = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        lab_batch.grade_all("class", csv_out="grades.csv", lab_folder="class/loop",
-                            time_limit=30, progress=False)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            lab_batch.grade_all("class", csv_out="grades.csv", lab_folder="class/loop",
+                                time_limit=30, progress=False)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert time.monotonic() - begun < 10, "the batch ends long before the child's limit"
     assert len(started) == 1 and started[0].wait(timeout=5) == -signal.SIGKILL
     assert not (here / "grades.csv").exists()
