@@ -31,6 +31,9 @@ class Features:
     refraction: bool = False    # and its front-most surface bends the view ray (needs transparency)
     environment: str | None = None  # what the bent ray sees: procedural | scene (with refraction)
     uber: bool = False          # the benchmark's uber-shader: the switches and counts uniforms
+    # the transparent objects convex and apart on the screen: each layer is one facing, kept
+    # by the depth test against the opaque depth, with no discard (gl/transparency.py)
+    layers_by_facing: bool = False
 
     @classmethod
     def from_scene(cls, scene: Scene, stages=None, shading=None, specular=None,
@@ -87,6 +90,7 @@ _DEFINES = {
     "MAX_SPOT_LIGHTS": lambda f: f.num_spot_lights,
     # set only in the transparent objects' pass (gl/renderer.py), never in the opaque one
     "STAGE_TRANSPARENCY": lambda f: int(f.transparency),
+    "LAYERS_BY_FACING": lambda f: int(f.layers_by_facing),
     "STAGE_REFRACTION": lambda f: int(f.refraction),
     "ENVIRONMENT_SCENE": lambda f: int(f.environment == "scene"),
 }

@@ -6,7 +6,9 @@ layout(location = 0) out vec4 f_color;
 
 void main() {
 #if STAGE_TRANSPARENCY && !STAGE_REFRACTION
+#if !LAYERS_BY_FACING   // else the depth test did it: a discard would make it a late one
     if (already_peeled()) discard;
+#endif
     write_layer();
 #endif
     f_color = vec4(g_color, 1.0);

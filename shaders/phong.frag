@@ -19,7 +19,9 @@ void main() {
     if (!gl_FrontFacing) N = -N;   // a transparent back face is lit from the viewer's side
 #endif
 #if STAGE_TRANSPARENCY && !STAGE_REFRACTION
+#if !LAYERS_BY_FACING   // else the depth test did it: a discard would make it a late one
     if (already_peeled()) discard;
+#endif
     write_layer();
 #endif
     f_color = vec4(shade(v_position, N), 1.0);

@@ -202,6 +202,7 @@ def test_a_convex_glass_takes_two_peel_passes_and_the_same_image(renderer_of, sc
     one draws nothing). Seen from around it, near and far, the image is bit for bit the one
     the passes give when they go on until one draws nothing."""
     from lighting_demo.gl import transparency
+    monkeypatch.setattr(transparency, "apart_and_convex", lambda *args: False)   # peeling
     renderer = renderer_of(SIZE, SIZE)
     sphere = scene_from(scene_text(CLOSE_GLASS_SPHERE))
     torus = scene_from(scene_text(CLOSE_GLASS_SPHERE.replace('"sphere"', '"torus"')), "t.toml")
@@ -218,6 +219,56 @@ def test_a_convex_glass_takes_two_peel_passes_and_the_same_image(renderer_of, sc
         scene = replace(sphere, camera=replace(sphere.camera, eye=eye))
         assert np.array_equal(renderer.render(scene, stages=TRANSPARENCY), image), eye
         assert renderer._peeling.layers == 3
+
+
+TWO_SPHERES = GLASS + """
+    [[object]]
+    mesh = "sphere"
+    material = "glass"
+    translate = [-0.6, 0.0, -1.0]
+    scale = 0.4
+    [[object]]
+    mesh = "sphere"
+    material = "glass"
+    translate = [{x}, 0.0, -0.5]
+    scale = 0.4
+"""
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_convex_glass_apart_on_the_screen_takes_its_layers_by_facing(renderer_of, scene_from,
+                                                                     monkeypatch, shading):
+    """A lone convex glass, or convex ones whose rectangles are apart, are drawn back faces
+    first, then front faces, by the depth test and with no discard; spheres whose rectangles
+    meet, and a torus, are peeled. Each image passes the oracle, and is peeling's to within
+    its rounding: the variant without the discard is the same formulas, which the compiler
+    may schedule and contract (a·b + c in one rounding or two: GLSL does not say) otherwise,
+    a few ulps (one measured), checked here at 8 ulps of the value, far inside check's
+    bound."""
+    from lighting_demo.gl import transparency
+    renderer = renderer_of(SIZE, SIZE)
+    sphere = scene_from(scene_text(CLOSE_GLASS_SPHERE))
+    scenes = [replace(sphere, camera=replace(sphere.camera, eye=eye)) for eye in EYES]
+    scenes += [scene_from(scene_text(TWO_SPHERES.format(x=x)), f"two{x}.toml")
+               for x in (0.6, -0.3)]   # apart, and one half before the other
+    by_facing = []
+    for scene in scenes[:2]:   # near, and from the side (the rest are too few pixels here)
+        assert_passes(check_scene(renderer_of(2 * SIZE, 2 * SIZE), scene, shading=shading,
+                                  stages=TRANSPARENCY))
+        assert renderer_of(2 * SIZE, 2 * SIZE)._peeling.by_facing
+    for scene in scenes:
+        image = renderer.render(scene, shading=shading, stages=TRANSPARENCY)
+        by_facing.append((image, renderer._peeling.by_facing, renderer._peeling.layers))
+    torus = scene_from(scene_text(CLOSE_GLASS_SPHERE.replace('"sphere"', '"torus"')), "t.toml")
+    renderer.render(torus, shading=shading, stages=TRANSPARENCY)
+    assert not renderer._peeling.by_facing
+    assert [f for _, f, _ in by_facing] == [True] * (len(EYES) + 1) + [False]
+    assert all(layers <= 2 for _, facing, layers in by_facing if facing)
+    monkeypatch.setattr(transparency, "apart_and_convex", lambda *args: False)
+    for scene, (image, _, _) in zip(scenes, by_facing):
+        peeled = renderer.render(scene, shading=shading, stages=TRANSPARENCY)
+        assert (np.abs(image - peeled) <= 8 * 2.0**-23 * np.abs(peeled)).all(), \
+            scene.camera.eye
 
 
 # -- transparency ----------------------------------------------------------------------------

@@ -147,8 +147,6 @@ class Renderer:
             raise UserError(f"{scene.source}: {what}, which --msaa cannot draw; render "
                             f"without --msaa")
         opaque_features = replace(features, transparency=False, refraction=False)
-        program = self._lit_program(scene, features, view)
-        _set_matrix(program, "u_eye_to_world", view[:3, :3].T)
         if features.refraction:
             # the front-most transparent surface in front of the opaque scene overwrites it
             # (the depth test keeps the nearest) with its blend of I_refl and the environment
@@ -174,10 +172,13 @@ class Renderer:
         for _ in peeling.opaque_passes(scene, clear, view, target):
             self._draw_objects(scene, self._lit_program(scene, opaque_features, view),
                                opaque_features, view, opaque, per_object=_set_material)
+        features = replace(features, layers_by_facing=peeling.by_facing)
+        program = self._lit_program(scene, features, view)
         while peeling.begin_layer(program):
             with peeling.counting():
                 self._draw_objects(scene, program, features, view, clear,
-                                   per_object=_set_transparent_material, cull=False)
+                                   per_object=_set_transparent_material, cull=False,
+                                   culled=peeling.culled)
             peeling.composite()
         peeling.present(target)
 
@@ -254,8 +255,10 @@ class Renderer:
         self.ctx.clear(*scene.render.background, 1.0, depth=1.0)
 
     def _draw_objects(self, scene: Scene, program, key, view, objects, per_object,
-                      cull: bool = True, aspect: float | None = None) -> None:
-        """Draw `objects` into the framebuffer in use, with `program`."""
+                      cull: bool = True, aspect: float | None = None,
+                      culled: str | None = None) -> None:
+        """Draw `objects` into the framebuffer in use, with `program`; `culled`: the faces
+        every object leaves out ("front", "back"), or None."""
         camera = scene.camera
         aspect = aspect or self.width / self.height
         projection = perspective(camera.fov_y, aspect, camera.near, camera.far)
@@ -269,8 +272,12 @@ class Renderer:
             if cull and self.cull and back_faces_hidden(self._mesh(obj)[0], model, view, camera,
                                                         aspect):
                 self.ctx.enable(moderngl.CULL_FACE)   # half the fragments, the same image
+            if culled is not None:
+                self.ctx.cull_face = culled
+                self.ctx.enable(moderngl.CULL_FACE)
             self._vertex_array(program, key, obj).render(moderngl.TRIANGLES)
             self.ctx.disable(moderngl.CULL_FACE)
+        self.ctx.cull_face = "back"   # GL's default, which the opaque passes cull
 
     def _read(self) -> np.ndarray:
         if self._target is not self._resolved:  # a multisampled target cannot be read

@@ -10,6 +10,14 @@
                     layers are peeled as the objects can have (layer_bound)
     present         the image and the nearest depth into the render target
 
+Where every transparent object is convex and no two can meet on the screen (their
+rectangles apart), a pixel sees at most one object's back face and then its front face: the
+first layer is the back faces (front ones culled), the second the front faces, each kept by
+the depth test against the opaque depth itself, with no `discard` (which makes llvmpipe test
+depth after shading, not before). The layers and their order are those of peeling; only
+where float32 rounding puts a silhouette's back face in front of its front face does peeling
+order them by that rounding and this by the faces.
+
 Every pass but the first is scissored to the window rectangle that holds every transparent
 fragment (covering_rectangle): outside it the picture is the opaque objects alone, drawn
 straight into the target, so that no pass covers the whole window in float.
@@ -47,6 +55,10 @@ class DepthPeeling:
         self.layer_colour = ctx.texture(size, 4, dtype="f4")
         self.layer = ctx.texture(size, 4, dtype="f4")
         self.peel = ctx.framebuffer([self.layer_colour, self.layer], ctx.depth_renderbuffer(size))
+        # the layers by facing: tested against the opaque depth, which they leave as it is
+        self.peel_by_facing = ctx.framebuffer([self.layer_colour, self.layer], self.depth)
+        self.peel_by_facing.depth_mask = False
+        self.by_facing = False   # this frame's layers are the faces (see the module's text)
         self.composited = [ctx.framebuffer([self.images[i], self.behind[i]]) for i in range(2)]
         self.composite_program = build(ctx, "composite", {}, shaders)
         self.present_program = build(ctx, "present", {}, shaders)
@@ -72,8 +84,9 @@ class DepthPeeling:
             target.clear(*scene.render.background, 1.0, depth=1.0)
             yield target
         self.current, self.behind_now, self.layers = 0, self.depth, 0
-        self.most_layers = layer_bound(transparent)
-        for framebuffer in (self.opaque, self.peel, *self.composited):
+        self.by_facing = apart_and_convex(scene, transparent, view, self.depth.size)
+        self.most_layers = 2 if self.by_facing else layer_bound(transparent)
+        for framebuffer in (self.opaque, self.peel, self.peel_by_facing, *self.composited):
             framebuffer.scissor = rectangle
         self.opaque.use()
         self.opaque.clear(*scene.render.background, 1.0, depth=1.0, viewport=rectangle)
@@ -88,10 +101,20 @@ class DepthPeeling:
         self.peel.use()
         self.peel.clear(0.0, 0.0, 0.0, 0.0, depth=0.0, viewport=self.rectangle)
         self.ctx.enable(moderngl.DEPTH_TEST)
+        if self.by_facing:   # the back faces, then the front ones, before the opaque depth
+            self.peel_by_facing.use()
+            self.ctx.depth_func = "<"
+            return True
         self.ctx.depth_func = ">"                 # the farthest fragment not yet peeled
         self.behind_now.use(location=0)
         program["u_behind"] = 0
         return True
+
+    @property
+    def culled(self) -> str | None:
+        """The faces this layer's pass culls: by facing, the front ones and then the back
+        ones; peeling, none."""
+        return ("front" if self.layers == 0 else "back") if self.by_facing else None
 
     @contextmanager
     def counting(self):
@@ -126,12 +149,23 @@ class DepthPeeling:
     def release(self) -> None:
         """The GL objects it made, for a renderer of another size to make its own (but the
         occlusion query: moderngl's Query has no release; it goes with the context)."""
-        framebuffers = (self.opaque, self.peel, *self.composited)
+        framebuffers = (self.opaque, self.peel, self.peel_by_facing, *self.composited)
         attachments = {id(a): a for f in framebuffers
                        for a in (*f.color_attachments, f.depth_attachment) if a is not None}
         for thing in (*self._screens.values(), *self._screens, *framebuffers,
                       *attachments.values()):
             thing.release()
+
+
+def apart_and_convex(scene, objects, view: np.ndarray, size: tuple[int, int]) -> bool:
+    """Whether every one of `objects` is a closed convex mesh and no two of their window
+    rectangles (covering_rectangle) meet: then a pixel sees one object's back face at most,
+    behind its front face at most."""
+    if not all(object_mesh(obj).convex for obj in objects):
+        return False
+    boxes = [covering_rectangle(scene, [obj], view, size) for obj in objects]
+    return not any(x < x2 + w2 and x2 < x + w and y < y2 + h2 and y2 < y + h
+                   for k, (x, y, w, h) in enumerate(boxes) for x2, y2, w2, h2 in boxes[:k])
 
 
 def layer_bound(objects) -> int:
