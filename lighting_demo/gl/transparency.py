@@ -12,11 +12,12 @@
 
 Where every transparent object is convex and no two can meet on the screen (their
 rectangles apart), a pixel sees at most one object's back face and then its front face: the
-first layer is the back faces (front ones culled), the second the front faces, each kept by
-the depth test against the opaque depth itself, with no `discard` (which makes llvmpipe test
-depth after shading, not before). The layers and their order are those of peeling; only
-where float32 rounding puts a silhouette's back face in front of its front face does peeling
-order them by that rounding and this by the faces.
+first layer is the back faces (front ones culled), kept by the depth test against the
+opaque depth, into which they write their own; the second the front faces, kept by the test
+against that. So a front face is kept where it lies in front of the back face, as peeling
+keeps it, and where rounding puts it behind (a silhouette, a sliver of a sphere far away)
+it is dropped as peeling drops it; no pass has a `discard` (which makes llvmpipe test depth
+after shading, not before).
 
 Every pass but the first is scissored to the window rectangle that holds every transparent
 fragment (covering_rectangle): outside it the picture is the opaque objects alone, drawn
@@ -55,9 +56,9 @@ class DepthPeeling:
         self.layer_colour = ctx.texture(size, 4, dtype="f4")
         self.layer = ctx.texture(size, 4, dtype="f4")
         self.peel = ctx.framebuffer([self.layer_colour, self.layer], ctx.depth_renderbuffer(size))
-        # the layers by facing: tested against the opaque depth, which they leave as it is
+        # the layers by facing: the back faces tested against the opaque depth, writing their
+        # own, which the front faces are tested against (peeling's z < behind, by the test)
         self.peel_by_facing = ctx.framebuffer([self.layer_colour, self.layer], self.depth)
-        self.peel_by_facing.depth_mask = False
         self.by_facing = False   # this frame's layers are the faces (see the module's text)
         self.composited = [ctx.framebuffer([self.images[i], self.behind[i]]) for i in range(2)]
         self.composite_program = build(ctx, "composite", {}, shaders)
@@ -95,7 +96,10 @@ class DepthPeeling:
     def begin_layer(self, program: moderngl.Program) -> bool:
         """Set up the next peel pass; False when every layer has been peeled (the bound
         reached, or the last pass drew nothing)."""
-        if self.layers >= self.most_layers or self.layers and self.query.samples == 0:
+        # by facing, a pass of back faces that drew nothing (hidden by an opaque object) says
+        # nothing of the front faces' pass
+        empty = self.layers and self.query.samples == 0 and not self.by_facing
+        if self.layers >= self.most_layers or empty:
             self.ctx.depth_func = "<"
             return False
         self.peel.use()
