@@ -279,12 +279,11 @@ def test_the_sphere_of_the_exponent_tests_passes_with_the_right_exponent(rendere
     assert_passes(check_scene(renderer_of(96, 96), scene, specular=specular))
 
 
-def test_phongs_normal_interpolated_without_perspective_fails(backend, scene_from, tmp_path):
-    """Phong's normal interpolated linearly in the window (`noperspective`), not as the
-    lecture's perspective-correct attribute, on the close sphere at 96²: the normal first
-    shows where diffuse is added."""
+def _without_perspective(folder: Path) -> Path:
+    """A copy of the shaders in `folder` with Phong's normal interpolated linearly in the
+    window (`noperspective`), not as the lecture's perspective-correct attribute."""
     from importlib.resources import files
-    copy = tmp_path / "shaders"
+    copy = folder / "shaders"
     copy.mkdir()
     for name, declaration in (("phong.vert", "out vec3 v_normal;"),
                               ("phong.frag", "in vec3 v_normal;")):
@@ -292,8 +291,28 @@ def test_phongs_normal_interpolated_without_perspective_fails(backend, scene_fro
         assert declaration in text
         (copy / name).write_text(text.replace(declaration, f"noperspective {declaration}"),
                                  encoding="utf-8")
+    return copy
+
+
+def test_phongs_normal_interpolated_without_perspective_fails(backend, scene_from, tmp_path):
+    """On the close sphere at 96²: the normal first shows where diffuse is added."""
     scene = scene_from(close_sphere(96) + "".join(LIGHTS.values()))
-    with Renderer(96, 96, backend=backend, shaders=str(copy)) as renderer:
+    with Renderer(96, 96, backend=backend, shaders=str(_without_perspective(tmp_path))) as renderer:
+        report = check_scene(renderer, scene, shading="phong")
+    assert not report.passed, "a normal interpolated without perspective was not caught"
+    assert "the stage `diffuse` is added (term diffuse)" in report.findings[0], report.findings
+
+
+@pytest.mark.slow
+def test_phongs_normal_interpolated_without_perspective_fails_on_the_default_scene(backend,
+                                                                                   tmp_path):
+    """At 512², where the mistake moves a pixel by 1.9·10⁻³ and the torus's fine mesh turns
+    its normal fast: it passed while the planes' rounding at the framebuffer's origin was
+    bounded for any vertex values rather than for the normal's own slopes."""
+    scene = default_scene()
+    width, height = scene.render.width, scene.render.height
+    with Renderer(width, height, backend=backend,
+                  shaders=str(_without_perspective(tmp_path))) as renderer:
         report = check_scene(renderer, scene, shading="phong")
     assert not report.passed, "a normal interpolated without perspective was not caught"
     assert "the stage `diffuse` is added (term diffuse)" in report.findings[0], report.findings

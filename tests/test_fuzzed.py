@@ -44,6 +44,15 @@ FOUND = {   # scene → (shading, specular, viewer), and what the bound had left
     # a NumPy warning, no false alarm: the oracle's V at a vertex at the eye was 0/0 (every
     # triangle through the eye is edge-on and covers no pixel)
     "w_eye_vertex": ("gouraud", "phong", "local"),
+    # a constant colour on a sliver whose depths differ 20 and 6 times: the rounding of its
+    # planes' slopes, applied from the vertex they are set up at, 26 rows away (found when
+    # the origin's rounding was first bounded by the colour's own slopes alone)
+    "a_anchor": ("gouraud", "phong", "infinite"),
+    "a_anchor_near": ("gouraud", "blinn", "infinite"),
+    # a constant colour on a triangle clipped at the near plane, whose planes may be set up
+    # at a corner of the clipped piece 2760 pixels away (2.16 times the bound that took the
+    # lever from the framebuffer's origin alone)
+    "c_clipped": ("gouraud", "phong", "infinite"),
 }
 
 

@@ -750,12 +750,13 @@ def test_a_power_past_float32s_range_leaves_the_bound_open_not_nan(renderer_of, 
         assert not (np.isnan(comparison.expected.lo).any() or np.isnan(comparison.expected.hi).any())
     # the bound is open above where pow's error passes float32's range: at the highlight's
     # peak for n_s = 10¹⁰ (Gouraud's vertices and flat's centroids miss it: none has a
-    # cosine within 10⁻⁷ of 1, even at the end of its bound), near the cone's axis for
-    # a_l = 10³⁰ (flat's centroids miss it), and under Gouraud both ways round such a vertex
+    # cosine within 10⁻⁷ of 1, even at the end of its bound), where the cone's cosine may
+    # reach 1 for a_l = 10³⁰: at a Gouraud vertex, and then both ways round it (flat's
+    # centroids and Phong's pixel centres at 128² lie too far from the axis for that)
     last = report.comparisons[-1]
     lo, hi = last.expected.lo, last.expected.hi
     if (change.startswith("ns") and shading == "phong"
-            or change.endswith("1e30") and shading != "flat"):
+            or change.endswith("1e30") and shading == "gouraud"):
         assert np.isposinf(hi).any()
         # and the check says how many compared pixels it cannot bound
         assert last.open_bounds > 0 and f"({last.open_bounds} with an open bound)" in \

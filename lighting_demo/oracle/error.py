@@ -20,14 +20,34 @@ interval is built by propagating error radii through the lecture's formulas:
   by more than 1 from one pixel to the next) magnifies: 32u·max|a_i|·(1 + Σ_k |∂b_k/∂x| +
   |∂b_k/∂y|) in all (llvmpipe's error on the bundled cylinder's slivers at 320² needs about
   a third of the added term). llvmpipe evaluates each plane a·q (q = 1/w) from the
-  framebuffer's origin, not from the triangle: there its terms reach |a| q times a lever,
-  (|∂q/∂x|/q + Σ_k |∂b_k/∂x|) x + (the same in y), x and y the pixel's distance from the
-  origin; each of the two planes, a·q and q, is set up there with 3 roundings and evaluated
-  at the pixel with 4 more on that scale, and the division adds them: 16u·max|a_i|·lever (a
-  floor seen at a grazing angle at 160², ambient only, needed 1.9u·lever at its worst pixel;
-  a steep triangle clipped at the near plane, 13.5u·lever). It also samples up to one sub-pixel unit
+  framebuffer's origin, not from the triangle; each of the two planes, a·q and q, is set up
+  there with 3 roundings and evaluated at the pixel with 4 more on the scale of its terms
+  there, and the division adds them: 16u times that scale. The scale: llvmpipe
+  (lp_state_setup.c) sets a plane up through a vertex v0 with its own rounded slopes,
+  a0 = a_v0 − ((∂/∂x)·x0 + (∂/∂y)·y0), so what the origin adds is the rounding of terms the
+  size of the slopes' values, |∂(a q)/∂x| x + |∂(a q)/∂y| y (x, y the pixel's distance from
+  the origin), with |∂(a q)| ≤ q (|∂a| + |a| |∂q|/q); and an error of a slope cancels at v0,
+  growing only with the distance from it, at most X and Y from the pixel to the triangle's
+  farthest vertex. A slope is the vertex values a_k q_k, rounded, over the triangle's area,
+  so it errs by a few u of Σ_k |a_k| q_k |∂λ_k/∂x| ≤ |a| q (|∂q/∂x|/q + Σ_k |∂b_k/∂x|) (λ_k
+  the window's barycentrics, b_k = λ_k q_k / q). In all, 16u·(max|a_i| ((|∂q/∂x|/q) x +
+  (|∂q/∂y|/q) y + (|∂q/∂x|/q + Σ_k |∂b_k/∂x|) X + (the same in y) Y) + |∂a/∂x| x +
+  |∂a/∂y| y), for the attribute's own slopes ∂a: for a smooth mesh's normal, whose vertex
+  values differ little, on triangles far smaller than the image, far less than for any
+  vertex values, 16u·max|a_i|·((|∂q/∂x|/q + Σ_k |∂b_k/∂x|) x + (the same in y)) (a constant
+  colour on a sliver 13 and 277 from the eye, 26 rows from its farthest vertex, uses 0.61 of
+  the first form: tests/fuzzed/a_anchor.toml). A triangle that reaches outside the view volume
+  keeps the second, and adds the slopes' term with X and Y measured to the corners of the
+  triangle clipped at the near and far planes: the GPU clips it there (and a GL without a
+  guard band at the sides too, within those corners) into pieces whose own vertex values
+  the oracle does not follow, and whose slopes it takes as the triangle's (a steep triangle
+  clipped at the near plane needed 13.5u of the lever from the origin; a floor through the
+  eye's plane, whose clipped corners lie 2760 pixels away, 2.16 times it without the slopes'
+  term: tests/fuzzed/c_clipped.toml). It also samples up to one sub-pixel unit
   δ = 2^-GL_SUBPIXEL_BITS away from the exact centre (vertices are snapped to that grid), which
-  moves an interpolated attribute by δ·(|∂a/∂x| + |∂a/∂y|).
+  moves an interpolated attribute by δ·(|∂a/∂x| + |∂a/∂y|). (llvmpipe sets its planes up from
+  the vertices' float positions, not the snapped ones, so away from edges it samples the
+  exact centre; the allowance is for a GL whose barycentrics come from the snapped vertices.)
 * Underflow. GLSL lets an implementation flush denormals (below 2⁻¹²⁶) to zero, so every
   operation may also be off by that much in absolute terms.
 * Vectors carry one radius, a bound on the Euclidean norm of their error; every scalar term

@@ -67,6 +67,8 @@ class View:
     y: np.ndarray         # (H,) eye-space y of each row's ray at z = −1 (row 0 at the top)
     dx: float             # change of x per pixel to the right
     dy: float             # change of y per pixel downwards (negative)
+    tan_x: float          # tan of half the field of view across and up, the whole image's
+    tan_y: float
     image_height: int     # the whole image's: where the framebuffer's origin lies
     column0: int = 0      # the window's place in the image
     row0: int = 0
@@ -78,7 +80,7 @@ class View:
         ndc_x = 2.0 * (np.arange(width) + 0.5) / width - 1.0
         ndc_y = 1.0 - 2.0 * (np.arange(height) + 0.5) / height
         return cls(width, height, camera.near, camera.far, ndc_x * tan_x, ndc_y * tan_y,
-                   2.0 * tan_x / width, -2.0 * tan_y / height, height)
+                   2.0 * tan_x / width, -2.0 * tan_y / height, tan_x, tan_y, height)
 
     def window(self, column0: int, row0: int, width: int, height: int) -> "View":
         """The pixels [column0, column0 + width) × [row0, row0 + height) of this image."""
@@ -206,7 +208,13 @@ class Fragments:
     bary_dy: np.ndarray        # (n, 3) and per pixel downwards
     edge_distance: np.ndarray  # (n, 3) distance in pixels to edge k (opposite vertex k)
     origin_lever: np.ndarray   # (n,) how far the planes a·q (q = 1/w) reach, relative to
-                               # a·q here, at the framebuffer's origin (_origin_lever)
+                               # a·q here, at the framebuffer's origin, for any vertex
+                               # values of at most |a| (_origin_lever)
+    q_lever: np.ndarray        # (n,) the same of the plane q alone (_origin_lever)
+    anchor_lever: np.ndarray   # (n,) how far the planes' slopes reach from a vertex of the
+                               # triangle to the pixel, relative to a·q here (_origin_lever)
+    clippable: np.ndarray      # (n,) bool: the triangle reaches outside the view volume,
+                               # where the GPU may clip it (clippable)
 
 
 @dataclass(frozen=True)
@@ -302,8 +310,10 @@ def fragments(hits: Hits, chosen: np.ndarray) -> Fragments:
                      slope_x.reshape(shape), slope_y.reshape(shape),
                      np.where(np.isinf(rival), 1.0, view.window_depth(rival)).reshape(shape),
                      local, bary, bary_dx, bary_dy,
-                     _edge_distances(s, ds_x, ds_y), _origin_lever(index, view, total, ds_x, ds_y,
-                                                                  bary_dx, bary_dy))
+                     _edge_distances(s, ds_x, ds_y),
+                     *_origin_lever(index, view, total, ds_x, ds_y, bary_dx, bary_dy,
+                                    hits.corners[T]),
+                     clippable(hits.corners[T], view))
 
 
 def edge_planes(corners: np.ndarray) -> np.ndarray:
@@ -392,17 +402,70 @@ def _edge_distances(s: np.ndarray, ds_x: np.ndarray, ds_y: np.ndarray) -> np.nda
         return np.where(slope > 0, np.abs(s) / slope, np.inf)
 
 
-def _origin_lever(index, view: View, total, ds_x, ds_y, bary_dx, bary_dy) -> np.ndarray:
+def _origin_lever(index, view: View, total, ds_x, ds_y, bary_dx, bary_dy, corners):
     """llvmpipe evaluates each attribute's plane a·q (q = 1/w, affine in the window) from the
     framebuffer's origin, not from the triangle (Mesa's lp_state_setup.c: "interpolation is
     always done wrt fb origin (0/0)"), so its terms there, and their rounding, reach
     |a| q (|∂q/∂x|/q + Σ|∂b_k/∂x|) x + (the same in y) for vertex values |a_k| ≤ |a|: q
     changes by Σ ds over the triangle's volume a pixel (q = r·Σc_k / volume), and a by at
-    most |a| Σ|∂b_k|. x and y are the pixel's distances from the origin (origin_distances)."""
+    most |a| Σ|∂b_k|. x and y are the pixel's distances from the origin (origin_distances).
+    Returned with the lever of q alone, (|∂q/∂x|/q) x + (|∂q/∂y|/q) y, to which an
+    attribute's own slopes add theirs, and the lever of the slopes' rounding from the
+    farthest vertex of the eye-space triangle `corners` (n, 3, 3) as the GPU clips it at the
+    near and far planes, the same with x and y its distances from the pixel
+    (oracle/error.py)."""
     x, y = origin_distances(index, view)
     q_x = np.abs(ds_x.sum(axis=1) / total[:, 0])
     q_y = np.abs(ds_y.sum(axis=1) / total[:, 0])
-    return ((q_x + np.abs(bary_dx).sum(axis=1)) * x + (q_y + np.abs(bary_dy).sum(axis=1)) * y)
+    b_x, b_y = np.abs(bary_dx).sum(axis=1), np.abs(bary_dy).sum(axis=1)
+    points, kept = _clipped_corners(corners, view.near, view.far)
+    w = np.where(kept, -points[..., 2], 1.0)
+    # the image's column and row (0 at the first one's centre), the same in any window
+    column = (points[..., 0] / w + view.tan_x) / view.dx - 0.5
+    row = (points[..., 1] / w - view.tan_y) / view.dy - 0.5
+    pixel_column = view.column0 + index % view.width
+    pixel_row = view.row0 + index // view.width
+    far_x = np.where(kept, np.abs(column - pixel_column[:, None]), 0.0).max(axis=1)
+    far_y = np.where(kept, np.abs(row - pixel_row[:, None]), 0.0).max(axis=1)
+    q_lever = q_x * x + q_y * y
+    return (q_lever + b_x * x + b_y * y, q_lever,
+            (q_x + b_x) * far_x + (q_y + b_y) * far_y)
+
+
+def _clipped_corners(corners: np.ndarray, near: float, far: float):
+    """(n, 9, 3) the corners of eye-space triangles (n, 3, 3) and where their edges cross the
+    near and far planes, and (n, 9) which of them are the corners of the triangle clipped to
+    near ≤ w ≤ far (w = −z): those of its corners between the planes, and the crossings."""
+    w = -corners[..., 2]
+    points, kept = [corners], [(w >= near) & (w <= far)]
+    for plane in (near, far):
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            wi, wj = w[:, i], w[:, j]
+            crosses = (wi - plane) * (wj - plane) < 0
+            t = np.where(crosses, (wi - plane) / np.where(crosses, wi - wj, 1.0), 0.0)
+            point = corners[:, i] + t[:, None] * (corners[:, j] - corners[:, i])
+            inside = (-point[:, 2] >= near * (1 - 1e-9)) & (-point[:, 2] <= far * (1 + 1e-9))
+            points.append(point[:, None])
+            kept.append((crosses & inside)[:, None])
+    return np.concatenate(points, axis=1), np.concatenate(kept, axis=1)
+
+
+# How far inside the view volume a vertex must lie, relative to w, to be sure the GPU's
+# float32 clip test (on coordinates within a few ulp of the oracle's) keeps it
+_INSIDE = 1e-5
+
+
+def clippable(corners: np.ndarray, view: View) -> np.ndarray:
+    """(n,) whether each eye-space triangle (n, 3, 3) reaches outside the view volume, or so
+    near its boundary that the GPU's float32 test may find it outside: the GPU clips it at
+    the near and far planes (and, without a guard band, at the sides; GL allows either) into
+    pieces whose vertices the oracle does not follow."""
+    w = -corners[..., 2]
+    tan_x, tan_y = view.tan_x, view.tan_y
+    inside = (w >= view.near * (1 + _INSIDE)) & (w <= view.far * (1 - _INSIDE))
+    inside &= np.abs(corners[..., 0]) <= w * tan_x * (1 - _INSIDE)
+    inside &= np.abs(corners[..., 1]) <= w * tan_y * (1 - _INSIDE)
+    return ~inside.all(axis=1)
 
 
 def origin_distances(index: np.ndarray, view: View) -> tuple[np.ndarray, np.ndarray]:

@@ -114,21 +114,32 @@ def _interpolate(fragments: Fragments, corners: np.ndarray, shift: float):
     dx = np.einsum("nk,nkj->nj", fragments.bary_dx, corners)
     dy = np.einsum("nk,nkj->nj", fragments.bary_dy, corners)
     largest = np.linalg.norm(np.abs(corners).max(axis=1), axis=1)
-    return value, _interpolation_rounding(fragments, largest) + \
-        shift * (np.linalg.norm(dx, axis=1) + np.linalg.norm(dy, axis=1))
+    change_x, change_y = np.linalg.norm(dx, axis=1), np.linalg.norm(dy, axis=1)
+    return value, _interpolation_rounding(fragments, largest, change_x, change_y) + \
+        shift * (change_x + change_y)
 
 
 FLUSHABLE_COLOUR = TINY * 2.0**14   # a difference over 2¹³ pixels (8192²) below 2⁻¹²⁶, twice
 
 
-def _interpolation_rounding(fragments: Fragments, largest: np.ndarray) -> np.ndarray:
+def _interpolation_rounding(fragments: Fragments, largest: np.ndarray, change_x: np.ndarray,
+                            change_y: np.ndarray) -> np.ndarray:
     """The rounding of the GPU's interpolation at each pixel, for vertex values of at most
-    `largest` ((n,) or (n, channels)): more where the barycentrics change fast, and more
-    where the planes' terms are large at the framebuffer's origin, from which llvmpipe
-    evaluates them (error.py)."""
+    `largest` ((n,) or (n, channels)) that change by `change_x` and `change_y` (the same
+    shape) a pixel: more where the barycentrics change fast, and more where the planes'
+    terms are large at the framebuffer's origin, from which llvmpipe evaluates them: there
+    with the attribute's own slopes, and with any vertex values' on a triangle the GPU may
+    clip (error.py)."""
+    def per_pixel(values):
+        return values.reshape((-1,) + (1,) * (largest.ndim - 1))
+
     slopes = np.abs(fragments.bary_dx).sum(axis=1) + np.abs(fragments.bary_dy).sum(axis=1)
-    relative = INTERPOLATE * (1.0 + slopes) + ORIGIN_INTERPOLATE * fragments.origin_lever
-    return largest * relative.reshape((-1,) + (1,) * (largest.ndim - 1))
+    x, y = origin_distances(np.flatnonzero(fragments.covered), fragments.view)
+    own = largest * per_pixel(fragments.q_lever + fragments.anchor_lever) \
+        + change_x * per_pixel(x) + change_y * per_pixel(y)
+    any_values = largest * per_pixel(fragments.origin_lever + fragments.anchor_lever)
+    return largest * per_pixel(INTERPOLATE * (1.0 + slopes)) + ORIGIN_INTERPOLATE * np.where(
+        per_pixel(fragments.clippable), any_values, own)
 
 
 def _near_a_corner(fragments: Fragments, shift: float) -> np.ndarray:
@@ -278,7 +289,8 @@ def gouraud(scene, features, meshes, fragments, shift, maps, interpolation):
     # (each of its ~16 operations may also flush a denormal: 16 · 2⁻¹²⁶)
     magnitude = np.maximum(np.abs(v_lo), np.abs(v_hi))[corners]  # (n, 3, c)
     largest = _corner_reduce(np.maximum, magnitude)
-    spread = _interpolation_rounding(fragments, largest) + moved + 16 * TINY
+    spread = _interpolation_rounding(fragments, largest, change((fragments.bary_dx,), corners),
+                                     change((fragments.bary_dy,), corners)) + moved + 16 * TINY
     # where the vertex colours over w (at w ≤ 1 the colours themselves) are this small, the
     # plane of colour/w changes by less than 2⁻¹²⁶ a pixel, a denormal the GPU may flush: the
     # plane may be flat, and times the pixel's w the colour reaches the largest times the
