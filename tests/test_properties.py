@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from lighting_demo import Features, oracle
@@ -21,7 +21,7 @@ from lighting_demo.compare import compare_with_oracle
 from lighting_demo.float32 import U, pow_relative_error
 from lighting_demo.formula_bounds import bound
 from lighting_demo.gl.harness import Harness
-from lighting_demo.oracle.error import INTERPOLATE
+from lighting_demo.oracle.error import INTERPOLATE, ORIGIN_INTERPOLATE
 from lighting_demo.scene import LIGHT_TYPES, SHADINGS, SPECULAR_MODELS, STAGES, VIEWERS, parse_scene
 
 F32 = np.float32
@@ -153,10 +153,29 @@ def largest_value(scene) -> np.ndarray:
     return total * (1 + pow_relative_error(1.0, m.ns) + 8 * U * (1 + m.ns) + 32 * U)
 
 
+# A constant colour k_a I_a = 1.2·10⁻⁸ under Gouraud, 89u above itself at a pixel whose planes
+# reach 400u times their value at the framebuffer's origin: the slack of 32u once allowed for
+# the interpolation missed it. Hypothesis draws some of its values from the constants of the
+# modules imported when it draws them, so which scenes a run makes depends on which other
+# tests ran before: this one is named, to be drawn in every run.
+CONSTANT_COLOUR = {
+    "ambient": [1.0, 0.0, 0.0], "render": {"width": SIZE, "height": SIZE},
+    "camera": {"eye": [-3.5273912475333837, 0.2873698817750431, -1.994701929580828],
+               "target": [0.0, 0.0, 0.0], "up": [0.0, 1.0, 0.0], "fov_y": 70.0},
+    "light": [{"type": "directional", "intensity": [0.0, 0.0, 0.0], "direction": [0.0, 0.0, 1.0]}],
+    "material": {"m": {"ka": [1.1992545927712677e-08, 0.0, 0.0], "kd": [0.0, 0.0, 0.0],
+                       "ks": [0.0, 0.0, 0.0], "ns": 0.0}},
+    "object": [{"mesh": "sphere_lowpoly", "material": "m", "rotate": [282.0, 328.75, 161.0],
+                "scale": 1.048828125}],
+}
+
+
 @GPU_SETTINGS
 @given(data=scenes(), shading=st.sampled_from(SHADINGS), specular=st.sampled_from(SPECULAR_MODELS),
        viewer=st.sampled_from(VIEWERS),
        stages=st.sets(st.sampled_from(STAGES[:5]), min_size=1))
+@example(data=CONSTANT_COLOUR, shading="gouraud", specular="phong", viewer="local",
+         stages={"ambient"})
 def test_random_scenes_are_finite_bounded_and_agree_with_the_oracle(renderer_of, data, shading,
                                                                    specular, viewer, stages):
     scene = parse_scene(data, "<hypothesis>", Path("."))
@@ -164,14 +183,21 @@ def test_random_scenes_are_finite_bounded_and_agree_with_the_oracle(renderer_of,
     renderer = renderer_of(SIZE, SIZE)
     gpu = renderer.render_features(scene, features)
     assert np.isfinite(gpu).all()
-    # every term is ≥ 0; Gouraud's interpolation of them may round a zero to a few ulp of the
-    # largest vertex value below or above it (oracle/error.py: 32u of the largest value)
-    largest = largest_value(scene)
-    slack = INTERPOLATE * largest if shading == "gouraud" else 0.0
-    assert (gpu >= -slack).all()
-    assert (gpu <= largest + slack).all()
     expected = oracle.render(scene, features, SIZE, SIZE, renderer.ctx.info["GL_SUBPIXEL_BITS"])
     assert np.isfinite(expected.image).all()
+    # every term is ≥ 0; Gouraud's interpolation of vertex values in [0, largest] may round
+    # them off by its rounding, for any vertex values (oracle/error.py: 32u of the largest
+    # times 1 + the barycentrics' slopes, and 16u times the planes' levers from the
+    # framebuffer's origin and from the triangle's farthest corner): at most its largest
+    # over the pixels the oracle covers
+    largest = largest_value(scene)
+    fragments = expected.fragments
+    slopes = np.abs(fragments.bary_dx).sum(axis=1) + np.abs(fragments.bary_dy).sum(axis=1)
+    rounding = INTERPOLATE * (1 + slopes) + ORIGIN_INTERPOLATE * (fragments.origin_lever
+                                                                  + fragments.anchor_lever)
+    slack = largest * rounding.max(initial=0.0) if shading == "gouraud" else 0.0
+    assert (gpu >= -slack).all()
+    assert (gpu <= largest + slack).all()
     comparison = compare_with_oracle(gpu, renderer.read_depth(), expected)
     # small renders are mostly silhouette, so the 2 % rule is not asked of them here
     assert not comparison.outside.any() and not comparison.coverage_mismatch.any(), \
