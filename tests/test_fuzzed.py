@@ -69,3 +69,26 @@ def test_a_scene_the_fuzzer_found_has_no_pixel_outside_the_bound(renderer_of, na
     for comparison in report.comparisons:
         assert np.isfinite(comparison.gpu).all()
         assert not comparison.outside.any(), comparison.summary()
+
+
+def test_the_fuzzer_writes_each_scene_as_it_made_it(tmp_path):
+    """tests/fuzz_check.py's findings replay from the files it keeps: each scene's TOML loads
+    as the scene it checked (the fuzzer's own scenes: any refused is skipped by the round)."""
+    from dataclasses import replace
+
+    from fuzz_check import make_scene, toml_text
+
+    from lighting_demo import SceneError
+    from lighting_demo.scene import parse_scene
+    loaded = 0
+    for number in range(40):
+        data, _ = make_scene(0, number)
+        try:
+            made = parse_scene(data, "made", tmp_path)
+        except SceneError:
+            continue
+        path = tmp_path / f"scene{number}.toml"
+        path.write_text(toml_text(data), encoding="utf-8")
+        assert replace(load_scene(path), source="made") == made, number
+        loaded += 1
+    assert loaded > 30
