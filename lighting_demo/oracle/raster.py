@@ -312,8 +312,8 @@ def fragments(hits: Hits, chosen: np.ndarray) -> Fragments:
                      local, bary, bary_dx, bary_dy,
                      _edge_distances(s, ds_x, ds_y),
                      *_origin_lever(index, view, total, ds_x, ds_y, bary_dx, bary_dy,
-                                    hits.corners[T]),
-                     clippable(hits.corners[T], view))
+                                    _window_extent(hits.corners, view)[T]),
+                     clippable(hits.corners, view)[T])
 
 
 def edge_planes(corners: np.ndarray) -> np.ndarray:
@@ -402,7 +402,7 @@ def _edge_distances(s: np.ndarray, ds_x: np.ndarray, ds_y: np.ndarray) -> np.nda
         return np.where(slope > 0, np.abs(s) / slope, np.inf)
 
 
-def _origin_lever(index, view: View, total, ds_x, ds_y, bary_dx, bary_dy, corners):
+def _origin_lever(index, view: View, total, ds_x, ds_y, bary_dx, bary_dy, extent):
     """llvmpipe evaluates each attribute's plane a·q (q = 1/w, affine in the window) from the
     framebuffer's origin, not from the triangle (Mesa's lp_state_setup.c: "interpolation is
     always done wrt fb origin (0/0)"), so its terms there, and their rounding, reach
@@ -411,25 +411,35 @@ def _origin_lever(index, view: View, total, ds_x, ds_y, bary_dx, bary_dy, corner
     most |a| Σ|∂b_k|. x and y are the pixel's distances from the origin (origin_distances).
     Returned with the lever of q alone, (|∂q/∂x|/q) x + (|∂q/∂y|/q) y, to which an
     attribute's own slopes add theirs, and the lever of the slopes' rounding from the
-    farthest vertex of the eye-space triangle `corners` (n, 3, 3) as the GPU clips it at the
-    near and far planes, the same with x and y its distances from the pixel
-    (oracle/error.py)."""
+    farthest vertex of the triangle as the GPU clips it at the near and far planes, the same
+    with x and y its distances from the pixel (`extent`: _window_extent's of the pixels'
+    triangles) (oracle/error.py)."""
     x, y = origin_distances(index, view)
     q_x = np.abs(ds_x.sum(axis=1) / total[:, 0])
     q_y = np.abs(ds_y.sum(axis=1) / total[:, 0])
     b_x, b_y = np.abs(bary_dx).sum(axis=1), np.abs(bary_dy).sum(axis=1)
-    points, kept = _clipped_corners(corners, view.near, view.far)
-    w = np.where(kept, -points[..., 2], 1.0)
-    # the image's column and row (0 at the first one's centre), the same in any window
-    column = (points[..., 0] / w + view.tan_x) / view.dx - 0.5
-    row = (points[..., 1] / w - view.tan_y) / view.dy - 0.5
-    pixel_column = view.column0 + index % view.width
-    pixel_row = view.row0 + index // view.width
-    far_x = np.where(kept, np.abs(column - pixel_column[:, None]), 0.0).max(axis=1)
-    far_y = np.where(kept, np.abs(row - pixel_row[:, None]), 0.0).max(axis=1)
+    column = view.column0 + index % view.width
+    row = view.row0 + index // view.width
+    far_x = np.maximum(extent[:, 1] - column, column - extent[:, 0])
+    far_y = np.maximum(extent[:, 3] - row, row - extent[:, 2])
     q_lever = q_x * x + q_y * y
     return (q_lever + b_x * x + b_y * y, q_lever,
             (q_x + b_x) * far_x + (q_y + b_y) * far_y)
+
+
+def _window_extent(corners: np.ndarray, view: View) -> np.ndarray:
+    """(T, 4) the least and the largest column, then row, of the image (0 at the first one's
+    centre, the same in any window) that the corners of each eye-space triangle (T, 3, 3),
+    clipped at the near and far planes, project to; 0 for a triangle wholly outside them."""
+    points, kept = _clipped_corners(corners, view.near, view.far)
+    w = np.where(kept, -points[..., 2], 1.0)
+    column = (points[..., 0] / w + view.tan_x) / view.dx - 0.5
+    row = (points[..., 1] / w - view.tan_y) / view.dy - 0.5
+    extent = np.stack([np.where(kept, column, np.inf).min(axis=1),
+                       np.where(kept, column, -np.inf).max(axis=1),
+                       np.where(kept, row, np.inf).min(axis=1),
+                       np.where(kept, row, -np.inf).max(axis=1)], axis=1)
+    return np.where(kept.any(axis=1)[:, None], extent, 0.0)
 
 
 def _clipped_corners(corners: np.ndarray, near: float, far: float):
