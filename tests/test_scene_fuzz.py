@@ -13,7 +13,7 @@ from lighting_demo.scene import parse_scene
 KEYS = {
     "": ["ambient", "render", "camera", "light", "material", "object", "figure", "extra"],
     "render": ["width", "height", "shading", "specular", "viewer", "background", "stages",
-               "environment", "oops"],
+               "environment", "display", "exposure", "oops"],
     "camera": ["eye", "target", "up", "fov_y", "near", "far", "fov"],
     "light": ["type", "intensity", "position", "direction", "attenuation", "cutoff", "exponent",
               "colour"],
