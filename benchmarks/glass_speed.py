@@ -18,6 +18,8 @@ from __future__ import annotations
 from contextlib import contextmanager
 from pathlib import Path
 
+import moderngl
+
 from lighting_demo import Features, Renderer, load_scene
 from lighting_demo.apps.timing import side_by_side
 from lighting_demo.gl import renderer as gl_renderer
@@ -40,7 +42,8 @@ def _stand_ins() -> dict[str, tuple[type, str, object]]:
         if cull:
             draw(self, *args, cull=cull, **options)
 
-    def uncomposited(peeling):
+    def uncomposited(peeling):   # (by facing, the blend composites: it stays in the passes)
+        peeling.ctx.disable(moderngl.BLEND)
         peeling.layers += 1
 
     def into_float_only(peeling, scene, transparent, view, target):

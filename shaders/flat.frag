@@ -8,8 +8,8 @@ void main() {
 #if STAGE_TRANSPARENCY && !STAGE_REFRACTION
 #if !LAYERS_BY_FACING   // else the depth test did it: a discard would make it a late one
     if (already_peeled()) discard;
-#endif
     write_layer();
 #endif
-    f_color = vec4(g_color, 1.0);
+#endif
+    f_color = vec4(layer_colour(g_color), 1.0);
 }

@@ -11,11 +11,11 @@ void main() {
 #if STAGE_TRANSPARENCY && !STAGE_REFRACTION
 #if !LAYERS_BY_FACING   // else the depth test did it: a discard would make it a late one
     if (already_peeled()) discard;
-#endif
     write_layer();
 #endif
+#endif
 #if STAGE_TRANSPARENCY
-    f_color = vec4(gl_FrontFacing ? v_color : v_color_back, 1.0);
+    f_color = vec4(layer_colour(gl_FrontFacing ? v_color : v_color_back), 1.0);
 #else
     f_color = vec4(v_color, 1.0);
 #endif

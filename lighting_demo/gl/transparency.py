@@ -16,8 +16,9 @@ first layer is the back faces (front ones culled), kept by the depth test agains
 opaque depth, into which they write their own; the second the front faces, kept by the test
 against that. So a front face is kept where it lies in front of the back face, as peeling
 keeps it, and where rounding puts it behind (a silhouette, a sliver of a sphere far away)
-it is dropped as peeling drops it; no pass has a `discard` (which makes llvmpipe test depth
-after shading, not before).
+it is dropped as peeling drops it. Each is laid over the image as it is drawn, by the blend
+(peel.glsl's layer_colour): no composite pass, and no pass has a `discard` (which makes
+llvmpipe test depth after shading, not before).
 
 Every pass but the first is scissored to the window rectangle that holds every transparent
 fragment (covering_rectangle): outside it the picture is the opaque objects alone, drawn
@@ -40,6 +41,7 @@ from .programs import ShaderFiles, build
 from .transforms import model_matrix, perspective
 
 MAX_LAYERS = 64   # a bound on the passes; real scenes stop when a pass draws nothing
+GL_SRC1_COLOR = 0x88F9   # dual-source blending (core in OpenGL 3.3), which moderngl does not name
 EPS32 = float(np.finfo(np.float32).eps)
 
 
@@ -56,9 +58,6 @@ class DepthPeeling:
         self.layer_colour = ctx.texture(size, 4, dtype="f4")
         self.layer = ctx.texture(size, 4, dtype="f4")
         self.peel = ctx.framebuffer([self.layer_colour, self.layer], ctx.depth_renderbuffer(size))
-        # the layers by facing: the back faces tested against the opaque depth, writing their
-        # own, which the front faces are tested against (peeling's z < behind, by the test)
-        self.peel_by_facing = ctx.framebuffer([self.layer_colour, self.layer], self.depth)
         self.by_facing = False   # this frame's layers are the faces (see the module's text)
         self.composited = [ctx.framebuffer([self.images[i], self.behind[i]]) for i in range(2)]
         self.composite_program = build(ctx, "composite", {}, shaders)
@@ -87,7 +86,7 @@ class DepthPeeling:
         self.current, self.behind_now, self.layers = 0, self.depth, 0
         self.by_facing = apart_and_convex(scene, transparent, view, self.depth.size)
         self.most_layers = 2 if self.by_facing else layer_bound(transparent)
-        for framebuffer in (self.opaque, self.peel, self.peel_by_facing, *self.composited):
+        for framebuffer in (self.opaque, self.peel, *self.composited):
             framebuffer.scissor = rectangle
         self.opaque.use()
         self.opaque.clear(*scene.render.background, 1.0, depth=1.0, viewport=rectangle)
@@ -105,9 +104,11 @@ class DepthPeeling:
         self.peel.use()
         self.peel.clear(0.0, 0.0, 0.0, 0.0, depth=0.0, viewport=self.rectangle)
         self.ctx.enable(moderngl.DEPTH_TEST)
-        if self.by_facing:   # the back faces, then the front ones, before the opaque depth
-            self.peel_by_facing.use()
+        if self.by_facing:   # the back faces, then the front ones, over the image, by the blend
+            self.opaque.use()
             self.ctx.depth_func = "<"
+            self.ctx.enable(moderngl.BLEND)
+            self.ctx.blend_func = moderngl.ONE, GL_SRC1_COLOR   # I_refl's share + k_t I_trans
             return True
         self.ctx.depth_func = ">"                 # the farthest fragment not yet peeled
         self.behind_now.use(location=0)
@@ -126,6 +127,11 @@ class DepthPeeling:
             yield
 
     def composite(self) -> None:
+        if self.by_facing:   # the blend composited it
+            self.ctx.disable(moderngl.BLEND)
+            self.ctx.blend_func = moderngl.DEFAULT_BLENDING
+            self.layers += 1
+            return
         if self.query.samples == 0:
             self.layers += 1   # nothing drawn: the loop stops at the next begin_layer
             return
@@ -153,7 +159,7 @@ class DepthPeeling:
     def release(self) -> None:
         """The GL objects it made, for a renderer of another size to make its own (but the
         occlusion query: moderngl's Query has no release; it goes with the context)."""
-        framebuffers = (self.opaque, self.peel, self.peel_by_facing, *self.composited)
+        framebuffers = (self.opaque, self.peel, *self.composited)
         attachments = {id(a): a for f in framebuffers
                        for a in (*f.color_attachments, f.depth_attachment) if a is not None}
         for thing in (*self._screens.values(), *self._screens, *framebuffers,
