@@ -13,7 +13,7 @@
 layout(location = 0, index = 1) out vec4 f_weight;
 
 vec3 layer_colour(vec3 I_refl) {
-    f_weight = vec4(transmit(u_kt, vec3(0.0), vec3(1.0)), 1.0);   // k_t
+    f_weight = vec4(transmit(u_kt, vec3(0.0), vec3(1.0)), 0.0);   // k_t; the alpha stays 1
     return transmit(u_kt, I_refl, vec3(0.0));                      // (1 − k_t) I_refl
 }
 #else

@@ -263,12 +263,38 @@ def test_convex_glass_apart_on_the_screen_takes_its_layers_by_facing(renderer_of
     renderer.render(torus, shading=shading, stages=TRANSPARENCY)
     assert not renderer._peeling.by_facing
     assert [f for _, f, _ in by_facing] == [True] * (len(EYES) + 1) + [False]
-    assert all(layers <= 2 for _, facing, layers in by_facing if facing)
+    assert all(layers == 2 for _, facing, layers in by_facing if facing), \
+        "both passes drawn, the front faces' too where every back face was hidden"
     monkeypatch.setattr(transparency, "apart_and_convex", lambda *args: False)
     for scene, (image, _, _) in zip(scenes, by_facing):
         peeled = renderer.render(scene, shading=shading, stages=TRANSPARENCY)
         assert (np.abs(image - peeled) <= 8 * 2.0**-23 * np.abs(peeled)).all(), \
             scene.camera.eye
+
+
+def test_a_folder_of_shaders_is_peeled_so_a_wrong_transmit_shows(tmp_path, backend):
+    """The blend of the layers by facing takes transmit() to be affine, as the lecture's
+    is; a student's need not be (here clamped at 1), so a folder of --shaders is peeled,
+    and check sees the mistake on a glass sphere bright enough to reach the clamp."""
+    from lighting_demo.gl.programs import chunk
+    (tmp_path / "mine").mkdir()
+    right = chunk("lighting.glsl")
+    wrong = right.replace("return (1.0 - kt) * I_refl + kt * I_trans;",
+                          "return min((1.0 - kt) * I_refl + kt * I_trans, vec3(1.0));")
+    assert wrong != right
+    (tmp_path / "mine" / "lighting.glsl").write_text(wrong, encoding="utf-8")
+    path = tmp_path / "scene.toml"
+    path.write_text(scene_text(CLOSE_GLASS_SPHERE, eye_z=2.5).replace(
+        "ambient = 0.3", "ambient = 3.0"), encoding="utf-8")
+    from lighting_demo import load_scene
+    scene = load_scene(path)
+    with Renderer(SIZE, SIZE, backend=backend, shaders=tmp_path / "mine") as renderer:
+        report = check_scene(renderer, scene, stages=TRANSPARENCY)
+        assert not renderer._peeling.by_facing
+    assert not report.passed and "transparency" in report.findings[0]
+    with Renderer(SIZE, SIZE, backend=backend) as renderer:   # the package's: by facing
+        assert_passes(check_scene(renderer, scene, stages=TRANSPARENCY))
+        assert renderer._peeling.by_facing
 
 
 # -- transparency ----------------------------------------------------------------------------

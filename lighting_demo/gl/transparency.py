@@ -18,7 +18,10 @@ against that. So a front face is kept where it lies in front of the back face, a
 keeps it, and where rounding puts it behind (a silhouette, a sliver of a sphere far away)
 it is dropped as peeling drops it. Each is laid over the image as it is drawn, by the blend
 (peel.glsl's layer_colour): no composite pass, and no pass has a `discard` (which makes
-llvmpipe test depth after shading, not before).
+llvmpipe test depth after shading, not before). The blend takes transmit() to be affine,
+transmit(k_t, a, b) = transmit(k_t, a, 0) + b·transmit(k_t, 0, 1), as the lecture's is: so
+only the package's own shaders take this path, never a folder of --shaders (a student's
+transmit, right or wrong, is composited as it is written).
 
 Every pass but the first is scissored to the window rectangle that holds every transparent
 fragment (covering_rectangle): outside it the picture is the opaque objects alone, drawn
@@ -48,6 +51,7 @@ EPS32 = float(np.finfo(np.float32).eps)
 class DepthPeeling:
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int], shaders: ShaderFiles):
         self.ctx = ctx
+        self.own_shaders = shaders.folder is None   # the lecture's transmit, affine
         self.depth = ctx.depth_texture(size)
         self.depth.compare_func = ""            # sampled as a value, not compared
         self.images = [ctx.texture(size, 4, dtype="f4") for _ in range(2)]
@@ -84,7 +88,8 @@ class DepthPeeling:
             target.clear(*scene.render.background, 1.0, depth=1.0)
             yield target
         self.current, self.behind_now, self.layers = 0, self.depth, 0
-        self.by_facing = apart_and_convex(scene, transparent, view, self.depth.size)
+        self.by_facing = self.own_shaders and apart_and_convex(scene, transparent, view,
+                                                               self.depth.size)
         self.most_layers = 2 if self.by_facing else layer_bound(transparent)
         for framebuffer in (self.opaque, self.peel, *self.composited):
             framebuffer.scissor = rectangle
@@ -97,12 +102,11 @@ class DepthPeeling:
         reached, or the last pass drew nothing)."""
         # by facing, a pass of back faces that drew nothing (hidden by an opaque object) says
         # nothing of the front faces' pass
-        empty = self.layers and self.query.samples == 0 and not self.by_facing
+        # (by_facing first: reading the query waits for the GPU)
+        empty = self.layers and not self.by_facing and self.query.samples == 0
         if self.layers >= self.most_layers or empty:
             self.ctx.depth_func = "<"
             return False
-        self.peel.use()
-        self.peel.clear(0.0, 0.0, 0.0, 0.0, depth=0.0, viewport=self.rectangle)
         self.ctx.enable(moderngl.DEPTH_TEST)
         if self.by_facing:   # the back faces, then the front ones, over the image, by the blend
             self.opaque.use()
@@ -110,6 +114,8 @@ class DepthPeeling:
             self.ctx.enable(moderngl.BLEND)
             self.ctx.blend_func = moderngl.ONE, GL_SRC1_COLOR   # I_refl's share + k_t I_trans
             return True
+        self.peel.use()
+        self.peel.clear(0.0, 0.0, 0.0, 0.0, depth=0.0, viewport=self.rectangle)
         self.ctx.depth_func = ">"                 # the farthest fragment not yet peeled
         self.behind_now.use(location=0)
         program["u_behind"] = 0
@@ -123,6 +129,9 @@ class DepthPeeling:
 
     @contextmanager
     def counting(self):
+        if self.by_facing:   # nothing asks: the two passes are drawn whatever they draw
+            yield
+            return
         with self.query:
             yield
 
