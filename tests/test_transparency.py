@@ -272,6 +272,17 @@ def test_convex_glass_apart_on_the_screen_takes_its_layers_by_facing(renderer_of
             scene.camera.eye
 
 
+@pytest.mark.parametrize("x", [0.6, -0.3, 3.0, 40.0])   # apart, overlapping, one off screen
+def test_the_rectangle_round_each_objects_is_the_rectangle_of_all(scene_from, x):
+    from lighting_demo.gl.renderer import look_at
+    from lighting_demo.gl.transparency import covering_rectangle, enclosing
+    scene = scene_from(scene_text(TWO_SPHERES.format(x=x)))
+    view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
+    for size in ((SIZE, SIZE), (97, 41)):
+        boxes = [covering_rectangle(scene, [obj], view, size) for obj in scene.objects]
+        assert enclosing(boxes) == covering_rectangle(scene, scene.objects, view, size)
+
+
 def test_a_folder_of_shaders_is_peeled_so_a_wrong_transmit_shows(tmp_path, backend):
     """The blend of the layers by facing takes transmit() to be affine, as the lecture's
     is; a student's need not be (here clamped at 1), so a folder of --shaders is peeled,

@@ -79,8 +79,10 @@ class DepthPeeling:
         """Start a frame of `scene`, whose `transparent` objects are peeled after its opaque
         ones are drawn: a generator that sets up each pass of the opaque objects in turn,
         into `target` where the transparent ones leave some of it, then into image₀."""
-        self.rectangle = rectangle = covering_rectangle(scene, transparent, view,
-                                                        self.depth.size)
+        # each object's rectangle, projected once a frame: their union scissors the passes,
+        # and whether they are apart decides the layers by facing
+        boxes = [covering_rectangle(scene, [obj], view, self.depth.size) for obj in transparent]
+        self.rectangle = rectangle = enclosing(boxes)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.depth_func = "<"
         if rectangle != (0, 0, *self.depth.size):
@@ -88,8 +90,7 @@ class DepthPeeling:
             target.clear(*scene.render.background, 1.0, depth=1.0)
             yield target
         self.current, self.behind_now, self.layers = 0, self.depth, 0
-        self.by_facing = self.own_shaders and apart_and_convex(scene, transparent, view,
-                                                               self.depth.size)
+        self.by_facing = self.own_shaders and apart_and_convex(transparent, boxes)
         self.most_layers = 2 if self.by_facing else layer_bound(transparent)
         for framebuffer in (self.opaque, self.peel, *self.composited):
             framebuffer.scissor = rectangle
@@ -176,13 +177,22 @@ class DepthPeeling:
             thing.release()
 
 
-def apart_and_convex(scene, objects, view: np.ndarray, size: tuple[int, int]) -> bool:
+def enclosing(boxes) -> tuple[int, int, int, int]:
+    """The rectangle round window rectangles (x, y, width, height): covering_rectangle of
+    their objects together, as its rounding outward is monotone; none, an empty one."""
+    if not boxes:
+        return (0, 0, 0, 0)
+    x0, y0 = min(b[0] for b in boxes), min(b[1] for b in boxes)
+    x1, y1 = max(b[0] + b[2] for b in boxes), max(b[1] + b[3] for b in boxes)
+    return (x0, y0, x1 - x0, y1 - y0)
+
+
+def apart_and_convex(objects, boxes) -> bool:
     """Whether every one of `objects` is a closed convex mesh and no two of their window
-    rectangles (covering_rectangle) meet: then a pixel sees one object's back face at most,
-    behind its front face at most."""
+    rectangles `boxes` (covering_rectangle of each) meet: then a pixel sees one object's
+    back face at most, behind its front face at most."""
     if not all(object_mesh(obj).convex for obj in objects):
         return False
-    boxes = [covering_rectangle(scene, [obj], view, size) for obj in objects]
     return not any(x < x2 + w2 and x2 < x + w and y < y2 + h2 and y2 < y + h
                    for k, (x, y, w, h) in enumerate(boxes) for x2, y2, w2, h2 in boxes[:k])
 
