@@ -276,11 +276,13 @@ def test_convex_glass_apart_on_the_screen_takes_its_layers_by_facing(renderer_of
 def test_the_rectangle_round_each_objects_is_the_rectangle_of_all(scene_from, x):
     from lighting_demo.gl.renderer import look_at
     from lighting_demo.gl.transparency import covering_rectangle, enclosing
-    scene = scene_from(scene_text(TWO_SPHERES.format(x=x)))
+    scene = scene_from(scene_text(TWO_SPHERES.format(x=x).replace(
+        "[-0.6, 0.0, -1.0]", "[-0.6, 0.5, -1.0]"), eye_z=6.0))   # small, apart in y too
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
+    glass = [obj for obj in scene.objects if obj.material == "glass"]   # not the wall
     for size in ((SIZE, SIZE), (97, 41)):
-        boxes = [covering_rectangle(scene, [obj], view, size) for obj in scene.objects]
-        assert enclosing(boxes) == covering_rectangle(scene, scene.objects, view, size)
+        boxes = [covering_rectangle(scene, [obj], view, size) for obj in glass]
+        assert enclosing(boxes) == covering_rectangle(scene, glass, view, size)
 
 
 def test_a_folder_of_shaders_is_peeled_so_a_wrong_transmit_shows(tmp_path, backend):
