@@ -24,8 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..controls import Controls
+from ..controls import Controls, sum_formula
 from ..errors import UserError
+from ..features import Features
 from ..gl.context import GLContext
 from ..gl.overlay import Overlay
 from ..gl.renderer import Renderer
@@ -78,26 +79,26 @@ class Viewer:
     def draw(self) -> None:
         start = time.perf_counter()
         controls = self.controls
-        features = controls.features
+        features = controls.features   # once a frame, for the render and both texts
+        formula = sum_formula(features)
         screen = self.renderer.ctx.screen
         self.renderer.draw(controls.scene, features, screen, controls.display)
         if self.overlay_shown:
             self.overlay.draw_markers(screen, controls.scene, controls.selected)
-            self.overlay.draw_text(screen, self.overlay_lines(), size=max(
+            self.overlay.draw_text(screen, self.overlay_lines(features, formula), size=max(
                 12, round(self.window.height / 45)))   # 16 px at 720, 24 at 1080
         self.renderer.finish()
         self.frame_time = time.perf_counter() - start
         self.window.set_caption(f"{'+'.join(features.stages) or 'no stage'} | "
-                                f"{controls.formula} | {controls.shading}, {controls.specular}, "
+                                f"{formula} | {controls.shading}, {controls.specular}, "
                                 f"viewer {controls.viewer} | {controls.light_label} "
                                 f"| {self.frame_time * 1e3:.1f} ms")
 
-    def overlay_lines(self) -> list[str]:
+    def overlay_lines(self, features: Features, formula: str) -> list[str]:
         controls = self.controls
-        features = controls.features
         materials = {o.material: controls.scene.materials[o.material]
                      for o in controls.scene.objects}
-        lines = [f"stages: {' + '.join(features.stages) or 'none'}", controls.formula,
+        lines = [f"stages: {' + '.join(features.stages) or 'none'}", formula,
                  f"{controls.shading} shading, {controls.specular} specular, "
                  f"viewer {controls.viewer}; {controls.display.label()}",
                  controls.light_label + light_parameters(controls),
