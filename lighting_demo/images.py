@@ -7,6 +7,7 @@ files; a killed one's are removed by the next run that writes the same file.
 """
 from __future__ import annotations
 
+import base64
 import contextlib
 import io
 import os
@@ -59,11 +60,9 @@ class Images(list):
         self.captions = list(captions) if captions is not None else [""] * len(self)
 
     def _repr_html_(self) -> str:
-        import base64
         import html
         cells = "".join(
-            '<figure style="margin: 0"><img src="data:image/png;base64,'
-            f'{base64.b64encode(image.png()).decode("ascii")}">'
+            f'<figure style="margin: 0"><img src="{data_uri(image.png())}">'
             f"<figcaption>{html.escape(caption)}</figcaption></figure>"
             for image, caption in zip(self, self.captions))
         return f'<div style="display: flex; flex-wrap: wrap; gap: 8px">{cells}</div>'
@@ -71,6 +70,11 @@ class Images(list):
     def __repr__(self) -> str:   # a line, not the arrays
         sizes = sorted({f"{i.shape[1]}x{i.shape[0]}" for i in self})
         return f"Images({len(self)}: {', '.join(sizes) or 'none'})"
+
+
+def data_uri(data: bytes, kind: str = "png") -> str:
+    """An image's bytes as a data: URI (image/`kind`), for a page that fetches nothing."""
+    return f"data:image/{kind};base64," + base64.b64encode(data).decode("ascii")
 
 
 def to_8bit(image: np.ndarray, display: Display = LINEAR) -> np.ndarray:

@@ -13,7 +13,6 @@ lab.toml and the scenes is the teacher's, a UserError, exit 2.
 """
 from __future__ import annotations
 
-import base64
 import html
 import json
 import re
@@ -32,7 +31,8 @@ from ..gl.harness import Harness
 from ..gl.programs import ShaderError, ShaderFiles
 from ..gl.prototypes import signature
 from ..gl.renderer import Renderer
-from ..images import output_file, output_folder, png_bytes, write_atomically, write_files
+from ..images import (data_uri, output_file, output_folder, png_bytes, write_atomically,
+                      write_files)
 from ..oracle.terms import FORMULAS
 from ..scene import load_scene, read_toml
 from .check import check_scene, heat_map
@@ -494,8 +494,8 @@ def report_html(folder: Path, results: list[Result]) -> str:
     rows = []
     for r in results:
         image = "" if r.image is None else (
-            '<p>error/bound of the failing render (cyan: outside the bound)</p><img src="data:'
-            f'image/png;base64,{base64.b64encode(png_bytes(r.image)).decode()}" width="256">')
+            '<p>error/bound of the failing render (cyan: outside the bound)</p><img src="'
+            f'{data_uri(png_bytes(r.image))}" width="256">')
         rows.append(f"<h2>{html.escape(r.name)}: {_number(r.score)} / {_number(r.max_score)}"
                     f"</h2>\n<pre>{html.escape(r.output)}</pre>{image}")
     return (f"<!doctype html>\n<meta charset=\"utf-8\">\n<title>{html.escape(str(folder))}"

@@ -10,7 +10,6 @@ nothing fetched: it works offline on a projector) and a PNG contact sheet.
 """
 from __future__ import annotations
 
-import base64
 import dataclasses
 import html
 from dataclasses import dataclass
@@ -22,7 +21,7 @@ from ..display import Display
 from ..errors import UserError
 from ..features import Features
 from ..gl.renderer import Renderer
-from ..images import Image, Images, is_one_of, output_folder, write_files
+from ..images import Image, Images, data_uri, is_one_of, output_folder, write_files
 from ..scene import Scene
 from .plotting import formula_svg, png_bytes_of, pyplot, require_language
 
@@ -205,8 +204,6 @@ def slide_html(step: Step, heading: str) -> str:
     """A step's slide under `heading`, in step.lang: its render beside its difference in false
     colour, the formula and the parameters; the images embedded."""
     words = TEXT[step.lang]
-    data_uri = lambda data, kind="png": (f"data:image/{kind};base64,"
-                                         + base64.b64encode(data).decode("ascii"))
     rows = "".join(f"<li>{html.escape(p)}</li>" for p in step.parameters)
     return f"""
   <h2>{html.escape(heading)}</h2>
