@@ -495,7 +495,7 @@ def report_html(folder: Path, results: list[Result]) -> str:
     for r in results:
         image = "" if r.image is None else (
             '<p>error/bound of the failing render (cyan: outside the bound)</p><img src="'
-            f'{data_uri(png_bytes(r.image))}" width="256">')
+            f'{data_uri(png_bytes(r.image, display=None))}" width="256">')   # false colour
         rows.append(f"<h2>{html.escape(r.name)}: {_number(r.score)} / {_number(r.max_score)}"
                     f"</h2>\n<pre>{html.escape(r.output)}</pre>{image}")
     return (f"<!doctype html>\n<meta charset=\"utf-8\">\n<title>{html.escape(str(folder))}"
