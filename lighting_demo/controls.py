@@ -35,6 +35,7 @@ NS_FACTOR = 1.5
 NS_KEYS = {"+": NS_FACTOR, "=": NS_FACTOR, "-": 1 / NS_FACTOR}
 DEGREES_PER_PIXEL = 0.5   # of a drag, about the target
 EXPOSURE_STEP = 0.5       # stops, per [ or ]
+ABOVE_FLOOR = 0.01        # the eye's least height over the floor, in its distances to the target
 ZOOM_PER_STEP = 0.9       # the eye's distance to the target, per wheel step nearer
 COLOURS = ("ka", "kd", "ks", "kt", "intensity")   # RGB triples: a control sets their strength
 
@@ -181,7 +182,7 @@ class Controls:
         radius = np.linalg.norm(offset)
         azimuth = np.arctan2(offset[0], offset[2]) + np.radians(DEGREES_PER_PIXEL * dx)
         elevation = np.arcsin(np.clip(offset[1] / radius, -1.0, 1.0))
-        floor = np.arcsin(np.clip((self.floor - target[1]) / radius + 0.01, -1.0, 1.0))
+        floor = np.arcsin(np.clip((self.floor - target[1]) / radius + ABOVE_FLOOR, -1.0, 1.0))
         elevation = np.clip(elevation + np.radians(DEGREES_PER_PIXEL * dy),
                             min(max(floor, -1.5), elevation), 1.5)   # ±1.5: not over a pole
         eye = target + radius * np.array([np.cos(elevation) * np.sin(azimuth), np.sin(elevation),
@@ -207,7 +208,7 @@ class Controls:
         camera = self.scene.camera
         target = np.asarray(camera.target)
         offset = (np.asarray(camera.eye) - target) * ZOOM_PER_STEP ** steps
-        lowest = self.floor + 0.01 * np.linalg.norm(offset)
+        lowest = self.floor + ABOVE_FLOOR * np.linalg.norm(offset)
         if target[1] + offset[1] < min(lowest, camera.eye[1]):
             return   # below the floor, and lower than it was
         self.scene = replace(self.scene, camera=replace(camera, eye=tuple(target + offset)))
